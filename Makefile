@@ -1,0 +1,36 @@
+# The two set-up commands: `make demo` and `make test`. Both install missing Debian packages
+# (bootstrap.sh), configure and build first.
+BUILD_DIR ?= build
+JOBS ?= 2
+BUILD_TYPE ?= Release
+GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo Ninja || echo "Unix Makefiles")
+
+.PHONY: all deps configure build test demo bench format clean
+
+all: build
+
+deps:
+	./bootstrap.sh
+
+configure: deps
+	@if [ ! -f $(BUILD_DIR)/CMakeCache.txt ]; then \
+	  cmake -S . -B $(BUILD_DIR) -G "$(GENERATOR)" -DCMAKE_BUILD_TYPE=$(BUILD_TYPE); \
+	fi
+
+build: configure
+	cmake --build $(BUILD_DIR) -j$(JOBS)
+
+test: build
+	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
+
+demo: build
+	$(BUILD_DIR)/components/narrate demo
+
+bench: build
+	$(BUILD_DIR)/tests/narrate_bench_mpc
+
+format:
+	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
+
+clean:
+	rm -rf $(BUILD_DIR)

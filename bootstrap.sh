@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Installs the Debian bookworm packages this project builds and runs with.
+# Idempotent: when everything is present it only checks and exits. Works as root or via sudo.
+set -euo pipefail
+
+# One line per package, grouped by what needs it (README "Dependencies" says why each is here).
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git
+  # DDS: Fast DDS 2.9 runtime + headers, the IDL code generator (Java) and the CLI tools
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  # optimization core
+  coinor-libipopt-dev libeigen3-dev
+  # infrastructure: logging, JSON
+  libspdlog-dev nlohmann-json3-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
+  [ "$status" = "installed" ] || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+echo "bootstrap: installing ${#missing[@]} Debian package(s): ${missing[*]}"
+if [ "$(id -u)" -eq 0 ]; then
+  sudo_cmd=()
+elif command -v sudo >/dev/null 2>&1; then
+  sudo_cmd=(sudo)
+else
+  echo "bootstrap: need root or sudo to install: ${missing[*]}" >&2
+  exit 1
+fi
+
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,5 @@
+# DDS-free core libraries of the method. Nothing here includes Fast DDS headers.
+add_subdirectory(core)
+add_subdirectory(symbolic)
+add_subdirectory(dialect)
+#add_subdirectory(mpc)

@@ -1,0 +1,18 @@
+#pragma once
+// SCENE.json: {"t": 0.0, "robots": [{"name": "", "x": [..3], "psi": 0.0, "x0": [..3]}],
+//              "objects": [{"name": "blue_cube", "position": [..3], "size": 0.04, "psi": 0.0}]}
+
+#include <string>
+#include <string_view>
+
+#include "narrate/core/scene.hpp"
+
+namespace narrate {
+
+/// Parses and validates SCENE.json text; `source` names the file in error messages.
+SceneState parse_scene_json(std::string_view text, std::string_view source = "scene");
+
+/// Writes a scene in the same format.
+std::string scene_to_json(const SceneState& scene, int indent = 2);
+
+}  // namespace narrate

@@ -1,0 +1,104 @@
+#include "narrate/core/scene.hpp"
+
+#include <cmath>
+#include <set>
+
+#include "narrate/core/error.hpp"
+
+namespace narrate {
+
+const ArmState* SceneState::arm(std::string_view name) const {
+  for (const auto& a : arms)
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+ArmState* SceneState::arm(std::string_view name) {
+  for (auto& a : arms)
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+const ObjectState* SceneState::object(std::string_view name) const {
+  for (const auto& o : objects)
+    if (o.name == name) return &o;
+  return nullptr;
+}
+
+std::vector<std::string> SceneState::arm_names() const {
+  std::vector<std::string> names;
+  for (const auto& a : arms) names.push_back(a.name);
+  return names;
+}
+
+std::vector<std::string> SceneState::object_names() const {
+  std::vector<std::string> names;
+  for (const auto& o : objects) names.push_back(o.name);
+  return names;
+}
+
+std::string arm_suffix(std::string_view arm) {
+  return arm.empty() ? std::string() : "_" + std::string(arm);
+}
+
+namespace {
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return s.rfind("__", 0) != 0;
+}
+
+bool finite(const Vec3& v) { return v.allFinite(); }
+
+void require(bool ok, const std::string& where, const std::string& what) {
+  if (!ok) throw InputError(where + ": " + what);
+}
+
+}  // namespace
+
+void validate_scene(const SceneState& scene) {
+  require(std::isfinite(scene.t), "t", "must be a finite number");
+  require(!scene.arms.empty(), "robots", "at least one robot is needed");
+  std::set<std::string> arm_names;
+  for (std::size_t i = 0; i < scene.arms.size(); ++i) {
+    const auto& a = scene.arms[i];
+    const std::string where = "robots[" + std::to_string(i) + "]";
+    require(a.name.empty() || a.name == "left" || a.name == "right", where + ".name",
+            "must be \"\" (single arm), \"left\" or \"right\", found \"" + a.name + "\"");
+    require(arm_names.insert(a.name).second, where + ".name", "duplicate robot \"" + a.name + "\"");
+    require(finite(a.position), where + ".x", "must be finite");
+    require(std::isfinite(a.psi), where + ".psi", "must be finite");
+    require(finite(a.x0), where + ".x0", "must be finite");
+    require(finite(a.velocity), where + ".dx", "must be finite");
+  }
+  require(!(arm_names.count("") && arm_names.size() > 1), "robots",
+          "a robot named \"\" (single arm) cannot be combined with left/right robots");
+
+  static const std::set<std::string> reserved = {"x",  "psi", "dx", "x0", "t",  "np",
+                                                 "ca", "pi",  "abs"};
+  std::set<std::string> object_names;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+    const auto& o = scene.objects[i];
+    const std::string where = "objects[" + std::to_string(i) + "]";
+    require(is_identifier(o.name), where + ".name",
+            "must be an identifier (letters, digits, '_'), found \"" + o.name + "\"");
+    bool clashes = reserved.count(o.name) > 0;
+    for (const auto& arm : arm_names)
+      for (const char* base : {"x", "psi", "dx", "x0"})
+        if (o.name == std::string(base) + arm_suffix(arm)) clashes = true;
+    require(!clashes, where + ".name", "\"" + o.name + "\" is a reserved name of the dialect");
+    require(object_names.insert(o.name).second, where + ".name",
+            "duplicate object \"" + o.name + "\"");
+    require(finite(o.position), where + ".position", "must be finite");
+    require(std::isfinite(o.size) && o.size > 0.0, where + ".size",
+            "must be > 0, found " + std::to_string(o.size));
+    require(std::isfinite(o.psi), where + ".psi", "must be finite");
+    const double qn = o.orientation.norm();
+    require(o.orientation.allFinite() && std::abs(qn - 1.0) < 1e-3, where + ".orientation",
+            "must be a unit quaternion [qx, qy, qz, qw]");
+  }
+}
+
+}  // namespace narrate

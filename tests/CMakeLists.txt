@@ -1,0 +1,14 @@
+# GoogleTest suites (ctest runs each test case on its own) and benchmarks.
+function(narrate_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE GTest::gtest_main GTest::gmock narrate_warnings)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 30)
+endfunction()
+
+narrate_test(test_symbolic symbolic/test_graph.cpp symbolic/test_tape.cpp)
+target_link_libraries(test_symbolic PRIVATE narrate_symbolic)
+
+narrate_test(test_dialect dialect/test_parser.cpp dialect/test_errors.cpp
+             dialect/test_derivatives.cpp dialect/test_od_answer.cpp dialect/test_scene.cpp)
+target_link_libraries(test_dialect PRIVATE narrate_dialect)
+target_compile_definitions(test_dialect PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
