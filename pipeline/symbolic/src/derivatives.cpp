@@ -44,6 +44,10 @@ std::vector<NodeId> Graph::gradient(NodeId f, std::span<const NodeId> wrt) {
         acc(n.b, neg(g));
         break;
       case Op::Mul:
+        if (n.a == n.b) {  // a * a: one contribution, not two equal ones
+          acc(n.a, mul(constant(2.0), mul(g, n.a)));
+          break;
+        }
         acc(n.a, mul(g, n.b));
         acc(n.b, mul(g, n.a));
         break;

@@ -169,34 +169,95 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, NodeId c, double value, bool& 
   auto is = [this](NodeId id, double v) { return is_constant(id, v); };
   auto opof = [this](NodeId id) { return nodes_[id].op; };
   switch (op) {
-    case Op::Add:
+    case Op::Add: {
       if (is(a, 0.0)) return b;
       if (is(b, 0.0)) return a;
       if (opof(b) == Op::Neg) return sub(a, nodes_[b].a);
       if (opof(a) == Op::Neg) return sub(b, nodes_[a].a);
       if (a == b) return mul(constant(2.0), a);
+      // c1 * t + c2 * t -> (c1 + c2) * t (also with c = 1 on either side).
+      auto split = [&](NodeId id, double& coeff) {
+        if (opof(id) == Op::Mul && is_constant(nodes_[id].a)) {
+          coeff = nodes_[nodes_[id].a].value;
+          return nodes_[id].b;
+        }
+        coeff = 1.0;
+        return id;
+      };
+      double ca = 1.0, cb = 1.0;
+      const NodeId ta = split(a, ca), tb = split(b, cb);
+      if (ta == tb && !is_constant(ta)) return mul(constant(ca + cb), ta);
       if (a > b) return add(b, a);
       break;
+    }
     case Op::Sub:
       if (is(b, 0.0)) return a;
       if (is(a, 0.0)) return neg(b);
       if (a == b) return constant(0.0);
       if (opof(b) == Op::Neg) return add(a, nodes_[b].a);
       break;
-    case Op::Mul:
+    case Op::Mul: {
       if (is(a, 0.0) || is(b, 0.0)) return constant(0.0);
       if (is(a, 1.0)) return b;
       if (is(b, 1.0)) return a;
       if (is_constant(b) && !is_constant(a)) return mul(b, a);
       if (is(a, -1.0)) return neg(b);
-      if (is_constant(a) && opof(b) == Op::Mul && is_constant(nodes_[b].a))
-        return mul(constant(nodes_[a].value * nodes_[nodes_[b].a].value), nodes_[b].b);
-      if (opof(a) == Op::Neg && opof(b) == Op::Neg) return mul(nodes_[a].a, nodes_[b].a);
-      if (opof(a) == Op::Neg) return neg(mul(nodes_[a].a, b));
-      if (opof(b) == Op::Neg) return neg(mul(a, nodes_[b].a));
       if (a == b && opof(a) == Op::Sqrt && nodes_[nodes_[a].a].nonneg) return nodes_[a].a;
+      const bool nested = opof(a) == Op::Mul || opof(b) == Op::Mul || opof(a) == Op::Neg ||
+                          opof(b) == Op::Neg;
+      if (nested) {
+        // Canonical product: constant coefficient times a left-deep chain of the other factors
+        // sorted by id, latest first. Equal products then share one node, and the factors
+        // common to many derivative terms (1/norm, multipliers) form shared prefixes.
+        double coeff = 1.0;
+        std::vector<NodeId> factors;
+        bool flat = true;
+        std::vector<NodeId> stack = {a, b};
+        while (!stack.empty() && flat) {
+          const NodeId f = stack.back();
+          stack.pop_back();
+          const Node& nf = nodes_[f];
+          if (nf.op == Op::Const) coeff *= nf.value;
+          else if (nf.op == Op::Neg) { coeff = -coeff; stack.push_back(nf.a); }
+          else if (nf.op == Op::Mul) { stack.push_back(nf.a); stack.push_back(nf.b); }
+          else factors.push_back(f);
+          flat = factors.size() + stack.size() <= 16;
+        }
+        if (flat) {
+          if (coeff == 0.0 || factors.empty()) return constant(coeff);
+          std::sort(factors.begin(), factors.end(), std::greater<>());
+          // sqrt(s) * sqrt(s) -> s for s >= 0, wherever the pair sits in the product.
+          for (bool changed = true; changed;) {
+            changed = false;
+            for (std::size_t i = 0; i + 1 < factors.size(); ++i)
+              if (factors[i] == factors[i + 1] && opof(factors[i]) == Op::Sqrt &&
+                  nodes_[nodes_[factors[i]].a].nonneg) {
+                const NodeId inner = nodes_[factors[i]].a;
+                factors.erase(factors.begin() + static_cast<long>(i), factors.begin() + static_cast<long>(i) + 2);
+                if (opof(inner) == Op::Mul) {
+                  factors.push_back(inner);  // keep it as one factor; fine for canonical form
+                } else if (opof(inner) == Op::Const) {
+                  coeff *= nodes_[inner].value;
+                } else {
+                  factors.push_back(inner);
+                }
+                std::sort(factors.begin(), factors.end(), std::greater<>());
+                changed = true;
+                break;
+              }
+          }
+          if (factors.empty()) return constant(coeff);
+          NodeId chain = factors[0];
+          for (std::size_t i = 1; i < factors.size(); ++i)
+            chain = intern(Op::Mul, std::min(chain, factors[i]), std::max(chain, factors[i]), kNoNode, 0.0);
+          if (coeff == 1.0) return chain;
+          if (coeff == -1.0) return intern(Op::Neg, chain, kNoNode, kNoNode, 0.0);
+          return intern(Op::Mul, constant(coeff), chain, kNoNode, 0.0);
+        }
+      }
       if (!is_constant(a) && a > b) return mul(b, a);
       break;
+    }
     case Op::Div:
       if (is(a, 0.0)) return constant(0.0);
       if (is(b, 1.0)) return a;
@@ -205,6 +266,9 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, NodeId c, double value, bool& 
     case Op::DivSafe:
       if (is(a, 0.0) || is(b, 0.0)) return constant(0.0);
       if (is_constant(b)) return mul(constant(1.0 / nodes_[b].value), a);
+      // One reciprocal per denominator, shared by every numerator (derivatives of a norm
+      // divide many terms by the same norm).
+      if (!is(a, 1.0)) return mul(a, div_safe(constant(1.0), b));
       break;
     case Op::Neg:
       if (opof(a) == Op::Neg) return nodes_[a].a;

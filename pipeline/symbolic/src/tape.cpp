@@ -6,6 +6,11 @@
 
 namespace narrate::symbolic {
 
+// o[i] = expr for every lane, in blocks of four lanes.
+// (Results never alias operands: see the slot allocation above.)
+#define NARRATE_LANES(expr)              \
+  _Pragma("GCC ivdep") for (std::size_t i = 0; i < lanes; ++i) o[i] = (expr)
+
 Tape::Tape(const Graph& graph, std::span<const NodeId> outputs, std::uint32_t num_inputs)
     : num_inputs_(num_inputs) {
   const auto mark = graph.reachable(outputs);
@@ -78,7 +83,10 @@ Tape::Tape(const Graph& graph, std::span<const NodeId> outputs, std::uint32_t nu
   for (NodeId out : outputs) output_slots_.push_back(slot[out]);
 }
 
-void Tape::run(double* ws, std::size_t lanes) const {
+// Lanes come in blocks of four (the Evaluator pads), so every loop is whole vectors with no
+// remainder; the AVX2 clone is picked at load time where the CPU has it.
+__attribute__((target_clones("avx2", "default"))) void Tape::run(double* ws,
+                                                                 std::size_t lanes) const {
   for (const Instruction& ins : code_) {
     double* __restrict o = ws + static_cast<std::size_t>(ins.out) * lanes;
     const double* __restrict a = ws + static_cast<std::size_t>(ins.a) * lanes;
@@ -90,93 +98,92 @@ void Tape::run(double* ws, std::size_t lanes) const {
       case Op::Input:
         break;
       case Op::Add:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] + b[l];
+        NARRATE_LANES(a[i] + b[i]);
         break;
       case Op::Sub:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] - b[l];
+        NARRATE_LANES(a[i] - b[i]);
         break;
       case Op::Mul:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] * b[l];
+        NARRATE_LANES(a[i] * b[i]);
         break;
       case Op::Div:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] / b[l];
+        NARRATE_LANES(a[i] / b[i]);
         break;
       case Op::DivSafe:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = b[l] == 0.0 ? 0.0 : a[l] / b[l];
+        NARRATE_LANES(b[i] == 0.0 ? 0.0 : a[i] / b[i]);
         break;
       case Op::Neg:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = -a[l];
+        NARRATE_LANES(-a[i]);
         break;
       case Op::PowC:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::pow(a[l], v);
+        NARRATE_LANES(std::pow(a[i], v));
         break;
       case Op::Pow:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::pow(a[l], b[l]);
+        NARRATE_LANES(std::pow(a[i], b[i]));
         break;
       case Op::Sqrt:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::sqrt(a[l]);
+        NARRATE_LANES(std::sqrt(a[i]));
         break;
       case Op::Exp:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::exp(a[l]);
+        NARRATE_LANES(std::exp(a[i]));
         break;
       case Op::Log:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::log(a[l]);
+        NARRATE_LANES(std::log(a[i]));
         break;
       case Op::Sin:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::sin(a[l]);
+        NARRATE_LANES(std::sin(a[i]));
         break;
       case Op::Cos:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::cos(a[l]);
+        NARRATE_LANES(std::cos(a[i]));
         break;
       case Op::Tan:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::tan(a[l]);
+        NARRATE_LANES(std::tan(a[i]));
         break;
       case Op::Atan2:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::atan2(a[l], b[l]);
+        NARRATE_LANES(std::atan2(a[i], b[i]));
         break;
       case Op::Abs:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = std::fabs(a[l]);
+        NARRATE_LANES(std::fabs(a[i]));
         break;
       case Op::Sign:
-        for (std::size_t l = 0; l < lanes; ++l)
-          o[l] = static_cast<double>((a[l] > 0.0) - (a[l] < 0.0));
+        NARRATE_LANES(static_cast<double>((a[i] > 0.0) - (a[i] < 0.0)));
         break;
       case Op::Max:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] >= b[l] ? a[l] : b[l];
+        NARRATE_LANES(a[i] >= b[i] ? a[i] : b[i]);
         break;
       case Op::Min:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] <= b[l] ? a[l] : b[l];
+        NARRATE_LANES(a[i] <= b[i] ? a[i] : b[i]);
         break;
       case Op::Lt:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] < b[l] ? 1.0 : 0.0;
+        NARRATE_LANES(a[i] < b[i] ? 1.0 : 0.0);
         break;
       case Op::Le:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] <= b[l] ? 1.0 : 0.0;
+        NARRATE_LANES(a[i] <= b[i] ? 1.0 : 0.0);
         break;
       case Op::Gt:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] > b[l] ? 1.0 : 0.0;
+        NARRATE_LANES(a[i] > b[i] ? 1.0 : 0.0);
         break;
       case Op::Ge:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] >= b[l] ? 1.0 : 0.0;
+        NARRATE_LANES(a[i] >= b[i] ? 1.0 : 0.0);
         break;
       case Op::Eq:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] == b[l] ? 1.0 : 0.0;
+        NARRATE_LANES(a[i] == b[i] ? 1.0 : 0.0);
         break;
       case Op::Ne:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] != b[l] ? 1.0 : 0.0;
+        NARRATE_LANES(a[i] != b[i] ? 1.0 : 0.0);
         break;
       case Op::IfElse:
-        for (std::size_t l = 0; l < lanes; ++l) o[l] = a[l] != 0.0 ? b[l] : c[l];
+        NARRATE_LANES(a[i] != 0.0 ? b[i] : c[i]);
         break;
     }
   }
 }
 
 Evaluator::Evaluator(std::shared_ptr<const Tape> tape, std::size_t lanes)
-    : tape_(std::move(tape)), lanes_(lanes) {
-  work_.assign(static_cast<std::size_t>(tape_->num_slots()) * lanes_, 0.0);
+    : tape_(std::move(tape)), lanes_(lanes), stride_((lanes + 3) / 4 * 4) {
+  work_.assign(static_cast<std::size_t>(tape_->num_slots()) * stride_, 0.0);
   for (const auto& [slot, value] : tape_->constants())
-    for (std::size_t l = 0; l < lanes_; ++l) work_[static_cast<std::size_t>(slot) * lanes_ + l] = value;
+    for (std::size_t l = 0; l < stride_; ++l) work_[static_cast<std::size_t>(slot) * stride_ + l] = value;
 }
 
 }  // namespace narrate::symbolic

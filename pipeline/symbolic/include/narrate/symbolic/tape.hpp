@@ -32,8 +32,10 @@ class Tape {
   std::size_t num_instructions() const { return code_.size(); }
   std::uint32_t output_slot(std::uint32_t k) const { return output_slots_[k]; }
   const std::vector<std::pair<std::uint32_t, double>>& constants() const { return constants_; }
+  const std::vector<Instruction>& code() const { return code_; }
 
-  /// Runs the program on a workspace of num_slots() * lanes doubles (slot-major).
+  /// Runs the program on a workspace of num_slots() * lanes doubles (slot-major); lanes must
+  /// be a multiple of 4 (Evaluator pads).
   void run(double* workspace, std::size_t lanes) const;
 
  private:
@@ -51,19 +53,22 @@ class Evaluator {
   Evaluator(std::shared_ptr<const Tape> tape, std::size_t lanes);
 
   std::size_t lanes() const { return lanes_; }
+  /// Doubles between one slot's lanes and the next slot's (lanes rounded up to 4).
+  std::size_t stride() const { return stride_; }
   const Tape& tape() const { return *tape_; }
   bool valid() const { return tape_ != nullptr; }
   /// Lane array of input i (write before run()).
-  double* input(std::uint32_t i) { return &work_[static_cast<std::size_t>(i) * lanes_]; }
+  double* input(std::uint32_t i) { return &work_[static_cast<std::size_t>(i) * stride_]; }
   /// Lane array of output k (read after run()).
   const double* output(std::uint32_t k) const {
-    return &work_[static_cast<std::size_t>(tape_->output_slot(k)) * lanes_];
+    return &work_[static_cast<std::size_t>(tape_->output_slot(k)) * stride_];
   }
-  void run() { tape_->run(work_.data(), lanes_); }
+  void run() { tape_->run(work_.data(), stride_); }
 
  private:
   std::shared_ptr<const Tape> tape_;
   std::size_t lanes_ = 0;
+  std::size_t stride_ = 0;
   std::vector<double> work_;
 };
 
