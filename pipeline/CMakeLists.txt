@@ -2,4 +2,5 @@
 add_subdirectory(core)
 add_subdirectory(symbolic)
 add_subdirectory(dialect)
-#add_subdirectory(mpc)
+add_subdirectory(kkt)
+add_subdirectory(mpc)
