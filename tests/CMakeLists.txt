@@ -12,3 +12,11 @@ narrate_test(test_dialect dialect/test_parser.cpp dialect/test_errors.cpp
              dialect/test_derivatives.cpp dialect/test_od_answer.cpp dialect/test_scene.cpp)
 target_link_libraries(test_dialect PRIVATE narrate_dialect)
 target_compile_definitions(test_dialect PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Benchmarks print figures (never timed unit tests): make bench
+add_executable(narrate_bench_mpc bench/bench_mpc.cpp)
+target_include_directories(narrate_bench_mpc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(narrate_bench_mpc PRIVATE narrate_mpc benchmark::benchmark narrate_warnings)
+
+narrate_test(test_kkt kkt/test_sparse_ldl.cpp)
+target_link_libraries(test_kkt PRIVATE narrate_kkt Eigen3::Eigen)

@@ -1,0 +1,91 @@
+#pragma once
+// The `narrate` command line: a registry of subcommands, a small typed argument parser, and the
+// exit-code contract (0 ok, 1 task failed, 2 bad input).
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace narrate::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitTaskFailed = 1;
+inline constexpr int kExitBadInput = 2;
+
+/// Bad command-line usage; the message is printed with the command's usage (exit code 2).
+struct UsageError {
+  std::string message;
+};
+
+/// Parses one subcommand's arguments: positionals, `--name VALUE` / `--name=VALUE`, flags.
+class ArgParser {
+ public:
+  ArgParser(std::string command, std::string summary);
+
+  void positional(const std::string& name, const std::string& help, std::string* out,
+                  bool required = true);
+  void option(const std::string& name, const std::string& metavar, const std::string& help,
+              std::string* out);
+  void option(const std::string& name, const std::string& metavar, const std::string& help,
+              int* out);
+  void option(const std::string& name, const std::string& metavar, const std::string& help,
+              double* out);
+  /// An option that may be given several times; each value is appended.
+  void repeated(const std::string& name, const std::string& metavar, const std::string& help,
+                std::vector<std::string>* out);
+  void flag(const std::string& name, const std::string& help, bool* out);
+  /// Marks an option as required (checked by parse()).
+  void require(const std::string& name);
+
+  /// Returns false when --help was printed (the caller exits 0); throws UsageError.
+  bool parse(const std::vector<std::string>& args);
+  std::string usage() const;
+  bool given(const std::string& name) const;
+
+ private:
+  struct Spec {
+    std::string name, metavar, help;
+    std::function<void(const std::string&)> set;
+    bool is_flag = false;
+    bool required = false;
+    bool seen = false;
+  };
+  struct Positional {
+    std::string name, help;
+    std::string* out;
+    bool required;
+  };
+  Spec* find(const std::string& name);
+
+  std::string command_, summary_;
+  std::vector<Spec> options_;
+  std::vector<Positional> positionals_;
+};
+
+/// A subcommand: `words` like {"od", "check"}; `run` gets the arguments after the words.
+struct Command {
+  std::vector<std::string> words;
+  std::string summary;
+  std::function<int(const std::vector<std::string>&)> run;
+};
+
+/// All subcommands of the binary.
+class Registry {
+ public:
+  void add(Command command) { commands_.push_back(std::move(command)); }
+  const std::vector<Command>& commands() const { return commands_; }
+
+ private:
+  std::vector<Command> commands_;
+};
+
+// Each group registers its commands (one file per group).
+void register_general_commands(Registry& registry);
+void register_od_commands(Registry& registry);
+void register_mpc_commands(Registry& registry);
+
+/// Prints JSON-ready numbers: non-finite values become null.
+std::string json_number(double v);
+
+}  // namespace narrate::cli
