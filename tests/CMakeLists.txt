@@ -20,3 +20,19 @@ target_link_libraries(narrate_bench_mpc PRIVATE narrate_mpc benchmark::benchmark
 
 narrate_test(test_kkt kkt/test_sparse_ldl.cpp)
 target_link_libraries(test_kkt PRIVATE narrate_kkt Eigen3::Eigen)
+
+narrate_test(test_idl idl/test_cdr_roundtrip.cpp)
+target_link_libraries(test_idl PRIVATE narrate_msgs)
+
+narrate_test(test_mpc mpc/test_trajectory_generator.cpp)
+target_include_directories(test_mpc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_mpc PRIVATE narrate_mpc)
+
+narrate_test(test_cli cli/test_cli.cpp)
+target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
+                                            FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+add_dependencies(test_cli narrate)
+
+narrate_test(test_perception perception/test_point_cloud.cpp)
+target_link_libraries(test_perception PRIVATE narrate_perception)

@@ -3,6 +3,8 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cstdio>
+#include <limits>
 #include <iostream>
 #include <nlohmann/json.hpp>
 
@@ -117,10 +119,100 @@ int mpc_solve(const std::vector<std::string>& args) {
   return holds == steps ? kExitTaskFailed : kExitOk;
 }
 
+// The demo's embedded defaults: the benchmark scene (a) and its OD answer.
+constexpr const char* kDemoScene = R"J({"t": 0.0,
+ "robots": [{"name": "", "x": [0.33, 0.17, 0.03], "psi": 0.0}],
+ "objects": [{"name": "blue_cube", "position": [0.5, 0.0, 0.02], "size": 0.04},
+             {"name": "red_cube", "position": [0.42, 0.08, 0.02], "size": 0.04},
+             {"name": "green_cube", "position": [0.56, -0.09, 0.02], "size": 0.04},
+             {"name": "orange_cube", "position": [0.4, -0.07, 0.02], "size": 0.04}]})J";
+constexpr const char* kDemoOd = R"J({"objective": "ca.norm_2(x - (blue_cube.position + np.array([0, 0, blue_cube.size])))**2",
+ "equality_constraints": [],
+ "inequality_constraints": ["blue_cube.size - ca.norm_2(x - blue_cube.position)",
+                            "1.5 * red_cube.size - ca.norm_2(x - red_cube.position)",
+                            "1.5 * green_cube.size - ca.norm_2(x - green_cube.position)",
+                            "1.5 * orange_cube.size - ca.norm_2(x - orange_cube.position)"]})J";
+
+// Largest stage inequality (<= 0 means every constraint holds) at the scene's current state.
+double worst_inequality(const mpc::StageProgram& p, const SceneState& s) {
+  symbolic::Evaluator ev(p.values(), 1);
+  std::vector<double> in(p.layout().size());
+  p.layout().fill(s, in);
+  for (std::uint32_t i = 0; i < in.size(); ++i) ev.input(i)[0] = in[i];
+  for (int v = 0; v < static_cast<int>(p.variables().size()); ++v) {
+    const auto& lv = p.variables()[v];
+    const ArmState& arm = s.arms[lv.arm];
+    ev.input(p.variable_input(v))[0] = lv.component < 3 ? arm.position[lv.component] : arm.psi;
+  }
+  ev.run();
+  double worst = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < p.num_inequalities(); ++i)
+    worst = std::max(worst, ev.output(static_cast<std::uint32_t>(1 + p.num_equalities() + i))[0]);
+  return worst;
+}
+
+int mpc_demo(const std::vector<std::string>& args) {
+  int steps = 30;
+  ArgParser p("mpc demo",
+              "The Trajectory Generator on its own: one arm moves above the blue cube around the\n"
+              "other cubes on the point-mass model, from an embedded scene and OD answer.\n"
+              "Exit 0 when the gripper ends within 5 mm of the target with every constraint held.");
+  p.option("--steps", "K", "receding-horizon steps (default 30)", &steps);
+  if (!p.parse(args)) return kExitOk;
+  if (steps < 1 || steps > 10000) throw UsageError{"--steps must be in 1..10000"};
+
+  SceneState scene = parse_scene_json(kDemoScene, "demo scene");
+  const auto answer = dialect::parse_od_answer(kDemoOd);
+  const auto formulation = dialect::compile(answer, dialect::Environment::from_scene(scene));
+  mpc::TrajectoryGenerator tg;
+  tg.set_formulation(formulation, {""});
+  const Vec3 target = scene.object("blue_cube")->position + Vec3(0, 0, 0.04);
+
+  std::cout << "NARRATE Trajectory Generator demo (paper eq. 9 point-mass model; N = "
+            << tg.options().horizon << ", dt = " << tg.options().dt << " s)\n"
+            << "sub-task: move above the blue cube avoiding the other cubes\n"
+            << "  objective: " << answer.objective << "\n";
+  for (const auto& c : answer.inequality_constraints) std::cout << "  subject to: " << c << " <= 0\n";
+  std::cout << "  -> " << tg.program().num_inequalities()
+            << " scalar inequalities per stage (collision-style ones at "
+            << tg.options().gripper_points.size() << " gripper points)\n";
+
+  std::vector<double> times;
+  int holds = 0;
+  double worst = -std::numeric_limits<double>::infinity();
+  char line[256];
+  for (int k = 0; k < steps; ++k) {
+    const auto sol = tg.solve(scene);
+    times.push_back(sol.solve_time_s);
+    holds += sol.hold ? 1 : 0;
+    mpc::step_point_mass(scene, sol.arms, tg.options().dt);
+    const double w = worst_inequality(tg.program(), scene);
+    worst = std::max(worst, w);
+    const Vec3& x = scene.arms[0].position;
+    if (k % 5 == 4 || k == steps - 1) {
+      std::snprintf(line, sizeof line,
+                    "t=%5.2f s  x=(%.3f, %.3f, %.3f)  J=%.5f  %2d it  %5.2f ms  %s\n", scene.t,
+                    x.x(), x.y(), x.z(), sol.objective, sol.iterations, sol.solve_time_s * 1e3,
+                    sol.hold ? "HOLD" : (w > 1e-4 ? "VIOLATION" : "constraints hold"));
+      std::cout << line;
+    }
+  }
+  const double error = (scene.arms[0].position - target).norm();
+  const bool ok = error <= 0.005 && worst <= 1e-4 && holds == 0;
+  std::snprintf(line, sizeof line,
+                "%s: gripper %.1f mm from the target after %.2f s; largest constraint value %.2e "
+                "(<= 0 holds); solve time median %.2f ms, p99 %.2f ms; %d holds\n",
+                ok ? "success" : "FAILED", error * 1e3, scene.t, worst,
+                percentile(times, 0.5) * 1e3, percentile(times, 0.99) * 1e3, holds);
+  std::cout << line;
+  return ok ? kExitOk : kExitTaskFailed;
+}
+
 }  // namespace
 
 void register_mpc_commands(Registry& registry) {
   registry.add({{"mpc", "solve"}, "run K receding-horizon MPC steps on the point-mass model", mpc_solve});
+  registry.add({{"mpc", "demo"}, "the MPC alone: one arm above the blue cube around the others", mpc_demo});
 }
 
 }  // namespace narrate::cli

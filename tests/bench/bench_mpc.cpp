@@ -19,8 +19,8 @@ namespace {
 using namespace narrate;
 
 struct LoopStats {
-  std::vector<double> all, warm, cold;
-  int holds = 0, steps = 0;
+  std::vector<double> all, warm, cold, iterating;  // iterating: solves that took >= 1 iteration
+  int holds = 0, steps = 0, moving = 0;  // moving: some arm commanded faster than 1 mm/s
   double iterations = 0.0;
 };
 
@@ -43,6 +43,10 @@ LoopStats closed_loop(MakeScene make_scene, const dialect::OdAnswer& answer, int
       const auto sol = tg.solve(scene);
       st.all.push_back(sol.solve_time_s);
       (k == 0 ? st.cold : st.warm).push_back(sol.solve_time_s);
+      if (sol.iterations > 0) st.iterating.push_back(sol.solve_time_s);
+      bool moves = false;
+      for (const auto& arm : sol.arms) moves = moves || arm.velocities[0].norm() > 1e-3;
+      st.moving += moves ? 1 : 0;
       st.holds += sol.hold ? 1 : 0;
       st.iterations += sol.iterations;
       ++st.steps;
@@ -54,12 +58,17 @@ LoopStats closed_loop(MakeScene make_scene, const dialect::OdAnswer& answer, int
 }
 
 void print_loop(const char* name, const LoopStats& s, double target_ms) {
-  std::printf("%-44s median %6.3f ms  p99 %6.3f ms  max %6.3f ms  warm median %6.3f ms  "
-              "cold median %6.3f ms  iterations %.2f  holds %d/%d  (target median <= %.0f ms: %s)\n",
-              name, quantile(s.all, 0.5) * 1e3, quantile(s.all, 0.99) * 1e3,
-              quantile(s.all, 1.0) * 1e3, quantile(s.warm, 0.5) * 1e3,
-              quantile(s.cold, 0.5) * 1e3, s.iterations, s.holds, s.steps, target_ms,
-              quantile(s.all, 0.5) * 1e3 <= target_ms ? "met" : "NOT met");
+  std::printf("%s\n  all %d steps (%d with the arms moving): median %.3f ms, p99 %.3f ms, max %.3f ms, mean iterations %.2f, "
+              "holds %d (target median <= %.0f ms: %s)\n"
+              "  warm-started: median %.3f ms, p99 %.3f ms | cold (first of each episode): "
+              "median %.3f ms\n"
+              "  the %zu solves that needed >= 1 iteration: median %.3f ms, p99 %.3f ms\n",
+              name, s.steps, s.moving, quantile(s.all, 0.5) * 1e3, quantile(s.all, 0.99) * 1e3,
+              quantile(s.all, 1.0) * 1e3, s.iterations, s.holds, target_ms,
+              quantile(s.all, 0.5) * 1e3 <= target_ms ? "met" : "NOT met",
+              quantile(s.warm, 0.5) * 1e3, quantile(s.warm, 0.99) * 1e3,
+              quantile(s.cold, 0.5) * 1e3, s.iterating.size(), quantile(s.iterating, 0.5) * 1e3,
+              quantile(s.iterating, 0.99) * 1e3);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -124,12 +133,12 @@ struct HandWritten {
     const auto* blue = s.object("blue_cube");
     target[0] = blue->position.x();
     target[1] = blue->position.y();
-    target[2] = blue->position.z() + 0.1;
+    target[2] = blue->position.z() + blue->size;
     const char* names[4] = {"blue_cube", "red_cube", "green_cube", "orange_cube"};
     for (int i = 0; i < 4; ++i) {
       const auto* o = s.object(names[i]);
       for (int c = 0; c < 3; ++c) centre[i][c] = o->position[c];
-      radius[i] = o->size;
+      radius[i] = (i == 0 ? 1.0 : 1.5) * o->size;
     }
     for (int j = 0; j < 3; ++j)
       for (int c = 0; c < 3; ++c) points[j][c] = fx_.options.gripper_points[j][c];
@@ -244,7 +253,7 @@ double median_ns(F&& f, int reps = 301, int inner = 200) {
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   std::printf("Trajectory Generator: N = 15, dt = 0.05 s, 40 episodes x 25 receding-horizon steps "
-              "(the arm moves in every step; each episode starts cold)\n");
+              "(each episode starts cold)\n");
   const auto a = closed_loop(scenarios::cubes, scenarios::above_blue_avoiding_cubes(), 40, 25);
   print_loop("(a) one arm, 4 collision constraints x 3 pts", a, 2.0);
   const auto b = closed_loop(scenarios::pan, scenarios::both_grippers_to_handles_keeping_distance(), 40, 25);

@@ -12,16 +12,13 @@
 
 namespace narrate::scenarios {
 
-/// Four 0.04 m cubes; the arm starts low, on the far side of the others.
+/// Four 0.04 m cubes; the arm starts low behind one of the other cubes, so the straight way to
+/// the blue cube runs through it and the collision constraints must bend the path.
 inline SceneState cubes(unsigned seed) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> angle(-2.4, 2.4), height(0.03, 0.07), radius(0.17, 0.24);
+  std::uniform_real_distribution<double> jitter(-0.015, 0.015), behind(0.11, 0.15),
+      height(0.025, 0.04);
   SceneState s;
-  ArmState arm;
-  const double a = angle(rng), r = radius(rng);
-  arm.position = {0.5 - r * std::cos(a), r * std::sin(a), height(rng)};
-  arm.x0 = arm.position;
-  s.arms.push_back(arm);
   auto cube = [&](const char* name, double x, double y) {
     ObjectState o;
     o.name = name;
@@ -33,17 +30,25 @@ inline SceneState cubes(unsigned seed) {
   cube("red_cube", 0.42, 0.08);
   cube("green_cube", 0.56, -0.09);
   cube("orange_cube", 0.40, -0.07);
+  const Vec3 blue = s.objects[0].position;
+  const Vec3 obstacle = s.objects[1 + seed % 3].position;
+  const Vec3 dir = (obstacle - blue).normalized();
+  ArmState arm;
+  arm.position = obstacle + dir * behind(rng) + Vec3(jitter(rng), jitter(rng), 0.0);
+  arm.position.z() = height(rng);
+  arm.x0 = arm.position;
+  s.arms.push_back(arm);
   return s;
 }
 
 inline dialect::OdAnswer above_blue_avoiding_cubes() {
   dialect::OdAnswer a;
-  a.objective = "ca.norm_2(x - (blue_cube.position + np.array([0, 0, 0.1])))**2";
+  a.objective = "ca.norm_2(x - (blue_cube.position + np.array([0, 0, blue_cube.size])))**2";
   a.inequality_constraints = {
       "blue_cube.size - ca.norm_2(x - blue_cube.position)",
-      "red_cube.size - ca.norm_2(x - red_cube.position)",
-      "green_cube.size - ca.norm_2(x - green_cube.position)",
-      "orange_cube.size - ca.norm_2(x - orange_cube.position)"};
+      "1.5 * red_cube.size - ca.norm_2(x - red_cube.position)",
+      "1.5 * green_cube.size - ca.norm_2(x - green_cube.position)",
+      "1.5 * orange_cube.size - ca.norm_2(x - orange_cube.position)"};
   return a;
 }
 
