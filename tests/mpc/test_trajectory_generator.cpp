@@ -256,6 +256,13 @@ TEST(TrajectoryGenerator, RejectsBadOptions) {
   MpcOptions solver;
   solver.linear_solver = "magic";
   EXPECT_THROW(TrajectoryGenerator{solver}, std::invalid_argument);
+  MpcOptions extra;
+  extra.solver_options = {{"no_such_option", "1"}};
+  EXPECT_THROW(TrajectoryGenerator{extra}, std::invalid_argument);
+  extra.solver_options = {{"max_iter", "-3"}};
+  EXPECT_THROW(TrajectoryGenerator{extra}, std::invalid_argument);
+  extra.solver_options = {{"max_iter", "50"}, {"tol", "1e-7"}, {"mu_strategy", "monotone"}};
+  EXPECT_NO_THROW(TrajectoryGenerator{extra});
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include <IpIpoptApplication.hpp>
 
 #include <chrono>
+#include <cstdlib>
 #include <cmath>
 #include <stdexcept>
 
@@ -61,10 +62,28 @@ struct TrajectoryGenerator::Impl {
     opt->SetIntegerValue("max_iter", options.max_iterations);
     // No max_cpu_time: in Ipopt 3.11 it counts from the first solve, not from each
     // ReOptimizeTNLP; the per-solve wall-clock limit is HorizonNlp's deadline.
-    opt->SetStringValue("mu_strategy", "monotone");
+    // Adaptive barrier updates: fewer iterations than monotone both cold (14 vs 16 on the
+    // benchmark) and warm (0.9 vs 1.9 per step), at equal or lower cost J.
+    opt->SetStringValue("mu_strategy", "adaptive");
     opt->SetNumericValue("warm_start_bound_push", 1e-9);
     opt->SetNumericValue("warm_start_slack_bound_push", 1e-9);
     opt->SetNumericValue("warm_start_mult_bound_push", 1e-9);
+    for (const auto& [name, value] : options.solver_options) {
+      char* end = nullptr;
+      const long as_int = std::strtol(value.c_str(), &end, 10);
+      bool ok;
+      if (!value.empty() && *end == '\0') {
+        ok = opt->SetIntegerValue(name, static_cast<Ipopt::Index>(as_int)) ||
+             opt->SetNumericValue(name, static_cast<double>(as_int));
+      } else {
+        const double as_double = std::strtod(value.c_str(), &end);
+        ok = (!value.empty() && *end == '\0') ? opt->SetNumericValue(name, as_double)
+                                              : opt->SetStringValue(name, value);
+      }
+      if (!ok)
+        throw std::invalid_argument("Ipopt option " + name + " = " + value +
+                                    " is unknown or out of range");
+    }
     // Initialize("") : never read an ipopt.opt lying in the working directory.
     if (app->Initialize("") != Ipopt::Solve_Succeeded)
       throw std::runtime_error("Ipopt failed to initialize");
@@ -187,7 +206,6 @@ MpcSolution TrajectoryGenerator::solve(const SceneState& scene) {
   }
   auto opt = m.app->Options();
   opt->SetStringValue("warm_start_init_point", warm ? "yes" : "no");
-  opt->SetNumericValue("mu_init", warm ? m.options.warm_mu_init : m.options.mu_init);
   // Same NLP object, same structure: the linear solver keeps its analysis (and our LDL^T its
   // order) from the previous solve.
   opt->SetStringValue("warm_start_same_structure", m.optimized_once ? "yes" : "no");

@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "narrate/core/scene.hpp"
@@ -37,10 +38,11 @@ struct MpcOptions {
   double constraint_tolerance = 1e-5;
   int max_iterations = 200;
   double max_solve_time_s = 0.5;
-  double mu_init = 1e-2;
-  double warm_mu_init = 1e-5;
   bool warm_start = true;
   int solver_print_level = 0;  ///< Ipopt's print_level (0 silent .. 12), for diagnosis
+  /// Further Ipopt options, applied last ("name", "value"); numbers are detected. An unknown
+  /// option or a bad value is an std::invalid_argument from the constructor.
+  std::vector<std::pair<std::string, std::string>> solver_options;
 };
 
 /// Outcome of one solve.
