@@ -11,10 +11,15 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # optimization core
   coinor-libipopt-dev libeigen3-dev
+  # URDF parsing (simulator now, trajectory tracker later)
+  liburdfdom-dev
   # infrastructure: logging, JSON
   libspdlog-dev nlohmann-json3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
+  # simulator: Bullet (double precision), tinyxml2 (URDF line numbers), OpenCV + contrib aruco
+  # (markers, PNG), ffmpeg (mp4)
+  libbullet-dev libbullet-extras-dev libtinyxml2-dev libopencv-dev libopencv-contrib-dev ffmpeg
 )
 
 missing=()

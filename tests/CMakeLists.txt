@@ -2,6 +2,7 @@
 function(narrate_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE GTest::gtest_main GTest::gmock narrate_warnings)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # shared test helpers
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 30)
 endfunction()
 
@@ -25,7 +26,6 @@ narrate_test(test_idl idl/test_cdr_roundtrip.cpp)
 target_link_libraries(test_idl PRIVATE narrate_msgs)
 
 narrate_test(test_mpc mpc/test_trajectory_generator.cpp)
-target_include_directories(test_mpc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_mpc PRIVATE narrate_mpc)
 
 narrate_test(test_cli cli/test_cli.cpp)
@@ -36,3 +36,19 @@ add_dependencies(test_cli narrate)
 
 narrate_test(test_perception perception/test_point_cloud.cpp)
 target_link_libraries(test_perception PRIVATE narrate_perception)
+
+# Simulator: robots and URDF loading, scenes and judges, grasps, rendering, video. The render
+# test runs OpenCV's ArUco detector on the images.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs aruco)
+narrate_test(test_sim sim/test_robot.cpp sim/test_grasp.cpp sim/test_scenes.cpp
+             sim/test_checkers.cpp sim/test_render.cpp sim/test_video.cpp)
+target_link_libraries(test_sim PRIVATE narrate_sim ${OpenCV_LIBS})
+narrate_test(test_sim_cli sim/test_sim_cli.cpp)
+target_link_libraries(test_sim_cli PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_sim_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
+                                                SIM_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/sim/fixtures")
+add_dependencies(test_sim_cli narrate)
+
+# Simulator figures: narrate_bench_sim prints the real-time factors and the render time.
+add_executable(narrate_bench_sim bench/bench_sim.cpp)
+target_link_libraries(narrate_bench_sim PRIVATE narrate_sim narrate_warnings)

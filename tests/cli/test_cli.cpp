@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "cli/run_cli.hpp"
+
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,37 +12,15 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+namespace narrate {
 namespace {
 
 using ::testing::HasSubstr;
 using nlohmann::json;
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
+using testing::CliRun;
 
-CliRun narrate(const std::string& args) {
-  // One file per call and process: ctest runs test cases in parallel.
-  static int calls = 0;
-  const std::string err_path = ::testing::TempDir() + "narrate_cli_stderr_" +
-                               std::to_string(getpid()) + "_" + std::to_string(++calls) + ".txt";
-  const std::string cmd = std::string(NARRATE_BIN) + " " + args + " 2>" + err_path;
-  CliRun r{};
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, "", "popen failed"};
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  std::ifstream e(err_path);
-  std::stringstream ss;
-  ss << e.rdbuf();
-  r.err = ss.str();
-  std::remove(err_path.c_str());
-  return r;
-}
+CliRun narrate(const std::string& args) { return testing::run_narrate(args); }
 
 std::string fixture(const char* name) { return std::string(FIXTURES) + "/" + name; }
 
@@ -147,3 +127,4 @@ TEST(Cli, MpcSolveRunsRecedingHorizonSteps) {
 }
 
 }  // namespace
+}  // namespace narrate

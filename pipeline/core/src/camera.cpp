@@ -6,14 +6,41 @@
 
 namespace narrate {
 
-PinholeIntrinsics PinholeIntrinsics::from_fov(int width, int height, double horizontal_fov) {
+namespace {
+
+// Square pixels, principal point at the image centre (pixel centres at integer coordinates).
+PinholeIntrinsics centred(int width, int height, double focal, const char* where) {
   PinholeIntrinsics k;
   k.width = width;
   k.height = height;
-  k.fx = k.fy = 0.5 * width / std::tan(0.5 * horizontal_fov);
+  k.fx = k.fy = focal;
   k.cx = 0.5 * (width - 1);
   k.cy = 0.5 * (height - 1);
-  k.validate("from_fov");
+  k.validate(where);
+  return k;
+}
+
+}  // namespace
+
+PinholeIntrinsics PinholeIntrinsics::from_fov(int width, int height, double horizontal_fov) {
+  return centred(width, height, 0.5 * width / std::tan(0.5 * horizontal_fov), "from_fov");
+}
+
+PinholeIntrinsics PinholeIntrinsics::from_vertical_fov(int width, int height, double vertical_fov) {
+  return centred(width, height, 0.5 * height / std::tan(0.5 * vertical_fov), "from_vertical_fov");
+}
+
+PinholeIntrinsics PinholeIntrinsics::scaled(int new_width, int new_height) const {
+  PinholeIntrinsics k = *this;
+  const double sx = static_cast<double>(new_width) / width;
+  const double sy = static_cast<double>(new_height) / height;
+  k.width = new_width;
+  k.height = new_height;
+  k.fx *= sx;
+  k.fy *= sy;
+  // Pixel centres sit at integer coordinates: scale about the image corner, not the origin.
+  k.cx = (cx + 0.5) * sx - 0.5;
+  k.cy = (cy + 0.5) * sy - 0.5;
   return k;
 }
 
@@ -45,6 +72,12 @@ PinholeCamera PinholeCamera::look_at(std::string name, const PinholeIntrinsics& 
   cam.world_from_camera.linear() = r;
   cam.world_from_camera.translation() = eye;
   return cam;
+}
+
+PinholeCamera PinholeCamera::resized(int width, int height) const {
+  PinholeCamera c = *this;
+  c.intrinsics = intrinsics.scaled(width, height);
+  return c;
 }
 
 std::optional<Eigen::Vector2d> PinholeCamera::project(const Eigen::Vector3d& world) const {

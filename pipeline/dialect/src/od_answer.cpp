@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
+#include "narrate/core/json_text.hpp"
 #include "narrate/dialect/diagnostic.hpp"
 #include "narrate/dialect/formulation.hpp"
 
@@ -10,42 +11,6 @@ namespace narrate::dialect {
 namespace {
 
 using nlohmann::json;
-
-// Candidate JSON texts in the order an LLM reply usually holds them: fenced blocks first, then
-// every balanced {...} span.
-std::vector<std::string_view> candidates(std::string_view text) {
-  std::vector<std::string_view> out;
-  for (std::size_t pos = text.find("```"); pos != std::string_view::npos;) {
-    std::size_t start = text.find('\n', pos + 3);
-    if (start == std::string_view::npos) break;
-    const std::size_t end = text.find("```", start);
-    if (end == std::string_view::npos) break;
-    out.push_back(text.substr(start + 1, end - start - 1));
-    pos = text.find("```", end + 3);
-  }
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    if (text[i] != '{') continue;
-    int depth = 0;
-    bool in_string = false, escaped = false;
-    for (std::size_t j = i; j < text.size(); ++j) {
-      const char c = text[j];
-      if (in_string) {
-        if (escaped) escaped = false;
-        else if (c == '\\') escaped = true;
-        else if (c == '"') in_string = false;
-        continue;
-      }
-      if (c == '"') in_string = true;
-      else if (c == '{') ++depth;
-      else if (c == '}' && --depth == 0) {
-        out.push_back(text.substr(i, j - i + 1));
-        i = j;
-        break;
-      }
-    }
-  }
-  return out;
-}
 
 [[noreturn]] void fail(const std::string& field, const std::string& message,
                        const std::string& hint = {}) {
@@ -82,7 +47,7 @@ OdAnswer parse_od_answer(std::string_view text, const Limits& limits) {
   std::string first_error;
   bool saw_object = false;
   json root;
-  for (std::string_view candidate : candidates(text)) {
+  for (std::string_view candidate : json_candidates(text, '{')) {
     try {
       json j = json::parse(candidate);
       if (!j.is_object()) continue;

@@ -18,6 +18,10 @@ struct PinholeIntrinsics {
 
   /// Intrinsics for a horizontal field of view (radians) and image size, square pixels.
   static PinholeIntrinsics from_fov(int width, int height, double horizontal_fov);
+  /// Intrinsics for a vertical field of view (radians) and image size, square pixels.
+  static PinholeIntrinsics from_vertical_fov(int width, int height, double vertical_fov);
+  /// The same view at another resolution (focal lengths and principal point scaled).
+  PinholeIntrinsics scaled(int new_width, int new_height) const;
   /// Throws InputError naming the bad field (non-positive size or focal length, ...).
   void validate(const std::string& where = "camera") const;
 };
@@ -34,6 +38,8 @@ struct PinholeCamera {
                                const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
                                const Eigen::Vector3d& up = Eigen::Vector3d::UnitZ());
 
+  /// The same camera at another resolution.
+  PinholeCamera resized(int width, int height) const;
   /// Pixel of a world point, or nothing when it is behind the camera.
   std::optional<Eigen::Vector2d> project(const Eigen::Vector3d& world) const;
   /// World point seen at pixel (u, v) with metric depth along the optical axis.

@@ -1,0 +1,79 @@
+#pragma once
+// A deterministic software renderer: robots and objects (colours, ArUco markers) seen through a
+// pinhole camera, as an RGB image and a metric depth image. No GPU and no display needed.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "narrate/sim/camera.hpp"
+#include "narrate/sim/geometry.hpp"
+
+namespace narrate::sim {
+
+/// 8-bit RGB, row-major, 3 bytes per pixel.
+struct RgbImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> pixels;
+  const std::uint8_t* at(int u, int v) const {
+    return &pixels[3 * (static_cast<std::size_t>(v) * width + u)];
+  }
+};
+
+/// Depth along the camera's optical axis (z), metres per pixel; 0 where nothing was hit.
+struct DepthImage {
+  int width = 0;
+  int height = 0;
+  std::vector<float> metres;
+  float at(int u, int v) const { return metres[static_cast<std::size_t>(v) * width + u]; }
+};
+
+/// One RGB-D frame with the camera (intrinsics and pose) that took it.
+struct RgbdFrame {
+  Camera camera;
+  RgbImage color;
+  DepthImage depth;
+};
+
+/// Look of the rendering.
+struct RenderOptions {
+  Vec3 light_direction{0.35, -0.45, 1.0};  ///< towards the key light, world frame
+  double ambient = 0.38;
+  double diffuse = 0.55;
+  double headlight = 0.12;   ///< light from the camera, so faces turned away stay readable
+  bool shadows = true;       ///< shadows of the key light (a shadow map over the table)
+  double near_plane = 0.02;  ///< m
+};
+
+/// Renders lists of posed shapes. Single-threaded and free of global state: the same input gives
+/// the same pixels. Keeps its buffers between frames, so use one Renderer per thread.
+class Renderer {
+ public:
+  explicit Renderer(RenderOptions options = {});
+  ~Renderer();
+  Renderer(Renderer&&) noexcept;
+  Renderer& operator=(Renderer&&) noexcept;
+
+  /// RGB and depth at the camera's resolution.
+  RgbdFrame render(const std::vector<VisualShape>& shapes, const Camera& camera) const;
+  /// RGB only, anti-aliased by rendering `supersample` times larger and averaging (for people).
+  RgbImage render_color(const std::vector<VisualShape>& shapes, const Camera& camera,
+                        int supersample = 2) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The bits of ArUco marker `id` of OpenCV's DICT_4X4_50 with its one-cell black border: 6 x 6,
+/// row-major, 1 = white. Throws InputError for an id outside 0-49.
+std::vector<std::uint8_t> aruco_marker_bits(int id);
+
+/// Writes an 8-bit RGB PNG; throws InputError naming the path on failure.
+void write_png(const std::string& path, const RgbImage& image);
+/// Writes depth as a 16-bit PNG in millimetres (the RealSense convention); 0 = no depth.
+void write_depth_png(const std::string& path, const DepthImage& depth);
+
+}  // namespace narrate::sim

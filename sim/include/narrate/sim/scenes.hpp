@@ -1,0 +1,72 @@
+#pragma once
+// The six task scenes of the benchmark (DESIGN §4): robots, objects and cameras, with placements
+// drawn from a seed.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "narrate/sim/camera.hpp"
+#include "narrate/sim/world.hpp"
+
+namespace narrate::sim {
+
+/// The benchmark tasks.
+enum class Task { Stack, Pyramid, L, Clean, MoveWet, CookSteak };
+
+/// "stack", "pyramid", "l", "clean", "wet", "steak" ("move_wet" and "cook_steak" also parse).
+std::string task_name(Task task);
+/// All task names, in the order above.
+std::vector<std::string> task_names();
+/// Parses a task name (case-insensitive, '-' or '_'); throws InputError listing the valid ones.
+Task parse_task(std::string_view name);
+/// The paper's query for the task.
+std::string default_query(Task task);
+/// True for the tasks with two arms.
+bool is_dual_arm(Task task);
+
+/// One arm of a scene.
+struct RobotPlacement {
+  std::string name;  ///< "panda" (single-arm tasks), "left" / "right" (two arms)
+  RobotSpec spec;
+  Pose base;
+  std::vector<double> q0;
+};
+
+/// Dimensions the judges need, fixed per task (metres).
+struct SceneGeometry {
+  double cube_edge = 0.04;
+  double pan_inner_radius = 0.0;  ///< inside of the wall
+  double pan_outer_radius = 0.0;  ///< outside of the rim
+  double pan_wall_height = 0.0;   ///< from the pan frame (underside of the base)
+  double pan_base_thickness = 0.0;
+  Vec3 sink_inner_half = Vec3::Zero();  ///< basin half extents; the basin frame is its opening
+  double sink_depth = 0.0;
+  double burner_radius = 0.0;
+};
+
+/// Everything needed to build a task's world.
+struct SceneSpec {
+  Task task = Task::Stack;
+  std::uint64_t seed = 0;
+  std::vector<RobotPlacement> robots;
+  std::vector<ObjectSpec> objects;  ///< fixtures (table, sink, stove) and movable objects
+  std::vector<Camera> cameras;      ///< "viewer" (for people), "front", "side", "top"
+  SceneGeometry geometry;
+  double time_limit = 60.0;  ///< sim seconds before an episode is ended
+  std::string query;         ///< the paper's query
+
+  const ObjectSpec* object(std::string_view name) const;
+  /// Throws InputError listing the cameras when absent.
+  const Camera& camera(std::string_view name) const;
+};
+
+/// The scene of a task; placements jittered by a few centimetres (and a little yaw) from the
+/// seed, without overlaps. The same task and seed give the same scene on every machine.
+SceneSpec make_scene(Task task, std::uint64_t seed);
+
+/// A world holding the scene (robots at their initial postures, grippers open).
+World build_world(const SceneSpec& scene, const WorldOptions& options = {});
+
+}  // namespace narrate::sim
