@@ -11,8 +11,8 @@ packages=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # optimization core
   coinor-libipopt-dev libeigen3-dev
-  # URDF parsing (simulator now, trajectory tracker later)
-  liburdfdom-dev
+  # trajectory tracker: URDF parsing, rigid-body dynamics
+  liburdfdom-dev liborocos-kdl-dev
   # infrastructure: logging, JSON
   libspdlog-dev nlohmann-json3-dev
   # tests and benchmarks

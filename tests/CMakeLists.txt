@@ -52,3 +52,11 @@ add_dependencies(test_sim_cli narrate)
 # Simulator figures: narrate_bench_sim prints the real-time factors and the render time.
 add_executable(narrate_bench_sim bench/bench_sim.cpp)
 target_link_libraries(narrate_bench_sim PRIVATE narrate_sim narrate_warnings)
+
+narrate_test(test_tracker tracker/test_tracker.cpp)
+target_link_libraries(test_tracker PRIVATE narrate_tracker)
+target_compile_definitions(test_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(narrate_bench_tracker bench/bench_tracker.cpp)
+target_link_libraries(narrate_bench_tracker PRIVATE narrate_tracker narrate_warnings)
+target_compile_definitions(narrate_bench_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

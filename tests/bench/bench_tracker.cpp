@@ -1,0 +1,64 @@
+// Trajectory Tracker benchmark: compute time per 1 kHz update (median, p99) and tracking error
+// against the model's own forward dynamics over a sequence of MPC-like plans.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "narrate/tracker/trajectory_tracker.hpp"
+
+using namespace narrate::tracker;
+
+int main() {
+  ChainSpec spec;
+  spec.base_link = "panda_link0";
+  spec.tip_link = "panda_hand_tcp";
+  const RobotModel m = RobotModel::from_urdf_file(std::string(NARRATE_SOURCE_DIR) + "/sim/robots/panda.urdf", spec);
+  TrajectoryTracker tt(m);
+  Eigen::VectorXd q(7), qd = Eigen::VectorXd::Zero(7);
+  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  std::vector<double> times;
+  double t = 0.0, sq = 0.0, worst = 0.0;
+  int n = 0;
+  TrackerOutput out = tt.update(t, q, qd);
+  const Vec3 start = out.position;
+  const Vec3 centre(0.45, 0.0, 0.25);
+  for (int replan = 0; replan < 440; ++replan) {
+    // A circle of 12 cm radius at 0.15 m/s with a slowly turning yaw, replanned at 20 Hz,
+    // entered from the ready pose along a smooth 2 s blend.
+    ReferencePlan plan;
+    plan.t0 = t;
+    for (int k = 0; k <= 15; ++k) {
+      const double tk = t + 0.05 * k, a = 0.15 / 0.12 * tk;
+      const Vec3 circle = centre + Vec3(0.12 * std::cos(a), 0.12 * std::sin(a), 0.05 * std::sin(0.5 * a));
+      const double s = std::min(tk / 2.0, 1.0), blend = s * s * (3 - 2 * s);
+      plan.positions.push_back(start + blend * (circle - start));
+      plan.yaws.push_back(blend * 0.4 * std::sin(0.3 * tk));
+    }
+    tt.set_plan(plan);
+    for (int tick = 0; tick < 50; ++tick) {
+      const auto t0 = std::chrono::steady_clock::now();
+      out = tt.update(t, q, qd);
+      times.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+      if (replan >= 40) {  // on the circle
+        const double e = (out.position - out.reference_position).norm();
+        sq += e * e;
+        worst = std::max(worst, e);
+        ++n;
+      }
+      const Eigen::VectorXd qdd = m.forward_dynamics(q, qd, out.torque);
+      qd += 0.001 * qdd;
+      q += 0.001 * qd;
+      t += 0.001;
+    }
+  }
+  std::sort(times.begin(), times.end());
+  std::printf("Trajectory Tracker (Panda, KDL model as the plant, 1 kHz, 22 s on a 12 cm circle at 0.15 m/s):\n"
+              "  compute per update: median %.1f us, p99 %.1f us (target median <= 50 us: %s)\n"
+              "  tracking error: RMS %.2f mm, max %.2f mm (target RMS <= 5 mm: %s)\n",
+              times[times.size() / 2], times[times.size() * 99 / 100],
+              times[times.size() / 2] <= 50.0 ? "met" : "NOT met", 1e3 * std::sqrt(sq / n), 1e3 * worst,
+              std::sqrt(sq / n) <= 0.005 ? "met" : "NOT met");
+  return 0;
+}

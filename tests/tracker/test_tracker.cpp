@@ -1,0 +1,317 @@
+// The robot model against finite differences and bad URDFs; the Cartesian impedance controller
+// in closed loop with the model's own forward dynamics (1 kHz, semi-implicit Euler): poses
+// reached, pushes rejected, stale plans held, limits enforced, no NaN ever out.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <random>
+
+#include "narrate/core/error.hpp"
+#include "narrate/tracker/gripper.hpp"
+#include "narrate/tracker/trajectory_tracker.hpp"
+
+namespace narrate::tracker {
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kPanda = std::string(NARRATE_SOURCE_DIR) + "/sim/robots/panda.urdf";
+
+ChainSpec panda_spec() {
+  ChainSpec s;
+  s.base_link = "panda_link0";
+  s.tip_link = "panda_hand_tcp";
+  return s;
+}
+
+Eigen::VectorXd home() {
+  Eigen::VectorXd q(7);
+  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
+  return q;
+}
+
+TEST(RobotModel, LoadsThePandaChain) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  EXPECT_EQ(m.dof(), 7);
+  EXPECT_EQ(m.joint_names().front(), "panda_joint1");
+  EXPECT_NEAR(m.limits()[3].upper, -0.0698, 1e-9);
+  EXPECT_NEAR(m.limits()[0].effort, 87.0, 1e-9);
+  const Eigen::Isometry3d tcp = m.forward(home());
+  // The well-known home pose: the gripper about 0.3 m in front of the base, pointing down.
+  EXPECT_NEAR(tcp.translation().x(), 0.307, 0.01);
+  EXPECT_NEAR(tcp.translation().y(), 0.0, 1e-6);
+  EXPECT_NEAR(tcp.translation().z(), 0.487, 0.01);
+  EXPECT_NEAR((tcp.linear() * Eigen::Vector3d::UnitZ()).z(), -1.0, 1e-3);
+}
+
+TEST(RobotModel, JacobianAndBiasAccelerationMatchFiniteDifferences) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  for (int trial = 0; trial < 5; ++trial) {
+    Eigen::VectorXd q = home(), qd(7);
+    for (int i = 0; i < 7; ++i) {
+      q[i] += u(rng);
+      qd[i] = 2 * u(rng);
+    }
+    const auto J = m.jacobian(q);
+    const double h = 1e-6;
+    for (int i = 0; i < 7; ++i) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[i] += h;
+      qm[i] -= h;
+      const Eigen::Vector3d dp = (m.forward(qp).translation() - m.forward(qm).translation()) / (2 * h);
+      EXPECT_LT((J.col(i).head<3>() - dp).norm(), 1e-6);
+      const Eigen::AngleAxisd dr(m.forward(qp).linear() * m.forward(qm).linear().transpose());
+      EXPECT_LT((J.col(i).tail<3>() - dr.angle() * dr.axis() / (2 * h)).norm(), 1e-6);
+    }
+    // d/dt (J qd) along q(t) = q + t qd, at constant qd, equals Jdot qd.
+    const Eigen::Matrix<double, 6, 1> fd =
+        (m.jacobian(q + h * qd) * qd - m.jacobian(q - h * qd) * qd) / (2 * h);
+    EXPECT_LT((m.jacobian_dot_qdot(q, qd) - fd).norm(), 1e-5);
+    const Eigen::MatrixXd M = m.mass_matrix(q);
+    EXPECT_LT((M - M.transpose()).norm(), 1e-12);
+    EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff(), 0.0);
+    // Gravity compensation holds the arm still.
+    EXPECT_LT(m.forward_dynamics(q, Eigen::VectorXd::Zero(7), m.gravity(q)).norm(), 1e-9);
+  }
+}
+
+std::string urdf_error(const std::string& xml, const ChainSpec& spec) {
+  try {
+    RobotModel::from_urdf(xml, spec, "test.urdf");
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(RobotModel, RejectsBadUrdfsNamingTheElement) {
+  const std::string panda = read_text_file(kPanda);
+  ChainSpec missing = panda_spec();
+  missing.tip_link = "panda_hand_tcpx";
+  EXPECT_THAT(urdf_error(panda, missing), HasSubstr("tip link 'panda_hand_tcpx' is not in the URDF"));
+  std::string neg = panda;
+  neg.replace(neg.find("<mass value=\""), 13, "<mass value=\"-");
+  EXPECT_THAT(urdf_error(neg, panda_spec()), HasSubstr("mass"));
+  std::string mesh = panda;
+  mesh.replace(mesh.find("<cylinder radius=\"0.075\" length=\"0.14\"/>"), 40,
+               "<mesh filename=\"/nonexistent/link0.stl\"/>");
+  EXPECT_THAT(urdf_error(mesh, panda_spec()), HasSubstr("mesh '/nonexistent/link0.stl' cannot be found"));
+  EXPECT_THAT(urdf_error("<robot name='x'><link name='a'/>", panda_spec()), HasSubstr("not a valid URDF"));
+  std::string nolimit = panda;
+  const auto p = nolimit.find("<limit lower=\"-2.8973\"");
+  nolimit.erase(p, nolimit.find("/>", p) + 2 - p);
+  EXPECT_THAT(urdf_error(nolimit, panda_spec()), HasSubstr("panda_joint1"));
+  EXPECT_THAT(urdf_error(nolimit, panda_spec()), HasSubstr("limit"));
+}
+
+// Closed loop with the model's own dynamics as the plant.
+struct Plant {
+  const RobotModel& model;
+  Eigen::VectorXd q, qd;
+  void step(const Eigen::VectorXd& tau, double dt, const Eigen::VectorXd& external = {}) {
+    Eigen::VectorXd t = tau;
+    if (external.size()) t += external;
+    const Eigen::VectorXd qdd = model.forward_dynamics(q, qd, t);
+    qd += dt * qdd;
+    q += dt * qd;
+  }
+};
+
+// An MPC-like plan: straight line towards the target at `speed`, replanned every 50 ms.
+ReferencePlan line_plan(double t, const Vec3& from, double yaw_from, const Vec3& to, double yaw_to,
+                        double speed) {
+  ReferencePlan p;
+  p.t0 = t;
+  p.dt = 0.05;
+  Vec3 x = from;
+  double yaw = yaw_from;
+  for (int k = 0; k <= 15; ++k) {
+    p.positions.push_back(x);
+    p.yaws.push_back(yaw);
+    const Vec3 d = to - x;
+    const double step = speed * p.dt;
+    x = d.norm() <= step ? to : Vec3(x + d.normalized() * step);
+    yaw += std::clamp(yaw_to - yaw, -0.5 * p.dt, 0.5 * p.dt);
+  }
+  return p;
+}
+
+TEST(TrajectoryTracker, ReachesPosesAndTracksWithinFiveMillimetres) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  TrajectoryTracker tt(m);
+  Plant plant{m, home(), Eigen::VectorXd::Zero(7)};
+  const std::vector<std::pair<Vec3, double>> targets = {
+      {{0.45, 0.0, 0.30}, 0.0}, {{0.50, 0.15, 0.15}, 0.4}, {{0.40, -0.2, 0.10}, -0.5},
+      {{0.55, 0.05, 0.25}, 0.2}};
+  double t = 0.0, sq = 0.0;
+  int n = 0;
+  TrackerOutput out = tt.update(t, plant.q, plant.qd);
+  for (const auto& [target, yaw] : targets) {
+    Vec3 planned = out.position;  // the plan starts where the arm is
+    double planned_yaw = out.yaw;
+    for (int replan = 0; replan < 80; ++replan) {
+      const ReferencePlan plan = line_plan(t, planned, planned_yaw, target, yaw, 0.2);
+      ASSERT_EQ(tt.set_plan(plan), "");
+      for (int tick = 0; tick < 50; ++tick) {
+        out = tt.update(t, plant.q, plant.qd);
+        ASSERT_TRUE(out.torque.allFinite());
+        ASSERT_FALSE(out.holding) << out.reason;
+        for (int i = 0; i < 7; ++i) ASSERT_LE(std::fabs(out.torque[i]), m.limits()[i].effort + 1e-9);
+        sq += (out.position - out.reference_position).squaredNorm();
+        ++n;
+        plant.step(out.torque, 0.001);
+        t += 0.001;
+      }
+      planned = sample(plan, t).position;
+      planned_yaw = sample(plan, t).yaw;
+    }
+    EXPECT_LT((out.position - target).norm(), 0.005) << target.transpose();
+    EXPECT_NEAR(out.yaw, yaw, 0.02);
+  }
+  EXPECT_LT(std::sqrt(sq / n), 0.005) << "RMS tracking error";
+}
+
+TEST(TrajectoryTracker, HoldsPoseWithoutAPlanAndUnderAPush) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  TrajectoryTracker tt(m);
+  Plant plant{m, home(), Eigen::VectorXd::Zero(7)};
+  const Vec3 start = m.forward(plant.q).translation();
+  double t = 0.0, worst = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    const TrackerOutput out = tt.update(t, plant.q, plant.qd);
+    EXPECT_TRUE(out.holding);
+    // A 15 N shove sideways at the hand between 0.5 s and 0.7 s.
+    Eigen::VectorXd ext;
+    if (t > 0.5 && t < 0.7) {
+      Eigen::Matrix<double, 6, 1> f = Eigen::Matrix<double, 6, 1>::Zero();
+      f[1] = 15.0;
+      ext = m.jacobian(plant.q).transpose() * f;
+    }
+    plant.step(out.torque, 0.001, ext);
+    worst = std::max(worst, (m.forward(plant.q).translation() - start).norm());
+    t += 0.001;
+  }
+  EXPECT_LT(worst, 0.03);  // compliant, but bounded
+  EXPECT_LT((m.forward(plant.q).translation() - start).norm(), 0.002);  // and back
+}
+
+TEST(TrajectoryTracker, StalePlanMakesTheArmHold) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  TrajectoryTracker tt(m);
+  Plant plant{m, home(), Eigen::VectorXd::Zero(7)};
+  const Vec3 start = m.forward(plant.q).translation();
+  ASSERT_EQ(tt.set_plan(line_plan(0.0, start, tt.update(0, plant.q, plant.qd).yaw,
+                                  start + Vec3(0.3, 0, 0), 0.0, 0.2)),
+            "");
+  double t = 0.0;
+  TrackerOutput out;
+  for (int k = 0; k < 1500; ++k) {  // the plan is never renewed
+    out = tt.update(t, plant.q, plant.qd);
+    plant.step(out.torque, 0.001);
+    t += 0.001;
+  }
+  EXPECT_TRUE(out.holding);
+  EXPECT_THAT(out.reason, HasSubstr("stale plan"));
+  const Vec3 held = m.forward(plant.q).translation();
+  for (int k = 0; k < 500; ++k) {
+    out = tt.update(t, plant.q, plant.qd);
+    plant.step(out.torque, 0.001);
+    t += 0.001;
+  }
+  EXPECT_LT((m.forward(plant.q).translation() - held).norm(), 0.005);
+  EXPECT_LT((held - start).norm(), 0.3 * 0.25 + 0.02);  // it stopped within the timeout
+}
+
+TEST(TrajectoryTracker, RejectsNonFiniteInputAndNeverOutputsNaN) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  TrajectoryTracker tt(m);
+  const Eigen::VectorXd q = home(), qd = Eigen::VectorXd::Zero(7);
+  tt.update(0.0, q, qd);
+  Eigen::VectorXd bad = q;
+  bad[2] = std::nan("");
+  const TrackerOutput out = tt.update(0.001, bad, qd);
+  EXPECT_TRUE(out.holding);
+  EXPECT_THAT(out.reason, HasSubstr("invalid joint state"));
+  EXPECT_TRUE(out.torque.allFinite());
+  EXPECT_LT((out.torque - m.gravity(q)).norm(), 1e-6);
+  EXPECT_TRUE(tt.update(0.002, Eigen::VectorXd::Zero(3), qd).holding);  // wrong size
+  ReferencePlan nan_plan = line_plan(0.0, {0.4, 0, 0.3}, 0, {0.5, 0, 0.3}, 0, 0.1);
+  nan_plan.positions[3].x() = INFINITY;
+  EXPECT_THAT(tt.set_plan(nan_plan), HasSubstr("positions[3] is not finite"));
+  ReferencePlan short_plan;
+  short_plan.positions = {{0.4, 0, 0.3}};
+  short_plan.yaws = {0};
+  EXPECT_THAT(tt.set_plan(short_plan), HasSubstr("at least 2 points"));
+}
+
+TEST(TrajectoryTracker, TorqueRateAndSingularities) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  TrajectoryTracker tt(m);
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(7);  // stretched straight up: singular
+  q[3] = -0.07;
+  const Eigen::VectorXd qd = Eigen::VectorXd::Zero(7);
+  Eigen::VectorXd prev = tt.update(0.0, q, qd).torque;
+  // A far target demands large forces: the output stays finite, bounded and rate-limited.
+  ASSERT_EQ(tt.set_plan(line_plan(0.0, {0.6, 0.3, 0.1}, 1.0, {0.6, 0.3, 0.1}, 1.0, 0.2)), "");
+  for (int k = 1; k < 200; ++k) {
+    const Eigen::VectorXd tau = tt.update(0.001 * k, q, qd).torque;
+    ASSERT_TRUE(tau.allFinite());
+    EXPECT_LE((tau - prev).cwiseAbs().maxCoeff(), 1000.0 * 0.001 + 1e-9);
+    prev = tau;
+  }
+}
+
+TEST(TrajectoryTracker, AJumpOfTheReferenceIsApproachedWithoutDiverging) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  TrajectoryTracker tt(m);
+  Plant plant{m, home(), Eigen::VectorXd::Zero(7)};
+  const Vec3 target = m.forward(plant.q).translation() + Vec3(0.15, 0.2, -0.25);  // 36 cm away
+  ReferencePlan plan;
+  plan.positions.assign(2, target);
+  plan.yaws.assign(2, 0.3);
+  double t = 0.0, farthest = 0.0;
+  TrackerOutput out;
+  for (int k = 0; k < 4000; ++k) {
+    if (k % 50 == 0) {
+      plan.t0 = t;
+      ASSERT_EQ(tt.set_plan(plan), "");
+    }
+    out = tt.update(t, plant.q, plant.qd);
+    ASSERT_TRUE(out.torque.allFinite());
+    farthest = std::max(farthest, (out.position - target).norm());
+    plant.step(out.torque, 0.001);
+    t += 0.001;
+  }
+  EXPECT_LT(farthest, 0.40);  // never moved away first
+  EXPECT_LT((out.position - target).norm(), 0.005);
+  EXPECT_NEAR(out.yaw, 0.3, 0.02);
+}
+
+TEST(GripperMonitor, DetectsAGraspFromTheFingerWidth) {
+  GripperMonitor g;
+  const GripperCommand close = g.command(GripperAction::Close);
+  EXPECT_EQ(close.width, 0.0);
+  EXPECT_GT(close.max_force, 0.0);
+  double t = 0.0, w = 0.08;
+  for (int k = 0; k < 600; ++k, t += 0.001) {
+    w = std::max(0.04, w - 0.1 * 0.001);  // closes at 0.1 m/s until blocked by a 4 cm cube
+    g.update(t, w);
+  }
+  EXPECT_EQ(g.state(), GraspState::Holding);
+  g.command(GripperAction::Close);
+  for (int k = 0; k < 900; ++k, t += 0.001) {
+    w = std::max(0.0, w - 0.1 * 0.001);  // nothing in between: closes fully
+    g.update(t, w);
+  }
+  EXPECT_EQ(g.state(), GraspState::Empty);
+  EXPECT_EQ(g.command(GripperAction::Open).width, 0.08);
+  EXPECT_EQ(g.update(t, std::nan("")), GraspState::Unknown);
+}
+
+}  // namespace
+}  // namespace narrate::tracker
