@@ -13,6 +13,8 @@ packages=(
   coinor-libipopt-dev libeigen3-dev
   # trajectory tracker: URDF parsing, rigid-body dynamics
   liburdfdom-dev liborocos-kdl-dev
+  # language module: HTTPS client (libcurl); the fake LLM server of the tests (cpp-httplib)
+  libcurl4-openssl-dev libcpp-httplib-dev
   # infrastructure: logging, JSON
   libspdlog-dev nlohmann-json3-dev
   # tests and benchmarks

@@ -60,3 +60,9 @@ target_compile_definitions(test_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SO
 add_executable(narrate_bench_tracker bench/bench_tracker.cpp)
 target_link_libraries(narrate_bench_tracker PRIVATE narrate_tracker narrate_warnings)
 target_compile_definitions(narrate_bench_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+narrate_test(test_language language/test_backends.cpp language/test_plan.cpp
+             language/test_designers.cpp language/test_prompts.cpp)
+target_link_libraries(test_language PRIVATE narrate_language narrate_prompts PkgConfig::CPP_HTTPLIB
+                                            nlohmann_json::nlohmann_json)

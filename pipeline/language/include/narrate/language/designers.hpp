@@ -1,0 +1,71 @@
+#pragma once
+// The paper's two language blocks over one LLM backend: the Task Planner (instruction ->
+// sub-tasks) and the Optimization Designer (sub-task -> objective and constraints in the
+// dialect). Both keep their conversation, so a person's feedback can re-plan or re-formulate.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "narrate/core/scene.hpp"
+#include "narrate/dialect/formulation.hpp"
+#include "narrate/language/llm.hpp"
+#include "narrate/language/plan.hpp"
+
+namespace narrate::language {
+
+/// What the language blocks are told about the scene (appended to each user message).
+struct SceneFacts {
+  const SceneState* scene = nullptr;
+  std::vector<std::string> grippers;  ///< per arm, e.g. "open", "closed on red_cube"
+};
+
+/// The scene as the prompts describe it: objects with positions and sizes, the grippers.
+std::string describe_scene(const SceneFacts& facts);
+
+/// Instruction -> plan. Retries a malformed plan with the error, up to max_attempts.
+class TaskPlanner {
+ public:
+  TaskPlanner(LlmBackend& backend, std::string system_prompt, int max_attempts = 2);
+  /// A fresh plan for an instruction (starts a new conversation). Throws InputError when no
+  /// attempt gives a usable plan (the episode's Cd failure) or LlmError when the model fails.
+  Plan plan(const std::string& instruction, const SceneFacts& facts, const std::vector<std::string>& arms);
+  /// Re-plans from the current state after a person's feedback, continuing the conversation.
+  Plan replan(const std::string& feedback, const SceneFacts& facts, const std::vector<std::string>& arms,
+              std::size_t done_tasks);
+  const std::vector<ChatMessage>& conversation() const { return messages_; }
+
+ private:
+  Plan ask(const std::vector<std::string>& arms);
+  LlmBackend& backend_;
+  std::vector<ChatMessage> messages_;
+  int max_attempts_;
+};
+
+/// One formulation and how it was obtained.
+struct Design {
+  dialect::OdAnswer answer;
+  dialect::Formulation formulation;
+  int attempts = 1;
+  std::vector<std::string> rejected;  ///< the errors of the rejected attempts
+};
+
+/// Sub-task -> formulation. Every answer is checked by the dialect compiler; a rejected one
+/// goes back to the model with the error messages (the paper's retry).
+class OptimizationDesigner {
+ public:
+  OptimizationDesigner(LlmBackend& backend, std::string system_prompt, int max_attempts = 2);
+  /// Throws InputError (with every attempt's errors) when no attempt compiles: a Cd failure.
+  Design design(const std::string& sub_task, const SceneFacts& facts);
+  /// Re-formulates the current sub-task after a person's feedback ("go twice as fast").
+  Design redesign(const std::string& feedback, const SceneFacts& facts);
+
+ private:
+  Design ask(const SceneFacts& facts);
+  LlmBackend& backend_;
+  std::string system_prompt_;
+  std::vector<ChatMessage> messages_;
+  int max_attempts_;
+};
+
+}  // namespace narrate::language
