@@ -28,6 +28,9 @@ demo: build
 
 bench: build
 	$(BUILD_DIR)/tests/narrate_bench_mpc
+	$(BUILD_DIR)/tests/narrate_bench_tracker
+	$(BUILD_DIR)/tests/narrate_bench_sim
+	$(BUILD_DIR)/tests/narrate_bench_closed_loop
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

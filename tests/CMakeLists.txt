@@ -66,3 +66,19 @@ narrate_test(test_language language/test_backends.cpp language/test_plan.cpp
              language/test_designers.cpp language/test_prompts.cpp)
 target_link_libraries(test_language PRIVATE narrate_language narrate_prompts PkgConfig::CPP_HTTPLIB
                                             nlohmann_json::nlohmann_json)
+
+# The closed loop: the tracker on the simulated arms; MPC -> tracker -> simulator on the shipped
+# plans (prompts/plans).
+narrate_test(test_closed_loop episode/test_closed_loop.cpp)
+target_link_libraries(test_closed_loop PRIVATE narrate_runner narrate_sim narrate_tracker)
+target_compile_definitions(test_closed_loop PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Closed-loop figures of the shipped plans: narrate_bench_closed_loop [--tasks ...] [--seeds 1-20]
+add_executable(narrate_bench_closed_loop bench/bench_closed_loop.cpp)
+target_link_libraries(narrate_bench_closed_loop PRIVATE narrate_runner narrate_warnings)
+target_compile_definitions(narrate_bench_closed_loop PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+narrate_test(test_run_cli episode/test_run_cli.cpp)
+target_link_libraries(test_run_cli PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_run_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
+                                                NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_run_cli narrate)

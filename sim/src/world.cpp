@@ -125,6 +125,8 @@ struct World::Impl {
     double finger_force = 0.0;
     double max_width = 0.0;
     int tcp_link = -1;
+    int push_link = -2;  // bullet link of the external force; -2: none
+    Vec3 push_force = Vec3::Zero();
   };
 
   struct Object {
@@ -607,6 +609,10 @@ void World::Impl::apply_commands(Robot& r) {
       m.setMaxAppliedImpulse(std::max(0.0, r.effort[k] - std::abs(g[k])) * dt);
     }
   }
+  if (r.push_link >= 0)
+    r.mb->addLinkForce(r.push_link, bt(r.push_force));
+  else if (r.push_link == -1)
+    r.mb->addBaseForce(bt(r.push_force));
   const double per_finger = r.finger_links.empty() ? 0.0
                                                    : std::clamp(r.gripper.width, 0.0, r.max_width) /
                                                          r.finger_links.size();
@@ -886,6 +892,17 @@ GripperState World::gripper(const std::string& robot) const {
   s.force = r.finger_force;
   s.max_width = r.max_width;
   return s;
+}
+
+void World::set_external_force(const std::string& robot, const std::string& link,
+                               const Vec3& force) {
+  auto& r = impl_->robot(robot);
+  const int l = r.spec.description.link_index(link);
+  if (l < 0) throw InputError("robot '" + robot + "' has no link '" + link + "'");
+  if (!force.allFinite())
+    throw InputError("external force on '" + robot + "/" + link + "' is not finite");
+  r.push_force = force;
+  r.push_link = force.isZero() ? -2 : r.frames[l].bullet_link;
 }
 
 Pose World::link_pose(const std::string& robot, const std::string& link) const {

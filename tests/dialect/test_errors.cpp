@@ -8,8 +8,8 @@
 namespace narrate::dialect {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::cube_scene;
+using ::testing::HasSubstr;
 using testing::objective_error;
 using testing::steak_scene;
 
@@ -32,6 +32,26 @@ TEST(DialectErrors, PaperTypoXRigIsRejectedWithPosition) {
   EXPECT_EQ(d[0].field, "objective");
   EXPECT_EQ(d[0].column, 73);  // the stray `ht`
   EXPECT_THAT(d[0].to_string(), HasSubstr("unexpected name `ht` after a complete expression"));
+}
+
+TEST(DialectErrors, SyntaxCheckWithoutASceneFindsEveryBadFieldButNotNames) {
+  OdAnswer a;
+  a.objective = "ca.norm_2(x_rig - stove.position)";  // names are checked against a scene later
+  a.equality_constraints = {"x[2] - (0.1"};
+  a.inequality_constraints = {"", "x[0] ** ** 2"};
+  try {
+    check_syntax(a);
+    FAIL() << "accepted";
+  } catch (const DialectError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 3u);
+    EXPECT_EQ(e.diagnostics()[0].field, "equality_constraints[0]");
+    EXPECT_EQ(e.diagnostics()[1].field, "inequality_constraints[0]");
+    EXPECT_EQ(e.diagnostics()[2].field, "inequality_constraints[1]");
+    EXPECT_GT(e.diagnostics()[2].column, 0);
+  }
+  a.equality_constraints.clear();
+  a.inequality_constraints.clear();
+  EXPECT_NO_THROW(check_syntax(a));
 }
 
 TEST(DialectErrors, UnknownNameSuggestsTheClosest) {
@@ -73,8 +93,10 @@ TEST(DialectErrors, UnbalancedBrackets) {
 TEST(DialectErrors, SizeMismatch) {
   EXPECT_THAT(objective_error("ca.norm_2(x - [1, 2])"),
               HasSubstr("cannot subtract vectors of size 3 and 2 at col 13"));
-  EXPECT_THAT(objective_error("ca.sumsqr(x + x[:2])"), HasSubstr("cannot add vectors of size 3 and 2"));
-  EXPECT_THAT(objective_error("ca.dot(x, [1, 2])"), HasSubstr("dot product of vectors of size 3 and 2"));
+  EXPECT_THAT(objective_error("ca.sumsqr(x + x[:2])"),
+              HasSubstr("cannot add vectors of size 3 and 2"));
+  EXPECT_THAT(objective_error("ca.dot(x, [1, 2])"),
+              HasSubstr("dot product of vectors of size 3 and 2"));
   EXPECT_THAT(objective_error("ca.sumsqr(ca.cross(x, [1, 2]))"), HasSubstr("two 3-vectors"));
   EXPECT_THAT(objective_error("x - blue_cube.position"),
               HasSubstr("must be a scalar, found a vector of size 3"));
@@ -87,7 +109,8 @@ TEST(DialectErrors, UnknownObjectsAndAttributes) {
               HasSubstr("did you mean `blue_cube`?"));
   EXPECT_THAT(objective_error("ca.norm_2(x - blue_cube.positon)"),
               HasSubstr("unknown attribute `positon` of object `blue_cube`"));
-  EXPECT_THAT(objective_error("ca.norm_2(x - blue_cube.positon)"), HasSubstr("did you mean `position`?"));
+  EXPECT_THAT(objective_error("ca.norm_2(x - blue_cube.positon)"),
+              HasSubstr("did you mean `position`?"));
   EXPECT_THAT(objective_error("ca.norm_2(x.position)"), HasSubstr("already the gripper position"));
 }
 

@@ -12,11 +12,13 @@
 #include "narrate/core/error.hpp"
 #include "narrate/tracker/gripper.hpp"
 #include "narrate/tracker/trajectory_tracker.hpp"
+#include "tracker/line_plan.hpp"
 
 namespace narrate::tracker {
 namespace {
 
 using ::testing::HasSubstr;
+using testing::line_plan;
 
 const std::string kPanda = std::string(NARRATE_SOURCE_DIR) + "/sim/robots/panda.urdf";
 
@@ -63,7 +65,8 @@ TEST(RobotModel, JacobianAndBiasAccelerationMatchFiniteDifferences) {
       Eigen::VectorXd qp = q, qm = q;
       qp[i] += h;
       qm[i] -= h;
-      const Eigen::Vector3d dp = (m.forward(qp).translation() - m.forward(qm).translation()) / (2 * h);
+      const Eigen::Vector3d dp =
+          (m.forward(qp).translation() - m.forward(qm).translation()) / (2 * h);
       EXPECT_LT((J.col(i).head<3>() - dp).norm(), 1e-6);
       const Eigen::AngleAxisd dr(m.forward(qp).linear() * m.forward(qm).linear().transpose());
       EXPECT_LT((J.col(i).tail<3>() - dr.angle() * dr.axis() / (2 * h)).norm(), 1e-6);
@@ -93,15 +96,18 @@ TEST(RobotModel, RejectsBadUrdfsNamingTheElement) {
   const std::string panda = read_text_file(kPanda);
   ChainSpec missing = panda_spec();
   missing.tip_link = "panda_hand_tcpx";
-  EXPECT_THAT(urdf_error(panda, missing), HasSubstr("tip link 'panda_hand_tcpx' is not in the URDF"));
+  EXPECT_THAT(urdf_error(panda, missing),
+              HasSubstr("tip link 'panda_hand_tcpx' is not in the URDF"));
   std::string neg = panda;
   neg.replace(neg.find("<mass value=\""), 13, "<mass value=\"-");
   EXPECT_THAT(urdf_error(neg, panda_spec()), HasSubstr("mass"));
   std::string mesh = panda;
   mesh.replace(mesh.find("<cylinder radius=\"0.075\" length=\"0.14\"/>"), 40,
                "<mesh filename=\"/nonexistent/link0.stl\"/>");
-  EXPECT_THAT(urdf_error(mesh, panda_spec()), HasSubstr("mesh '/nonexistent/link0.stl' cannot be found"));
-  EXPECT_THAT(urdf_error("<robot name='x'><link name='a'/>", panda_spec()), HasSubstr("not a valid URDF"));
+  EXPECT_THAT(urdf_error(mesh, panda_spec()),
+              HasSubstr("mesh '/nonexistent/link0.stl' cannot be found"));
+  EXPECT_THAT(urdf_error("<robot name='x'><link name='a'/>", panda_spec()),
+              HasSubstr("not a valid URDF"));
   std::string nolimit = panda;
   const auto p = nolimit.find("<limit lower=\"-2.8973\"");
   nolimit.erase(p, nolimit.find("/>", p) + 2 - p);
@@ -122,32 +128,14 @@ struct Plant {
   }
 };
 
-// An MPC-like plan: straight line towards the target at `speed`, replanned every 50 ms.
-ReferencePlan line_plan(double t, const Vec3& from, double yaw_from, const Vec3& to, double yaw_to,
-                        double speed) {
-  ReferencePlan p;
-  p.t0 = t;
-  p.dt = 0.05;
-  Vec3 x = from;
-  double yaw = yaw_from;
-  for (int k = 0; k <= 15; ++k) {
-    p.positions.push_back(x);
-    p.yaws.push_back(yaw);
-    const Vec3 d = to - x;
-    const double step = speed * p.dt;
-    x = d.norm() <= step ? to : Vec3(x + d.normalized() * step);
-    yaw += std::clamp(yaw_to - yaw, -0.5 * p.dt, 0.5 * p.dt);
-  }
-  return p;
-}
-
 TEST(TrajectoryTracker, ReachesPosesAndTracksWithinFiveMillimetres) {
   const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
   TrajectoryTracker tt(m);
   Plant plant{m, home(), Eigen::VectorXd::Zero(7)};
-  const std::vector<std::pair<Vec3, double>> targets = {
-      {{0.45, 0.0, 0.30}, 0.0}, {{0.50, 0.15, 0.15}, 0.4}, {{0.40, -0.2, 0.10}, -0.5},
-      {{0.55, 0.05, 0.25}, 0.2}};
+  const std::vector<std::pair<Vec3, double>> targets = {{{0.45, 0.0, 0.30}, 0.0},
+                                                        {{0.50, 0.15, 0.15}, 0.4},
+                                                        {{0.40, -0.2, 0.10}, -0.5},
+                                                        {{0.55, 0.05, 0.25}, 0.2}};
   double t = 0.0, sq = 0.0;
   int n = 0;
   TrackerOutput out = tt.update(t, plant.q, plant.qd);
@@ -161,7 +149,8 @@ TEST(TrajectoryTracker, ReachesPosesAndTracksWithinFiveMillimetres) {
         out = tt.update(t, plant.q, plant.qd);
         ASSERT_TRUE(out.torque.allFinite());
         ASSERT_FALSE(out.holding) << out.reason;
-        for (int i = 0; i < 7; ++i) ASSERT_LE(std::fabs(out.torque[i]), m.limits()[i].effort + 1e-9);
+        for (int i = 0; i < 7; ++i)
+          ASSERT_LE(std::fabs(out.torque[i]), m.limits()[i].effort + 1e-9);
         sq += (out.position - out.reference_position).squaredNorm();
         ++n;
         plant.step(out.torque, 0.001);
@@ -196,7 +185,7 @@ TEST(TrajectoryTracker, HoldsPoseWithoutAPlanAndUnderAPush) {
     worst = std::max(worst, (m.forward(plant.q).translation() - start).norm());
     t += 0.001;
   }
-  EXPECT_LT(worst, 0.03);  // compliant, but bounded
+  EXPECT_LT(worst, 0.03);                                               // compliant, but bounded
   EXPECT_LT((m.forward(plant.q).translation() - start).norm(), 0.002);  // and back
 }
 

@@ -51,13 +51,19 @@ void InputLayout::fill(const SceneState& scene, std::span<double> in) const {
         if (!arm)
           throw InputError("the formulation uses `" + s.name + "` but the scene has no robot \"" +
                            s.owner + "\"");
-        if (s.role == SymbolRole::Position) put3(arm->position);
-        else if (s.role == SymbolRole::Yaw) in[s.offset] = arm->psi;
-        else if (s.role == SymbolRole::Velocity) put3(arm->velocity);
-        else put3(arm->x0);
+        if (s.role == SymbolRole::Position)
+          put3(arm->position);
+        else if (s.role == SymbolRole::Yaw)
+          in[s.offset] = arm->psi;
+        else if (s.role == SymbolRole::Velocity)
+          put3(arm->velocity);
+        else
+          put3(arm->x0);
         break;
       }
-      case SymbolRole::Time: in[s.offset] = scene.t; break;
+      case SymbolRole::Time:
+        in[s.offset] = scene.t;
+        break;
       case SymbolRole::ObjectPosition:
       case SymbolRole::ObjectSize:
       case SymbolRole::ObjectYaw: {
@@ -65,9 +71,12 @@ void InputLayout::fill(const SceneState& scene, std::span<double> in) const {
         if (!o)
           throw InputError("the formulation uses `" + s.name + "` but the scene has no object `" +
                            s.owner + "`");
-        if (s.role == SymbolRole::ObjectPosition) put3(o->position);
-        else if (s.role == SymbolRole::ObjectSize) in[s.offset] = o->size;
-        else in[s.offset] = o->psi;
+        if (s.role == SymbolRole::ObjectPosition)
+          put3(o->position);
+        else if (s.role == SymbolRole::ObjectSize)
+          in[s.offset] = o->size;
+        else
+          in[s.offset] = o->psi;
         break;
       }
     }
@@ -95,6 +104,44 @@ std::string trim(const std::string& s) {
   return s.substr(b, e - b + 1);
 }
 
+// The per-list constraint counts of an answer, checked before anything is parsed.
+void check_counts(const OdAnswer& answer, const Limits& limits, std::vector<Diagnostic>& diags) {
+  for (const auto* list : {&answer.equality_constraints, &answer.inequality_constraints}) {
+    if (list->size() > limits.max_constraints_per_list) {
+      diags.push_back(
+          {list == &answer.equality_constraints ? "equality_constraints" : "inequality_constraints",
+           0,
+           "has " + std::to_string(list->size()) + " constraints; the limit is " +
+               std::to_string(limits.max_constraints_per_list),
+           ""});
+    }
+  }
+}
+
+// Parses one field; null (and a diagnostic) when it is empty, too long or not an expression.
+std::unique_ptr<Ast> parse_field(const std::string& field, const std::string& text,
+                                 const Limits& limits, std::vector<Diagnostic>& diags) {
+  if (trim(text).empty()) {
+    diags.push_back(
+        {field, 0, "is empty", "expected an expression, e.g. ca.norm_2(x - red_cube.position)"});
+    return nullptr;
+  }
+  if (text.size() > limits.max_expression_chars) {
+    diags.push_back({field, 0,
+                     "expression is " + std::to_string(text.size()) +
+                         " characters long; the limit is " +
+                         std::to_string(limits.max_expression_chars),
+                     ""});
+    return nullptr;
+  }
+  try {
+    return parse_expression(text, limits.max_nesting_depth);
+  } catch (const SyntaxError& e) {
+    diags.push_back({field, e.col, e.message, e.hint});
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 Formulation compile(const OdAnswer& answer, const Environment& env, const Limits& limits) {
@@ -114,40 +161,17 @@ Formulation compile(const OdAnswer& answer, const Environment& env, const Limits
     for (const auto& o : env.objects) lowerer.declare_object(o);
   }
 
-  for (const auto* list : {&answer.equality_constraints, &answer.inequality_constraints}) {
-    if (list->size() > limits.max_constraints_per_list) {
-      diags.push_back({list == &answer.equality_constraints ? "equality_constraints"
-                                                            : "inequality_constraints",
-                       0,
-                       "has " + std::to_string(list->size()) + " constraints; the limit is " +
-                           std::to_string(limits.max_constraints_per_list),
-                       ""});
-    }
-  }
+  check_counts(answer, limits, diags);
   if (!diags.empty()) throw DialectError(diags);
 
   // Lowers one field; returns false (and records a diagnostic) when it is rejected.
   auto lower_field = [&](const std::string& field, const std::string& text, Value& out) {
-    const std::string body = trim(text);
-    if (body.empty()) {
-      diags.push_back({field, 0, "is empty", "expected an expression, e.g. ca.norm_2(x - red_cube.position)"});
-      return false;
-    }
-    if (text.size() > limits.max_expression_chars) {
-      diags.push_back({field, 0,
-                       "expression is " + std::to_string(text.size()) +
-                           " characters long; the limit is " +
-                           std::to_string(limits.max_expression_chars),
-                       ""});
-      return false;
-    }
+    const auto ast = parse_field(field, text, limits, diags);
+    if (!ast) return false;
     try {
-      const auto ast = parse_expression(text, limits.max_nesting_depth);
       lowerer.begin_field();
       out = lowerer.lower(*ast);
       return true;
-    } catch (const SyntaxError& e) {
-      diags.push_back({field, e.col, e.message, e.hint});
     } catch (const SemanticError& e) {
       diags.push_back({field, e.col, e.message, e.hint});
     } catch (const symbolic::GraphLimitError&) {
@@ -168,9 +192,10 @@ Formulation compile(const OdAnswer& answer, const Environment& env, const Limits
   Value objective;
   if (lower_field("objective", answer.objective, objective)) {
     if (objective.size() != 1) {
-      diags.push_back({"objective", 0,
-                       "must be a scalar, found a vector of size " + std::to_string(objective.size()),
-                       "did you mean ca.sumsqr(...) or ca.norm_2(...)?"});
+      diags.push_back(
+          {"objective", 0,
+           "must be a scalar, found a vector of size " + std::to_string(objective.size()),
+           "did you mean ca.sumsqr(...) or ca.norm_2(...)?"});
     } else {
       f.objective = objective.e[0];
     }
@@ -224,6 +249,18 @@ Formulation compile(const OdAnswer& answer, const Environment& env, const Limits
                      "use x, psi for one arm, or x_left/x_right, psi_left/psi_right for two"});
   if (!diags.empty()) throw DialectError(std::move(diags));
   return f;
+}
+
+void check_syntax(const OdAnswer& answer, const Limits& limits) {
+  std::vector<Diagnostic> diags;
+  check_counts(answer, limits, diags);
+  parse_field("objective", answer.objective, limits, diags);
+  const auto lists = {std::pair{"equality_constraints", &answer.equality_constraints},
+                      std::pair{"inequality_constraints", &answer.inequality_constraints}};
+  for (const auto& [name, list] : lists)
+    for (std::size_t i = 0; i < list->size() && i < limits.max_constraints_per_list; ++i)
+      parse_field(std::string(name) + "[" + std::to_string(i) + "]", (*list)[i], limits, diags);
+  if (!diags.empty()) throw DialectError(std::move(diags));
 }
 
 }  // namespace narrate::dialect

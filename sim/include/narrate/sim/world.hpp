@@ -195,6 +195,10 @@ class World {
   /// Commands the gripper; refused (unchanged) on non-finite or negative values.
   CommandStatus set_gripper(const std::string& robot, const GripperCommand& command);
   GripperState gripper(const std::string& robot) const;
+  /// Applies an external force (N, world frame) at the centre of mass of the Bullet body that
+  /// carries URDF `link`, at every step until changed; zero removes it. Disturbance tests use
+  /// it (a push on the hand). Throws InputError on an unknown link or a non-finite force.
+  void set_external_force(const std::string& robot, const std::string& link, const Vec3& force);
   /// World pose of any URDF link (also those merged away by fixed joints).
   Pose link_pose(const std::string& robot, const std::string& link) const;
   /// World pose of the tool centre point.

@@ -51,7 +51,7 @@ enum class SymbolRole : std::uint8_t {
 
 /// A named input: `offset` is its first input index, `size` its number of scalars.
 struct Symbol {
-  std::string name;   ///< as written in the dialect: "x_left", "blue_cube.position", "t"
+  std::string name;  ///< as written in the dialect: "x_left", "blue_cube.position", "t"
   SymbolRole role;
   std::string owner;  ///< the arm or object it belongs to ("" for t and the single arm)
   std::uint32_t offset = 0;
@@ -105,5 +105,9 @@ struct Formulation {
 
 /// Parses, checks and compiles an OD answer; throws DialectError listing every problem.
 Formulation compile(const OdAnswer& answer, const Environment& env, const Limits& limits = {});
+
+/// Checks only the syntax and size limits of every field, with no scene (a plan file is checked
+/// when it is loaded, its names when each step starts); throws DialectError listing every problem.
+void check_syntax(const OdAnswer& answer, const Limits& limits = {});
 
 }  // namespace narrate::dialect

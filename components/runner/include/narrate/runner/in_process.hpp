@@ -1,0 +1,56 @@
+#pragma once
+// One episode with every block in this process: the Bullet simulator, the episode executive
+// (MPC + trackers) and the judge, in lockstep at the physics rate.
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "narrate/episode/episode.hpp"
+#include "narrate/sim/world.hpp"
+
+namespace narrate::runner {
+
+/// What to run.
+struct RunOptions {
+  std::string task = "stack";
+  unsigned seed = 1;
+  std::string query;                ///< "" = the paper's query for the task
+  std::vector<episode::Step> plan;  ///< a scripted plan (steps carry their OD answers)
+  episode::Designer designer;       ///< empty: the steps' own answers
+  mpc::MpcOptions mpc;
+  episode::Progression progression;
+  double time_limit = 0.0;   ///< sim s; 0 = the task's limit
+  double settle_time = 1.0;  ///< sim s after the plan before judging (objects come to rest)
+  std::string video_path;    ///< mp4 from the viewer camera; "" = none
+  /// Progress lines ("t=3.20 s  step 2/12 started: ...") as they happen.
+  std::function<void(const std::string&)> progress;
+  /// Called after every physics step with what the judges see (tests, custom measures).
+  std::function<void(const sim::Snapshot&)> observe;
+};
+
+/// The verdict and the measured figures of one episode.
+struct RunResult {
+  bool success = false;
+  bool collision = false;         ///< Co
+  bool planning_failure = false;  ///< Pl
+  bool code_failure = false;      ///< Cd
+  double time_s = 0.0;            ///< sim s until the plan was done (success) or the end
+  double ee_distance_m = 0.0;     ///< end-effector path length, summed over arms
+  std::map<std::string, std::array<double, 3>> final_objects;
+  std::vector<std::string> reasons;  ///< unmet criteria, collisions, failures
+  std::vector<std::pair<std::string, double>> measures;
+  episode::Statistics statistics;
+  int steps_done = 0, steps_total = 0;
+  double real_time_factor = 0.0;  ///< sim time / wall time of the loop
+};
+
+/// Arm names of a task as the dialect sees them ({""} or {"left", "right"}).
+std::vector<std::string> task_arms(const std::string& task);
+
+/// Runs one episode. Throws InputError for a bad task name or query.
+RunResult run_episode(const RunOptions& options);
+
+}  // namespace narrate::runner

@@ -1,0 +1,81 @@
+// `narrate run` as users call it: a scripted plan in, progress and the verdict out; bad input
+// named with exit code 2.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli/run_cli.hpp"
+
+namespace narrate {
+namespace {
+
+using nlohmann::json;
+using testing::CliRun;
+using ::testing::HasSubstr;
+
+const std::string kPlans = std::string(NARRATE_SOURCE_DIR) + "/prompts/plans/";
+
+json last_line(const std::string& out) {
+  const auto end = out.find_last_not_of('\n');
+  const auto start = out.rfind('\n', end);
+  return json::parse(out.substr(start == std::string::npos ? 0 : start + 1, end - start));
+}
+
+TEST(RunCli, APyramidEpisodeSucceedsAndEndsWithTheVerdict) {
+  const CliRun r =
+      testing::run_narrate("run --task pyramid --seed 3 --plan " + kPlans + "pyramid.json --json");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_THAT(r.out, HasSubstr("step 1/"));
+  EXPECT_THAT(r.out, HasSubstr("plan finished"));
+  const json v = last_line(r.out);
+  EXPECT_TRUE(v["success"]);
+  for (const char* key : {"collision", "planning_failure", "code_failure"})
+    EXPECT_FALSE(v[key]) << key;
+  EXPECT_GT(v["time_s"].get<double>(), 3.0);
+  EXPECT_GT(v["ee_distance_m"].get<double>(), 0.5);
+  EXPECT_EQ(v["final_objects"].size(), 4u);
+  EXPECT_EQ(v["final_objects"]["blue_cube"].size(), 3u);
+  EXPECT_GT(v["mpc"]["solves"].get<int>(), 50);
+  EXPECT_LT(v["tracking_rms_mm"].get<double>(), 5.0);
+}
+
+TEST(RunCli, ATruncatedEpisodeFailsWithExitOneAndSaysWhy) {
+  const CliRun r = testing::run_narrate("run --task stack --plan " + kPlans +
+                                        "stack.json --time-limit 2 --json --quiet");
+  EXPECT_EQ(r.code, 1) << r.err;
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("step 1/")));  // --quiet
+  const json v = last_line(r.out);
+  EXPECT_FALSE(v["success"]);
+  EXPECT_TRUE(v["planning_failure"]);
+  EXPECT_THAT(v["reasons"].dump(), HasSubstr("time limit"));
+}
+
+TEST(RunCli, BadInputIsNamedWithExitTwo) {
+  CliRun r = testing::run_narrate("run --task stak --plan " + kPlans + "stack.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("stak"));
+  r = testing::run_narrate("run --task stack --plan /nonexistent/plan.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("/nonexistent/plan.json"));
+  r = testing::run_narrate("run --task stack");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--plan"));
+  // A two-arm plan for a one-arm task: the arm names do not fit.
+  r = testing::run_narrate("run --task stack --plan " + kPlans + "steak_lift.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("tasks[0]"));
+  const auto bad = std::filesystem::path(::testing::TempDir()) / "narrate_bad_plan.json";
+  std::ofstream(bad)
+      << R"j({"tasks": [{"text": "open_gripper()"}, {"text": "up", "od": {"objective": "ca.norm_2(x - )"}}]})j";
+  r = testing::run_narrate("run --task stack --plan " + bad.string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("tasks[1].od"));
+  EXPECT_THAT(r.err, HasSubstr("objective"));
+}
+
+}  // namespace
+}  // namespace narrate
