@@ -54,7 +54,9 @@ TEST(OdAnswer, MissingConstraintListsDefaultToEmpty) {
 }
 
 TEST(OdAnswer, RejectsWhatIsNotAnAnswer) {
-  EXPECT_THAT(error_of("no json here"), HasSubstr("no JSON object found"));
+  EXPECT_THAT(error_of("no json here"), HasSubstr("no JSON object found in \"no json here\""));
+  EXPECT_THAT(error_of(""), HasSubstr("answer: is empty"));
+  EXPECT_THAT(error_of(std::string(500, 'a')), HasSubstr("aaa...\""));  // quoted, but not all of it
   EXPECT_THAT(error_of("{\"objective\": "), HasSubstr("no JSON object found"));
   EXPECT_THAT(error_of("```json\n{\"objective\": \"x\",}\n```"), HasSubstr("no valid JSON object found"));
   EXPECT_THAT(error_of(R"J({"goal": "x"})J"), HasSubstr("no \"objective\""));

@@ -17,8 +17,7 @@ using nlohmann::json;
   throw DialectError({Diagnostic{field, 0, message, hint}});
 }
 
-std::vector<std::string> string_list(const json& j, const std::string& key,
-                                     const Limits& limits) {
+std::vector<std::string> string_list(const json& j, const std::string& key, const Limits& limits) {
   std::vector<std::string> out;
   if (j.is_null()) return out;
   if (!j.is_array())
@@ -63,7 +62,12 @@ OdAnswer parse_od_answer(std::string_view text, const Limits& limits) {
   if (root.is_null()) {
     if (saw_object) fail("answer", "the JSON object has no \"objective\"");
     if (!first_error.empty()) fail("answer", "no valid JSON object found: " + first_error);
-    fail("answer", "no JSON object found",
+    // Quote the start of a prose-only answer: it often says why (a refusal, a question).
+    std::string said(text.substr(0, 160));
+    for (char& c : said)
+      if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+    if (text.size() > said.size()) said += "...";
+    fail("answer", said.empty() ? "is empty" : "no JSON object found in \"" + said + "\"",
          "expected {\"objective\": \"...\", \"equality_constraints\": [...], "
          "\"inequality_constraints\": [...]}");
   }
@@ -79,8 +83,8 @@ OdAnswer parse_od_answer(std::string_view text, const Limits& limits) {
   }
   OdAnswer answer;
   if (!root["objective"].is_string())
-    fail("objective", std::string("expected a string expression, found ") +
-                          root["objective"].type_name());
+    fail("objective",
+         std::string("expected a string expression, found ") + root["objective"].type_name());
   answer.objective = root["objective"].get<std::string>();
   if (root.contains("equality_constraints"))
     answer.equality_constraints =
