@@ -1,7 +1,8 @@
 # Thin components: the `narrate` CLI, the in-process runner (and, later, the DDS participants).
 add_subdirectory(runner)
 add_executable(narrate cli/main.cpp cli/args.cpp cli/general_commands.cpp cli/od_commands.cpp
-                       cli/mpc_commands.cpp cli/sim_commands.cpp cli/run_commands.cpp)
+                       cli/mpc_commands.cpp cli/sim_commands.cpp cli/run_commands.cpp
+                       cli/bench_commands.cpp)
 target_link_libraries(narrate PRIVATE narrate_mpc narrate_dialect narrate_core spdlog::spdlog
                                       nlohmann_json::nlohmann_json narrate_warnings)
 target_link_libraries(narrate PRIVATE narrate_sim narrate_runner)

@@ -63,12 +63,17 @@ target_compile_definitions(narrate_bench_tracker PRIVATE NARRATE_SOURCE_DIR="${P
 
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 narrate_test(test_language language/test_backends.cpp language/test_plan.cpp
-             language/test_designers.cpp language/test_prompts.cpp)
+             language/test_designers.cpp language/test_prompts.cpp language/test_offline.cpp)
 target_link_libraries(test_language PRIVATE narrate_language narrate_prompts PkgConfig::CPP_HTTPLIB
                                             nlohmann_json::nlohmann_json)
+# The offline planner's rules are tested directly too (they are private to the library).
+target_include_directories(test_language PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/language/src)
 
 # The closed loop: the tracker on the simulated arms; MPC -> tracker -> simulator on the shipped
 # plans (prompts/plans).
+narrate_test(test_executive episode/test_executive.cpp)
+target_link_libraries(test_executive PRIVATE narrate_episode)
+
 narrate_test(test_closed_loop episode/test_closed_loop.cpp)
 target_link_libraries(test_closed_loop PRIVATE narrate_runner narrate_sim narrate_tracker)
 target_compile_definitions(test_closed_loop PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -77,6 +82,10 @@ target_compile_definitions(test_closed_loop PRIVATE NARRATE_SOURCE_DIR="${PROJEC
 add_executable(narrate_bench_closed_loop bench/bench_closed_loop.cpp)
 target_link_libraries(narrate_bench_closed_loop PRIVATE narrate_runner narrate_warnings)
 target_compile_definitions(narrate_bench_closed_loop PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Language-driven episodes: offline, through the HTTP client and a loopback server, replayed.
+narrate_test(test_language_loop episode/test_language_loop.cpp)
+target_link_libraries(test_language_loop PRIVATE narrate_runner narrate_language PkgConfig::CPP_HTTPLIB
+                                                 nlohmann_json::nlohmann_json)
 narrate_test(test_run_cli episode/test_run_cli.cpp)
 target_link_libraries(test_run_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_run_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"

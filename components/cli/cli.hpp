@@ -86,6 +86,7 @@ void register_od_commands(Registry& registry);
 void register_mpc_commands(Registry& registry);
 void register_sim_commands(Registry& registry);
 void register_run_commands(Registry& registry);
+void register_bench_commands(Registry& registry);
 
 /// Prints JSON-ready numbers: non-finite values become null.
 std::string json_number(double v);

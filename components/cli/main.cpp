@@ -81,6 +81,7 @@ int main(int argc, char** argv) {
   narrate::cli::register_mpc_commands(registry);
   narrate::cli::register_sim_commands(registry);
   narrate::cli::register_run_commands(registry);
+  narrate::cli::register_bench_commands(registry);
 
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     print_overview(registry, {});

@@ -2,11 +2,17 @@
 
 #include <spdlog/spdlog.h>
 
+#include <deque>
 #include <iostream>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <thread>
 
 #include "cli.hpp"
 #include "narrate/core/error.hpp"
+#include "narrate/language/backends.hpp"
 #include "narrate/runner/in_process.hpp"
 
 namespace narrate::cli {
@@ -21,7 +27,7 @@ json result_json(const runner::RunResult& r, const runner::RunOptions& o) {
   for (const auto& [name, v] : r.measures)
     measures[name] = std::isfinite(v) ? json(v) : json(nullptr);
   const auto& st = r.statistics;
-  std::vector<double> times = st.solve_times;
+  std::vector<double> times = st.mpc.solve_times;
   std::sort(times.begin(), times.end());
   return {
       {"task", o.task},
@@ -38,50 +44,151 @@ json result_json(const runner::RunResult& r, const runner::RunOptions& o) {
       {"measures", measures},
       {"final_objects", objects},
       {"mpc",
-       {{"solves", st.solves},
-        {"holds", st.holds},
+       {{"solves", st.mpc.solves},
+        {"holds", st.mpc.holds},
         {"solve_ms_median", times.empty() ? 0.0 : times[times.size() / 2] * 1e3},
         {"solve_ms_p99",
          times.empty() ? 0.0 : times[std::min(times.size() - 1, times.size() * 99 / 100)] * 1e3}}},
       {"tracking_rms_mm", st.tracking_rms() * 1e3},
       {"tracking_max_mm", st.tracking_max * 1e3},
-      {"real_time_factor", r.real_time_factor}};
+      {"real_time_factor", r.real_time_factor},
+      {"designer", r.designer},
+      {"query", r.query},
+      {"plan", r.plan}};
 }
+
+// A line typed during an --interactive run: "tp: TEXT", "od: TEXT", or TEXT (to the TP).
+class TerminalFeedback {
+ public:
+  TerminalFeedback() : lines_(std::make_shared<Lines>()) {
+    // The reader blocks in getline until the user types or stdin closes, so it is detached;
+    // it shares the queue, which outlives this object for as long as the thread runs.
+    std::thread([lines = lines_] {
+      for (std::string line; std::getline(std::cin, line);) {
+        std::lock_guard<std::mutex> lock(lines->mutex);
+        lines->queue.push_back(line);
+      }
+    }).detach();
+  }
+  std::optional<runner::Feedback> poll(double t) {
+    std::lock_guard<std::mutex> lock(lines_->mutex);
+    while (!lines_->queue.empty()) {
+      std::string line = lines_->queue.front();
+      lines_->queue.pop_front();
+      if (line.find_first_not_of(" \t") == std::string::npos) continue;
+      runner::Feedback f;
+      f.at_s = t;
+      if (line.rfind("od:", 0) == 0 || line.rfind("tp:", 0) == 0) {
+        f.to_task_planner = line[0] == 't';
+        line = line.substr(line.find_first_not_of(" \t", 3) == std::string::npos
+                               ? 3
+                               : line.find_first_not_of(" \t", 3));
+      }
+      f.text = line;
+      return f;
+    }
+    return std::nullopt;
+  }
+
+ private:
+  struct Lines {
+    std::mutex mutex;
+    std::deque<std::string> queue;
+  };
+  std::shared_ptr<Lines> lines_;
+};
 
 int run(const std::vector<std::string>& args) {
   runner::RunOptions o;
-  std::string plan_path;
-  int seed = 1;
-  bool as_json = false, objective_only = false, quiet = false;
+  std::string plan_path, llm = "offline", record, cassette, model, base_url, key_env;
+  std::vector<std::string> feedback;
+  int seed = 1, attempts = 2;
+  bool as_json = false, objective_only = false, quiet = false, interactive = false;
   double time_limit = 0.0;
   ArgParser p("run",
               "Runs one episode in this process: the Bullet simulator, the Trajectory Generator,\n"
-              "the Trajectory Trackers and the judge, in lockstep at 1 kHz. The plan is a file of\n"
-              "sub-tasks with their OD answers (the paper's expert-as-TP-and-OD mode).\n"
+              "the Trajectory Trackers and the judge, in lockstep at 1 kHz. The plan comes from\n"
+              "the instruction (--query, default: the paper's for the task) through the Task\n"
+              "Planner and the Optimization Designer of the chosen language backend, or from a\n"
+              "plan file (--plan: the paper's expert-as-TP-and-OD mode).\n"
               "Exit 0 on success, 1 when the task failed, 2 for bad input.");
   p.option("--task", "TASK", "stack, pyramid, l, clean, wet, steak", &o.task);
   p.option("--seed", "S", "scene seed (default 1)", &seed);
-  p.option("--plan", "FILE", "scripted plan: {\"tasks\": [{\"text\", \"od\"}, ...]}", &plan_path);
-  p.option("--query", "TEXT", "the instruction the judge checks (default: the paper's)", &o.query);
+  p.option("--query", "TEXT", "the instruction (default: the paper's query for the task)",
+           &o.query);
+  p.option("--plan", "FILE",
+           "scripted plan {\"tasks\": [{\"text\", \"od\"}, ...]} instead of the language module",
+           &plan_path);
+  p.option("--llm", "BACKEND", "offline (rule-based, not an LLM; default), openai, replay", &llm);
+  p.option("--model", "NAME", "openai: the model (default gpt-4o)", &model);
+  p.option("--base-url", "URL", "openai: the server's .../v1 (default https://api.openai.com/v1)",
+           &base_url);
+  p.option("--api-key-env", "VAR",
+           "openai: environment variable with the key (default OPENAI_API_KEY)", &key_env);
+  p.option("--cassette", "FILE", "replay: the recording to answer from", &cassette);
+  p.option("--record-llm", "FILE", "record every request and answer (JSON lines) for --llm replay",
+           &record);
+  p.option("--attempts", "N", "answers per TP/OD request the parsers may reject (default 2)",
+           &attempts);
+  p.repeated("--feedback", "AT:tp|od:TEXT",
+             "a person's message at sim time AT to the Task Planner or the Optimization Designer",
+             &feedback);
+  p.flag("--interactive",
+         "read feedback from the terminal while the episode runs at real time (\"tp: ...\" or "
+         "\"od: ...\")",
+         &interactive);
   p.option("--video", "FILE.mp4", "record the viewer camera", &o.video_path);
   p.option("--time-limit", "S", "sim seconds (default: the task's)", &time_limit);
   p.flag("--objective-only", "drop the OD constraints (NARRATE† ablation)", &objective_only);
   p.flag("--json", "last stdout line: the verdict as one JSON object", &as_json);
   p.flag("--quiet", "no progress lines", &quiet);
   p.require("--task");
-  p.require("--plan");
   if (!p.parse(args)) return kExitOk;
   if (seed < 0) throw UsageError{"--seed must be >= 0"};
   if (time_limit < 0.0) throw UsageError{"--time-limit must be >= 0"};
+  if (attempts < 1 || attempts > 10) throw UsageError{"--attempts must be 1 .. 10"};
   o.seed = static_cast<unsigned>(seed);
   o.time_limit = time_limit;
   o.mpc.objective_only = objective_only;
-  o.plan =
-      episode::parse_plan_file(read_text_file(plan_path), runner::task_arms(o.task), plan_path);
+  o.design_attempts = attempts;
+  for (const auto& f : feedback) o.feedback.push_back(runner::parse_feedback(f));
   if (!quiet) o.progress = [](const std::string& l) { std::cout << l << "\n" << std::flush; };
-  spdlog::info("run: task {} seed {} plan {} ({} steps)", o.task, o.seed, plan_path, o.plan.size());
 
-  const runner::RunResult r = run_episode(o);
+  std::unique_ptr<language::LlmBackend> backend;
+  if (!plan_path.empty()) {
+    o.plan =
+        episode::parse_plan_file(read_text_file(plan_path), runner::task_arms(o.task), plan_path);
+    spdlog::info("run: task {} seed {} plan {} ({} steps)", o.task, o.seed, plan_path,
+                 o.plan.size());
+  } else {
+    language::BackendOptions b;
+    b.kind = llm;
+    if (!model.empty()) b.openai.model = model;
+    if (!base_url.empty()) b.openai.base_url = base_url;
+    if (!key_env.empty()) b.openai.api_key_env = key_env;
+    b.cassette = cassette;
+    b.record = record;
+    backend = language::make_backend(b);
+    o.llm = backend.get();
+    spdlog::info("run: task {} seed {} language backend {}", o.task, o.seed, backend->describe());
+  }
+  std::unique_ptr<TerminalFeedback> terminal;
+  if (interactive) {
+    terminal = std::make_unique<TerminalFeedback>();
+    o.real_time = true;
+    o.poll_feedback = [&terminal] { return terminal->poll(0.0); };
+    std::cout << "interactive: type \"tp: MESSAGE\" (re-plan) or \"od: MESSAGE\" (re-formulate the "
+                 "current sub-task) and Enter while the robot moves\n"
+              << std::flush;
+  }
+
+  runner::RunResult r;
+  try {
+    r = run_episode(o);
+  } catch (const language::LlmError& e) {
+    // The language backend could not answer (offline: outside its rules): bad input.
+    throw InputError(e.what());
+  }
   if (!quiet) {
     std::cout << (r.success ? "SUCCESS" : "FAILED") << ": task " << o.task << ", seed " << o.seed
               << ", " << r.time_s << " s, end-effector path " << r.ee_distance_m << " m"

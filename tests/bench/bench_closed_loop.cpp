@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
       }
       co += r.collision;
       track.push_back(1e3 * r.statistics.tracking_rms());
-      for (double s : r.statistics.solve_times) solves.push_back(1e3 * s);
+      for (double s : r.statistics.mpc.solve_times) solves.push_back(1e3 * s);
       rtf.push_back(r.real_time_factor);
     }
     char rate[32];

@@ -264,11 +264,24 @@ TEST(ClosedLoop, TheTwoArmPanLiftKeepsTheHandleDistance) {
   EXPECT_LT(worst, 0.01) << "handle distance changed by " << worst << " m";
 }
 
+// An Optimization Designer whose every answer is unusable.
+class FailingDesigner : public episode::Designer {
+ public:
+  dialect::OdAnswer design(const episode::StepContext&) override {
+    throw InputError("objective: unknown name 'x_lft' (did you mean 'x'?)");
+  }
+  dialect::OdAnswer revise(const episode::StepContext& c, const std::string&) override {
+    return design(c);
+  }
+  dialect::OdAnswer feedback(const episode::StepContext& c, const std::string&) override {
+    return design(c);
+  }
+  std::string describe() const override { return "failing"; }
+};
+
 TEST(ClosedLoop, AFailingDesignerIsACodeFailureAndTheArmHolds) {
   runner::RunOptions o = plan_run("stack", "stack", 2);
-  o.designer = [](const episode::Step&, int, const SceneState&) -> dialect::OdAnswer {
-    throw InputError("objective: unknown name 'x_lft' (did you mean 'x'?)");
-  };
+  o.designer = std::make_shared<FailingDesigner>();
   o.time_limit = 3.0;
   Vec3 first = Vec3::Constant(-1.0);
   double moved = 0.0;

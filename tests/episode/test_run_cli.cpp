@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli/run_cli.hpp"
 
@@ -61,9 +62,18 @@ TEST(RunCli, BadInputIsNamedWithExitTwo) {
   r = testing::run_narrate("run --task stack --plan /nonexistent/plan.json");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("/nonexistent/plan.json"));
-  r = testing::run_narrate("run --task stack");
+  r = testing::run_narrate("run --task stack --llm psychic");
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--plan"));
+  EXPECT_THAT(r.err, HasSubstr("psychic"));
+  r = testing::run_narrate("run --task stack --llm replay");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--cassette"));
+  r = testing::run_narrate("run --task stack --feedback 'soon:od:faster'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("soon"));
+  r = testing::run_narrate("run --task stack --query 'juggle the red cube on top of the blue one'");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("not an LLM"));
   // A two-arm plan for a one-arm task: the arm names do not fit.
   r = testing::run_narrate("run --task stack --plan " + kPlans + "steak_lift.json");
   EXPECT_EQ(r.code, 2);
@@ -75,6 +85,66 @@ TEST(RunCli, BadInputIsNamedWithExitTwo) {
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("tasks[1].od"));
   EXPECT_THAT(r.err, HasSubstr("objective"));
+}
+
+TEST(RunCli, AnInstructionDrivesTheEpisodeAndARecordingReplaysIt) {
+  const auto cassette = std::filesystem::path(::testing::TempDir()) / "narrate_cli_l.jsonl";
+  std::filesystem::remove(cassette);
+  const CliRun r = testing::run_narrate(
+      "run --task l --seed 5 --query 'write the letter L flat on the table with the red cube at "
+      "the corner' "
+      "--record-llm " +
+      cassette.string() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_THAT(r.out, HasSubstr("plan (offline"));
+  EXPECT_THAT(r.out, HasSubstr("formulation: "));
+  const json v = last_line(r.out);
+  EXPECT_TRUE(v["success"]);
+  EXPECT_EQ(v["query"], "write the letter L flat on the table with the red cube at the corner");
+  EXPECT_GT(v["plan"].size(), 10u);
+  ASSERT_TRUE(std::filesystem::exists(cassette));
+  const CliRun again = testing::run_narrate(
+      "run --task l --seed 5 --query 'write the letter L flat on the table with the red cube at "
+      "the corner' "
+      "--llm replay --cassette " +
+      cassette.string() + " --json --quiet");
+  ASSERT_EQ(again.code, 0) << again.err;
+  const json w = last_line(again.out);
+  EXPECT_EQ(w["final_objects"], v["final_objects"]);
+  EXPECT_THAT(w["designer"].get<std::string>(), HasSubstr("replay"));
+  // A different seed asks different questions: the cassette says where they differ.
+  const CliRun other = testing::run_narrate("run --task l --seed 6 --llm replay --cassette " +
+                                            cassette.string() + " --json --quiet");
+  EXPECT_EQ(other.code, 2);
+  EXPECT_THAT(other.err, HasSubstr("exchange 1"));
+}
+
+TEST(RunCli, BenchWritesTheTablesOfThePaper) {
+  const auto dir = std::filesystem::path(::testing::TempDir()) / "narrate_bench_test";
+  std::filesystem::remove_all(dir);
+  const CliRun r =
+      testing::run_narrate("bench --tasks stack,pyramid --runs 2 --seed 7 --out " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  std::ifstream in(dir / "results.json");
+  ASSERT_TRUE(in.good());
+  const json j = json::parse(in);
+  EXPECT_EQ(j["backend"], "offline");
+  ASSERT_EQ(j["tasks"].size(), 2u);
+  for (const char* t : {"stack", "pyramid"}) {
+    EXPECT_EQ(j["tasks"][t]["runs"], 2) << t;
+    EXPECT_GE(j["tasks"][t]["success_rate"].get<double>(), 50.0) << t;
+  }
+  EXPECT_EQ(j["episodes"].size(), 4u);
+  EXPECT_FALSE(j["commit"].get<std::string>().empty());
+  EXPECT_GT(j["thresholds"].size(), 5u);
+  std::ifstream md(dir / "results.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  EXPECT_THAT(text.str(), HasSubstr("NARRATE (paper)"));
+  EXPECT_THAT(text.str(), HasSubstr("| stack | 2 |"));
+  const CliRun bad = testing::run_narrate("bench --tasks stack,cooking --runs 1");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_THAT(bad.err, HasSubstr("cooking"));
 }
 
 }  // namespace

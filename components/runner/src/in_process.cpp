@@ -3,9 +3,12 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <thread>
 
+#include "narrate/episode/language_designer.hpp"
 #include "narrate/sim/checkers.hpp"
 #include "narrate/sim/render.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -21,6 +24,32 @@ std::string line(double t, const std::string& text) {
 }
 
 }  // namespace
+
+Feedback parse_feedback(const std::string& spec) {
+  // AT_SECONDS:tp|od:TEXT
+  const auto a = spec.find(':');
+  const auto b = a == std::string::npos ? a : spec.find(':', a + 1);
+  if (b == std::string::npos)
+    throw InputError("--feedback \"" + spec + "\": expected AT_SECONDS:tp|od:TEXT");
+  Feedback f;
+  const std::string at = spec.substr(0, a), who = spec.substr(a + 1, b - a - 1);
+  try {
+    std::size_t used = 0;
+    f.at_s = std::stod(at, &used);
+    if (used != at.size() || !std::isfinite(f.at_s) || f.at_s < 0.0)
+      throw std::invalid_argument(at);
+  } catch (const std::exception&) {
+    throw InputError("--feedback \"" + spec + "\": \"" + at + "\" is not a time in seconds >= 0");
+  }
+  if (who != "tp" && who != "od")
+    throw InputError("--feedback \"" + spec + "\": \"" + who +
+                     "\" must be tp (Task Planner) or od (Optimization Designer)");
+  f.to_task_planner = who == "tp";
+  f.text = spec.substr(b + 1);
+  if (f.text.find_first_not_of(" \t") == std::string::npos)
+    throw InputError("--feedback \"" + spec + "\": the message is empty");
+  return f;
+}
 
 std::vector<std::string> task_arms(const std::string& task) {
   return sim::is_dual_arm(sim::parse_task(task)) ? std::vector<std::string>{"left", "right"}
@@ -57,13 +86,70 @@ RunResult run_episode(const RunOptions& options) {
   mpc::MpcOptions mpc = options.mpc;
   mpc.max_solve_time_s = std::max(mpc.max_solve_time_s, 5.0);  // lockstep: never wall-clock bound
   episode::Episode ep(std::move(arms), mpc, options.progression, world.time_step());
-  episode::Designer designer = options.designer;
-  if (!designer)
-    designer = [](const episode::Step& s, int, const SceneState&) {
-      if (!s.od) throw InputError("step \"" + s.task.text + "\" has no formulation");
-      return *s.od;
-    };
-  ep.set_plan(options.plan, designer);
+  // The plan: scripted, or the Task Planner's answer to the query for the scene as it is.
+  std::shared_ptr<episode::Designer> designer = options.designer;
+  std::shared_ptr<episode::LanguageDesigner> language;
+  std::vector<episode::Step> steps = options.plan;
+  RunResult r;
+  const auto note_plan = [&](const std::vector<episode::Step>& plan, const std::string& title) {
+    if (options.progress) options.progress(title);
+    for (std::size_t i = 0; i < plan.size(); ++i) {
+      r.plan.push_back(language::describe(plan[i].task));
+      if (options.progress)
+        options.progress("  " + std::to_string(i + 1) + ". " + plan[i].task.text);
+    }
+  };
+  bool planning_failed = false;
+  if (steps.empty() && options.llm) {
+    language = std::make_shared<episode::LanguageDesigner>(*options.llm, task_arms(options.task),
+                                                           options.design_attempts);
+    designer = language;
+    const SceneState start = world.scene_state();
+    std::vector<std::string> grippers(start.arms.size(), "open");
+    try {
+      steps = language->plan(query, start, grippers);
+      note_plan(steps, "plan (" + designer->describe() + ") for \"" + query + "\":");
+    } catch (const InputError& e) {
+      // The Task Planner gave no usable plan: Cd, the arms hold.
+      planning_failed = true;
+      r.reasons.push_back(std::string("code failure (no usable plan): ") + e.what());
+      if (options.progress) options.progress(std::string("no usable plan: ") + e.what());
+    }
+  }
+  if (!designer) designer = std::make_shared<episode::ScriptedDesigner>();
+  if (steps.empty() && !planning_failed) throw InputError("run: no plan and no language backend");
+  if (!planning_failed) {
+    if (options.plan.size()) note_plan(steps, "plan (plan file):");
+    ep.set_plan(steps, designer);
+  }
+  std::vector<Feedback> feedback = options.feedback;
+  std::stable_sort(feedback.begin(), feedback.end(),
+                   [](const Feedback& a, const Feedback& b) { return a.at_s < b.at_s; });
+  std::size_t next_feedback = 0;
+  const auto deliver = [&](const Feedback& f) {
+    if (options.progress)
+      options.progress(
+          line(world.time(), std::string("feedback to the ") +
+                                 (f.to_task_planner ? "Task Planner" : "Optimization Designer") +
+                                 ": " + f.text));
+    if (!language) {
+      if (options.progress) options.progress("  ignored: a scripted plan takes no feedback");
+      return;
+    }
+    if (!f.to_task_planner) {
+      ep.executive().feedback(f.text);
+      return;
+    }
+    try {
+      const auto& ex = ep.executive();
+      auto plan =
+          language->replan(f.text, ep.scene(), ex.gripper_facts(ep.scene()), ex.steps_done());
+      note_plan(plan, "new plan:");
+      ep.executive().replace_remaining(std::move(plan));
+    } catch (const std::exception& e) {
+      if (options.progress) options.progress(std::string("  the plan stays: ") + e.what());
+    }
+  };
 
   std::unique_ptr<sim::VideoWriter> video;
   sim::Renderer renderer;
@@ -78,10 +164,26 @@ RunResult run_episode(const RunOptions& options) {
   const auto objects = [&world] { return world.scene_state().objects; };
   std::vector<episode::ArmInput> inputs(world_names.size());
   double finished_at = -1.0;
+  double ee_distance = 0.0;
+  std::vector<Vec3> last_tcp;
   int frame = 0;
   const auto wall0 = std::chrono::steady_clock::now();
-  while (world.time() < limit) {
+  if (planning_failed) {
+    // Nothing to execute: the arms hold while the judge watches the scene settle.
+    for (const auto& n : world_names) world.hold(n);
+    while (world.time() < std::min(limit, options.settle_time)) {
+      world.step();
+      monitor.observe(world.snapshot());
+    }
+  }
+  long ticks = 0;
+  while (!planning_failed && world.time() < limit) {
     const double t = world.time();
+    while (next_feedback < feedback.size() && feedback[next_feedback].at_s <= t + 1e-9)
+      deliver(feedback[next_feedback++]);
+    if (options.poll_feedback && ticks % ep.mpc_every() == 0)
+      if (const auto f = options.poll_feedback()) deliver(*f);
+    ++ticks;
     for (std::size_t i = 0; i < world_names.size(); ++i) {
       const sim::JointState js = world.joint_state(world_names[i]);
       inputs[i].q = Eigen::Map<const Eigen::VectorXd>(
@@ -114,32 +216,26 @@ RunResult run_episode(const RunOptions& options) {
         spdlog::debug("t={:.3f} step {} starts;{}", e.t, e.step + 1, where);
       }
       if (!options.progress) continue;
-      const std::string n = std::to_string(e.step + 1) + "/" + std::to_string(ep.step_count());
-      switch (e.kind) {
-        case episode::Event::Kind::StepStarted:
-          options.progress(line(e.t, "step " + n + ": " + e.text));
-          break;
-        case episode::Event::Kind::StepEnded:
-          options.progress(line(e.t, "step " + n + " done (" + e.text + ")"));
-          break;
-        case episode::Event::Kind::CodeFailure:
-          options.progress(line(e.t, "step " + n + ": no usable formulation: " + e.text));
-          break;
-        case episode::Event::Kind::SolveHold:
-          options.progress(line(e.t, "step " + n + ": MPC holds: " + e.text));
-          break;
-        case episode::Event::Kind::Finished:
-          options.progress(line(e.t, "plan finished"));
-          break;
-      }
+      options.progress(line(e.t, episode::describe(e, ep.executive().steps_total())));
     }
     world.step();
     const sim::Snapshot snap = world.snapshot();
     monitor.observe(snap);
+    for (std::size_t i = 0; i < snap.grippers.size(); ++i) {  // end-effector path length
+      if (i < last_tcp.size()) ee_distance += (snap.grippers[i].tcp.position - last_tcp[i]).norm();
+      if (i >= last_tcp.size())
+        last_tcp.push_back(snap.grippers[i].tcp.position);
+      else
+        last_tcp[i] = snap.grippers[i].tcp.position;
+    }
     if (options.observe) options.observe(snap);
     if (video && world.time() * 30.0 >= frame) {
       video->write(renderer.render_color(world.visuals(), *viewer, 1));
       ++frame;
+    }
+    if (options.real_time) {
+      const auto due = wall0 + std::chrono::duration<double>(world.time());
+      if (due > std::chrono::steady_clock::now()) std::this_thread::sleep_until(due);
     }
     if (ep.finished() && finished_at < 0.0) finished_at = world.time();
     if (finished_at >= 0.0 && world.time() - finished_at >= options.settle_time) break;
@@ -149,16 +245,17 @@ RunResult run_episode(const RunOptions& options) {
   if (video) video->close();
 
   const sim::Verdict v = monitor.verdict();
-  RunResult r;
-  r.code_failure = ep.code_failure();
+  r.designer = designer->describe();
+  r.query = query;
+  r.code_failure = ep.code_failure() || planning_failed;
   r.success = v.success && !r.code_failure;
   r.collision = v.collision;
-  r.planning_failure = !r.success;
+  r.planning_failure = !r.success && !r.code_failure;  // Cd is its own category
   r.time_s = r.success && finished_at >= 0.0 ? finished_at : world.time();
   r.statistics = ep.statistics();
-  r.ee_distance_m = r.statistics.ee_distance;
-  r.steps_done = std::min(ep.current_step(), ep.step_count());
-  r.steps_total = ep.step_count();
+  r.ee_distance_m = ee_distance;
+  r.steps_done = ep.executive().steps_done();
+  r.steps_total = ep.executive().steps_total();
   r.real_time_factor = wall > 0.0 ? world.time() / wall : 0.0;
   r.reasons = v.reasons;
   for (const auto& c : v.collisions) r.reasons.push_back("collision: " + c);

@@ -126,4 +126,12 @@ Design OptimizationDesigner::redesign(const std::string& feedback, const SceneFa
   return ask(facts);
 }
 
+Design OptimizationDesigner::revise(const std::string& problem, const SceneFacts& facts) {
+  if (!facts.scene) throw std::invalid_argument("OptimizationDesigner::revise: no scene");
+  if (messages_.size() < 2) throw std::logic_error("OptimizationDesigner::revise before design");
+  messages_.push_back({"user", describe_scene(facts) + "The controller could not use this formulation: " +
+                                   problem + "\nWrite the formulation for the same sub-task again."});
+  return ask(facts);
+}
+
 }  // namespace narrate::language

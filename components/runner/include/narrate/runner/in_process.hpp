@@ -4,22 +4,43 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "narrate/episode/episode.hpp"
+#include "narrate/language/llm.hpp"
 #include "narrate/sim/world.hpp"
 
 namespace narrate::runner {
+
+/// A person's message during an episode: to the Task Planner (re-plan what remains) or to the
+/// Optimization Designer (re-formulate the current sub-task).
+struct Feedback {
+  double at_s = 0.0;  ///< sim time it is sent at
+  bool to_task_planner = true;
+  std::string text;
+};
+
+/// Parses "AT_SECONDS:tp|od:TEXT"; throws InputError naming the problem.
+Feedback parse_feedback(const std::string& spec);
 
 /// What to run.
 struct RunOptions {
   std::string task = "stack";
   unsigned seed = 1;
-  std::string query;                ///< "" = the paper's query for the task
-  std::vector<episode::Step> plan;  ///< a scripted plan (steps carry their OD answers)
-  episode::Designer designer;       ///< empty: the steps' own answers
+  std::string query;                            ///< "" = the paper's query for the task
+  std::vector<episode::Step> plan;              ///< a scripted plan (steps carry their OD answers)
+  std::shared_ptr<episode::Designer> designer;  ///< null: the steps' own answers (a plan file)
+  /// With no plan: the language model the Task Planner and the Optimization Designer ask
+  /// (not owned); the plan comes from the query.
+  language::LlmBackend* llm = nullptr;
+  int design_attempts = 2;         ///< answers per TP/OD request before it counts as failed
+  std::vector<Feedback> feedback;  ///< scripted messages (sorted by time)
+  /// Polled at every MPC tick for a message typed by a person (--interactive); may be empty.
+  std::function<std::optional<Feedback>()> poll_feedback;
+  bool real_time = false;  ///< pace the simulation at wall-clock speed (a person watches)
   mpc::MpcOptions mpc;
   episode::Progression progression;
   double time_limit = 0.0;   ///< sim s; 0 = the task's limit
@@ -45,6 +66,9 @@ struct RunResult {
   episode::Statistics statistics;
   int steps_done = 0, steps_total = 0;
   double real_time_factor = 0.0;  ///< sim time / wall time of the loop
+  std::string designer;           ///< "plan file", "offline", "openai:...", "replay:..."
+  std::string query;              ///< the instruction (and what the judge checked)
+  std::vector<std::string> plan;  ///< the sub-tasks as planned (and re-planned)
 };
 
 /// Arm names of a task as the dialect sees them ({""} or {"left", "right"}).

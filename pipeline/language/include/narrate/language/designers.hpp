@@ -17,7 +17,7 @@ namespace narrate::language {
 /// What the language blocks are told about the scene (appended to each user message).
 struct SceneFacts {
   const SceneState* scene = nullptr;
-  std::vector<std::string> grippers;  ///< per arm, e.g. "open", "closed on red_cube"
+  std::vector<std::string> grippers;  ///< per arm, e.g. "open", "closed, empty", "holding red_cube"
 };
 
 /// The scene as the prompts describe it: objects with positions and sizes, the grippers.
@@ -29,10 +29,11 @@ class TaskPlanner {
   TaskPlanner(LlmBackend& backend, std::string system_prompt, int max_attempts = 2);
   /// A fresh plan for an instruction (starts a new conversation). Throws InputError when no
   /// attempt gives a usable plan (the episode's Cd failure) or LlmError when the model fails.
-  Plan plan(const std::string& instruction, const SceneFacts& facts, const std::vector<std::string>& arms);
+  Plan plan(const std::string& instruction, const SceneFacts& facts,
+            const std::vector<std::string>& arms);
   /// Re-plans from the current state after a person's feedback, continuing the conversation.
-  Plan replan(const std::string& feedback, const SceneFacts& facts, const std::vector<std::string>& arms,
-              std::size_t done_tasks);
+  Plan replan(const std::string& feedback, const SceneFacts& facts,
+              const std::vector<std::string>& arms, std::size_t done_tasks);
   const std::vector<ChatMessage>& conversation() const { return messages_; }
 
  private:
@@ -59,6 +60,9 @@ class OptimizationDesigner {
   Design design(const std::string& sub_task, const SceneFacts& facts);
   /// Re-formulates the current sub-task after a person's feedback ("go twice as fast").
   Design redesign(const std::string& feedback, const SceneFacts& facts);
+  /// The controller could not use the last formulation (infeasible, `problem` says why).
+  Design revise(const std::string& problem, const SceneFacts& facts);
+  const std::vector<ChatMessage>& conversation() const { return messages_; }
 
  private:
   Design ask(const SceneFacts& facts);

@@ -36,8 +36,18 @@ struct ChatResponse {
 /// Why a request failed; the message says what to do about it.
 class LlmError : public std::runtime_error {
  public:
-  enum class Kind { Unauthorized, UnknownModel, Connection, Timeout, RateLimited, Server,
-                    BadResponse, Replay, Other };
+  enum class Kind {
+    Unauthorized,
+    UnknownModel,
+    Connection,
+    Timeout,
+    RateLimited,
+    Server,
+    BadResponse,
+    Replay,
+    NotUnderstood,
+    Other
+  };
   LlmError(Kind kind, const std::string& message) : std::runtime_error(message), kind_(kind) {}
   Kind kind() const { return kind_; }
 

@@ -15,8 +15,8 @@ struct OpenAiConfig {
   /// An unset or empty variable sends no Authorization header (local servers need none).
   std::string api_key_env = "OPENAI_API_KEY";
   double connect_timeout_s = 10.0;
-  double timeout_s = 120.0;     ///< whole request
-  int max_attempts = 5;         ///< retries on 429, 5xx and timeouts
+  double timeout_s = 120.0;  ///< whole request
+  int max_attempts = 5;      ///< retries on 429, 5xx and timeouts
   double backoff_initial_s = 0.5;
   double backoff_max_s = 16.0;
 };

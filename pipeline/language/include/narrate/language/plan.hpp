@@ -15,7 +15,7 @@ namespace narrate::language {
 /// One step of a plan: a motion for the Optimization Designer, or gripper actions per arm.
 struct SubTask {
   std::string text;
-  bool gripper = false;  ///< a gripper step (no motion)
+  bool gripper = false;                          ///< a gripper step (no motion)
   std::map<std::string, GripperAction> actions;  ///< arm ("" single) -> action
 };
 

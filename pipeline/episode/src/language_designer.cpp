@@ -1,0 +1,68 @@
+#include "narrate/episode/language_designer.hpp"
+
+#include <string>
+
+#include "narrate/core/error.hpp"
+#include "narrate/prompts/prompts.hpp"
+
+namespace narrate::episode {
+namespace {
+
+std::string prompt(const char* block, const std::vector<std::string>& arms) {
+  return std::string(
+      prompts::get(std::string(block) + (arms.size() > 1 ? "_two_arms" : "_one_arm")));
+}
+
+std::vector<Step> steps_of(const language::Plan& plan) {
+  std::vector<Step> steps;
+  for (const auto& t : plan.tasks) steps.push_back(Step{t, std::nullopt});
+  return steps;
+}
+
+// A backend failure while formulating is not a crash: the step gets no formulation, which the
+// executive turns into Cd (arms held) with this message.
+template <class F>
+dialect::OdAnswer guarded(F&& f) {
+  try {
+    return f().answer;
+  } catch (const language::LlmError& e) {
+    throw InputError(std::string("the language model failed: ") + e.what());
+  }
+}
+
+}  // namespace
+
+LanguageDesigner::LanguageDesigner(language::LlmBackend& backend, std::vector<std::string> arms,
+                                   int max_attempts)
+    : backend_(backend),
+      arms_(std::move(arms)),
+      tp_(backend, prompt("task_planner", arms_), max_attempts),
+      od_(backend, prompt("optimization_designer", arms_), max_attempts) {}
+
+std::vector<Step> LanguageDesigner::plan(const std::string& instruction, const SceneState& scene,
+                                         const std::vector<std::string>& grippers) {
+  return steps_of(tp_.plan(instruction, {&scene, grippers}, arms_));
+}
+
+std::vector<Step> LanguageDesigner::replan(const std::string& feedback, const SceneState& scene,
+                                           const std::vector<std::string>& grippers,
+                                           int steps_done) {
+  return steps_of(
+      tp_.replan(feedback, {&scene, grippers}, arms_, static_cast<std::size_t>(steps_done)));
+}
+
+dialect::OdAnswer LanguageDesigner::design(const StepContext& ctx) {
+  return guarded([&] { return od_.design(ctx.step.task.text, {&ctx.scene, ctx.grippers}); });
+}
+
+dialect::OdAnswer LanguageDesigner::revise(const StepContext& ctx, const std::string& problem) {
+  return guarded([&] { return od_.revise(problem, {&ctx.scene, ctx.grippers}); });
+}
+
+dialect::OdAnswer LanguageDesigner::feedback(const StepContext& ctx, const std::string& text) {
+  return guarded([&] { return od_.redesign(text, {&ctx.scene, ctx.grippers}); });
+}
+
+std::string LanguageDesigner::describe() const { return backend_.describe(); }
+
+}  // namespace narrate::episode

@@ -1,0 +1,501 @@
+// Sub-task sentences -> formulations. The sentences are those the offline Task Planner writes
+// (and close variants a person would type); each shape has one formulation pattern.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "offline/rules.hpp"
+
+namespace narrate::language::offline {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string z_offset(double dz) { return "np.array([0, 0, " + num(dz) + "])"; }
+
+std::vector<std::string> words_of(const std::string& s, char sep = ' ') {
+  std::vector<std::string> w;
+  std::stringstream in(s);
+  for (std::string item; std::getline(in, item, sep);)
+    if (!item.empty()) w.push_back(item);
+  return w;
+}
+
+bool starts_with(const std::string& s, const std::string& p) { return s.rfind(p, 0) == 0; }
+
+bool is_cube(const std::string& name) {
+  return name.size() > 5 && name.compare(name.size() - 5, 5, "_cube") == 0;
+}
+
+std::string object_list(const SceneText& scene) {
+  std::string s;
+  for (const auto& o : scene.objects) s += (s.empty() ? "" : ", ") + o.name;
+  return s.empty() ? "none" : s;
+}
+
+}  // namespace
+
+/// A noun phrase ("the red cube", "the left handle of the pan", "burner") -> object name.
+std::string resolve_object(const std::string& phrase, const SceneText& scene) {
+  std::vector<std::string> want;
+  for (std::string w : words_of(phrase)) {
+    if (w == "the" || w == "of" || w == "a" || w == "an" || w == "its") continue;
+    if (w.size() > 2 && w.compare(w.size() - 2, 2, "'s") == 0) w.resize(w.size() - 2);
+    if (w == "one") w = "cube";
+    want.push_back(w);
+  }
+  if (want.empty()) throw NotUnderstood("no object named in \"" + phrase + "\"");
+  const std::multiset<std::string> want_set(want.begin(), want.end());
+  std::vector<std::string> partial;
+  for (const auto& o : scene.objects) {
+    const auto parts = words_of(o.name, '_');
+    const std::multiset<std::string> have(parts.begin(), parts.end());
+    if (have == want_set) return o.name;
+    if (std::includes(have.begin(), have.end(), want_set.begin(), want_set.end())) partial.push_back(o.name);
+  }
+  if (!partial.empty()) {
+    std::sort(partial.begin(), partial.end(),
+              [](const std::string& a, const std::string& b) { return a.size() < b.size(); });
+    return partial.front();
+  }
+  throw NotUnderstood("there is no \"" + phrase + "\" in the scene (objects: " + object_list(scene) + ")");
+}
+
+namespace {
+
+// Where a carried object comes to rest: on a cube, on two cubes, or on the table next to one.
+struct Place {
+  std::string rest;  // expression of the resting position of the carried object's centre
+  std::string yaw;   // the yaw term's target expression, "" for the faces of `faces`
+  std::string faces; // a cube whose faces the gripper aligns with (quarter turns)
+  std::vector<std::string> refs;  // cubes the place is defined by
+  bool beside = false;            // on the table next to refs[0] (which is then avoided)
+};
+
+// "in front of the blue cube" -> direction (x, y) and the reference phrase.
+bool parse_direction(const std::string& s, double& dx, double& dy, std::string& ref) {
+  static const std::vector<std::tuple<std::string, double, double>> dirs = {
+      {"in front of ", 1, 0}, {"behind ", -1, 0},       {"to the left of ", 0, 1},
+      {"left of ", 0, 1},     {"to the right of ", 0, -1}, {"right of ", 0, -1}};
+  for (const auto& [p, x, y] : dirs) {
+    const auto at = s.find(p);
+    if (at == std::string::npos) continue;
+    dx = x, dy = y;
+    ref = s.substr(at + p.size());
+    return true;
+  }
+  return false;
+}
+
+Place parse_place(std::string s, const SceneText& scene) {
+  Place p;
+  for (const char* lead : {"on top of ", "onto ", "on ", "the spot ", "a spot ", "the table ", "the place "})
+    if (starts_with(s, lead)) s = s.substr(std::string(lead).size());
+  for (const char* lead : {"on top of ", "on ", "the table ", "the spot "})
+    if (starts_with(s, lead)) s = s.substr(std::string(lead).size());
+  double dx = 0, dy = 0;
+  std::string ref;
+  if (parse_direction(s, dx, dy, ref)) {
+    const std::string b = resolve_object(ref, scene);
+    p.beside = true;
+    p.refs = {b};
+    std::string off = "np.array([" + num(dx * 1.2) + " * " + b + ".size, " + num(dy * 1.2) + " * " + b + ".size, 0])";
+    // The fingers close across the line to the neighbour, so they never touch it.
+    p.rest = b + ".position + " + off;
+    p.yaw = dx != 0.0 ? b + ".psi" : b + ".psi + np.pi / 2";
+    return p;
+  }
+  const auto middle = s.find(" and ");
+  if (middle != std::string::npos) {
+    std::string first = s.substr(0, middle), second = s.substr(middle + 5);
+    if (starts_with(first, "the middle of ")) first = first.substr(14);
+    const std::string a = resolve_object(first, scene), b = resolve_object(second, scene);
+    p.refs = {a, b};
+    p.rest = "(" + a + ".position + " + b + ".position) / 2 + np.array([0, 0, " + a + ".size])";
+    p.yaw = "ca.atan2(" + b + ".position[1] - " + a + ".position[1], " + b + ".position[0] - " + a + ".position[0])";
+    return p;
+  }
+  const std::string b = resolve_object(s, scene);
+  p.refs = {b};
+  const TextObject* o = scene.find(b);
+  p.rest = b + ".position + np.array([0, 0, " + b + ".size])";
+  if (o && !is_cube(b)) p.rest = b + ".position + np.array([0, 0, " + b + ".size / 2])";
+  if (is_cube(b)) p.faces = b;
+  else p.yaw = b + ".psi";
+  return p;
+}
+
+// Cubes under `cube` (the column it stands on), by position.
+std::vector<std::string> supports(const std::string& cube, const SceneText& scene) {
+  std::vector<std::string> out;
+  const TextObject* c = scene.find(cube);
+  if (!c) return out;
+  for (const auto& o : scene.objects)
+    if (is_cube(o.name) && o.name != cube &&
+        (o.position - c->position).head<2>().norm() < 0.75 * std::max(o.size, c->size) &&
+        o.position.z() < c->position.z())
+      out.push_back(o.name);
+  return out;
+}
+
+// One arm's part of a sub-task, as formulation terms.
+struct Terms {
+  std::vector<std::string> objective, eq, ineq;
+  bool keep_distance = false;
+  bool avoid_other_arm = false;
+};
+
+struct ArmSentence {
+  std::string suffix;  // "", "_left", "_right"
+  std::string text;    // normalized
+};
+
+void add_avoid(Terms& t, const std::string& x, const std::vector<std::string>& names) {
+  for (const auto& n : names) t.ineq.push_back("1.5 * " + n + ".size - ca.norm_2(" + x + " - " + n + ".position)");
+}
+
+std::string yaw_term(const std::string& psi, const Place& p) {
+  if (!p.faces.empty()) return "0.01 * ca.sin(2 * (" + psi + " - " + p.faces + ".psi))**2";
+  return "0.01 * ca.sin(" + psi + " - (" + p.yaw + "))**2";
+}
+
+std::string grasp_yaw(const std::string& psi, const std::string& obj) {
+  if (is_cube(obj)) return "0.01 * ca.sin(2 * (" + psi + " - " + obj + ".psi))**2";
+  return "0.01 * ca.sin(" + psi + " - " + obj + ".psi)**2";
+}
+
+// "10 cm" at the start of s -> metres (and the rest of s); false when s does not start so.
+bool leading_distance(std::string& s, double& metres) {
+  static const std::regex re(R"(^(-?[0-9]+(?:\.[0-9]+)?) ?(cm|mm|m|centimeters|centimetres|millimeters|meters|metres)\b ?)");
+  std::smatch m;
+  if (!std::regex_search(s, m, re)) return false;
+  const double v = std::stod(m[1]);
+  const std::string u = m[2];
+  if (u[0] == 'c')
+    metres = v / 100.0;
+  else if (u == "mm" || starts_with(u, "milli"))
+    metres = v / 1000.0;
+  else
+    metres = v;
+  s = m.suffix();
+  return true;
+}
+
+// The avoid clause: "the other cubes", "the blue cube, the green cube and the orange cube".
+std::vector<std::string> parse_avoid(const std::string& clause, const SceneText& scene,
+                                     const std::set<std::string>& exclude, Terms& t) {
+  std::vector<std::string> out;
+  // Items are separated by "and" (commas are gone after normalizing) or start with "the".
+  std::string s;
+  for (const auto& w : words_of(clause)) {
+    if (w == "and" || w == "or" || w == "nor") {
+      s += "|";
+      continue;
+    }
+    if (w == "the" && !s.empty() && s.back() != '|') s += "|";
+    s += (s.empty() || s.back() == '|' ? "" : " ") + w;
+  }
+  for (const std::string& item : words_of(s, '|')) {
+    std::string it = item;
+    if (starts_with(it, "the ")) it = it.substr(4);
+    if (it == "other cubes" || it == "the other cubes" || it == "cubes" || it == "all cubes" ||
+        it == "other objects" || it == "objects" || it == "obstacles") {
+      // Other cubes: every cube that is not handled, not the place and not under it. Other
+      // objects are not guessed (a fixture must not become a sphere to avoid): name them.
+      if (scene.cubes().empty())
+        throw NotUnderstood("\"" + it + "\": name the objects to avoid (objects: " + object_list(scene) + ")");
+      for (const auto& c : scene.cubes())
+        if (!exclude.count(c)) out.push_back(c);
+      continue;
+    }
+    if (it == "other robot" || it == "other arm" || it == "other gripper") {
+      t.avoid_other_arm = true;
+      continue;
+    }
+    const std::string n = resolve_object(it, scene);
+    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+  }
+  return out;
+}
+
+// ---- Kitchen objects (Clean, Move Wet, Cook Steak) -------------------------------------------
+// Containers and supports are not cubes: a held thing goes "above" or "onto/into" them by their
+// frame (the pan's is the underside of its base, the burner's its top), and the gripper keeps the
+// offset it has to what it holds (a pan is held by a handle, not at its centre).
+
+// How far the underside of a known kitchen object lies below its centre (the frame of a pan is
+// already its underside).
+double bottom_below_centre(const std::string& name) {
+  if (name == "sponge") return 0.017;
+  if (name == "steak") return 0.011;
+  return 0.0;
+}
+
+// Height of the surface a thing rests on, above the place's frame (the pan's base is 6 mm thick).
+double surface_above_frame(const std::string& name) { return name == "pan" ? 0.006 : 0.0; }
+
+const TextRobot* robot_of(const std::string& suffix, const SceneText& scene) {
+  const std::string name = suffix.empty() ? "" : suffix.substr(1);
+  for (const auto& r : scene.robots)
+    if (r.name == name) return &r;
+  return scene.robots.size() == 1 ? &scene.robots.front() : nullptr;
+}
+
+std::string vec3(const Vec3& v) { return "np.array([" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "])"; }
+
+// Gripper minus held object, from the scene as it is when the sub-task starts.
+Vec3 grasp_offset(const std::string& suffix, const std::string& held, const SceneText& scene) {
+  const TextRobot* r = robot_of(suffix, scene);
+  const TextObject* o = scene.find(held);
+  if (!r || !o) return Vec3::Zero();
+  return r->position - o->position;
+}
+
+bool kitchen_motion(const ArmSentence& a, const std::string& s, const SceneText& scene, Terms& t) {
+  const std::string x = "x" + a.suffix;
+  std::smatch m;
+  // "move the sponge 10 cm above the pan", "move the pan 10 cm above the burner".
+  static const std::regex above(R"(^(?:move|bring|carry) the ([a-z_ ]+?)(?: ([0-9.]+ ?(?:cm|mm|m)))? (?:above|over) the ([a-z_ ]+)$)");
+  // "lower the sponge onto the pan", "lower the pan onto the burner", "lower the steak into the pan".
+  static const std::regex onto(R"(^(?:lower|put|place|set) the ([a-z_ ]+?)(?: down)? (?:onto|into|in|on) the ([a-z_ ]+)$)");
+  // "scrub the pan with the sponge towards its left side".
+  static const std::regex scrub(R"(^(?:scrub|wipe|clean) the ([a-z_ ]+?) with the ([a-z_ ]+?) (?:towards|to) (?:its|the) (left|right|front|back)(?: side)?$)");
+  if (std::regex_match(s, m, above) || std::regex_match(s, m, onto)) {
+    const bool is_above = m.size() == 4;
+    if (m[1] == "gripper" || m[1] == "grippers") return false;
+    const std::string held = resolve_object(m[1], scene);
+    const std::string place = resolve_object(m[is_above ? 3 : 2], scene);
+    if (is_cube(held) || is_cube(place)) return false;
+    Vec3 off = grasp_offset(a.suffix, held, scene);
+    double dz = 0.10;
+    if (is_above && m[2].matched) {
+      std::string dist = m[2];
+      leading_distance(dist, dz);
+    }
+    // The held thing's frame this high above the place's frame: set down just clear of the
+    // surface (a release from 4 mm does not bounce), or hovering.
+    const double h = is_above ? dz : surface_above_frame(place) + bottom_below_centre(held) + 0.004;
+    off.z() += h;
+    const std::string target = place + ".position + " + vec3(off);
+    t.objective.push_back("ca.norm_2(" + x + " - (" + target + "))**2");
+    if (!is_above) t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - (" + target + ")[:2])");
+    return true;
+  }
+  if (std::regex_match(s, m, scrub)) {
+    const std::string surface = resolve_object(m[1], scene), tool = resolve_object(m[2], scene);
+    const std::string side = m[3];
+    const int axis = side == "left" || side == "right" ? 1 : 0;
+    const double sign = side == "left" || side == "front" ? 1.0 : -1.0;
+    // Strokes end 5 cm from the centre: a 9 cm sponge stays clear of the wall of a 23 cm pan.
+    const double reach = 0.05;
+    const Vec3 off = grasp_offset(a.suffix, tool, scene);
+    // Press the tool's underside 1 mm into the surface: enough for steady contact, and the
+    // friction stays well below what slides the pan over the table. The weak weight lets the
+    // strokes lead.
+    const double press = surface_above_frame(surface) + bottom_below_centre(tool) + off.z() - 0.001;
+    const std::string ax = std::to_string(axis);
+    Vec3 goal = Vec3::Zero();
+    goal[axis] = sign * 2 * reach;
+    t.objective.push_back("ca.sumsqr(" + x + "[:2] - (" + surface + ".position[:2] + np.array([" + num(goal.x()) +
+                          ", " + num(goal.y()) + "])))");
+    t.objective.push_back("0.003 * (" + x + "[2] - (" + surface + ".position[2] + " + num(press) + "))**2");
+    t.ineq.push_back(x + "[" + ax + "] - (" + surface + ".position[" + ax + "] + " + num(reach) + ")");
+    t.ineq.push_back("(" + surface + ".position[" + ax + "] - " + num(reach) + ") - " + x + "[" + ax + "]");
+    return true;
+  }
+  return false;
+}
+
+Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
+  Terms t;
+  const std::string x = "x" + a.suffix, psi = "psi" + a.suffix, x0 = "x0" + a.suffix;
+  std::string s = a.text;
+  for (const char* lead : {"then ", "now ", "and ", "please "})
+    if (starts_with(s, lead)) s = s.substr(std::string(lead).size());
+
+  if (s.empty() || s == "do nothing" || s == "nothing" || starts_with(s, "stay") || starts_with(s, "wait") ||
+      starts_with(s, "hold") || s == "stop" || starts_with(s, "keep still") || starts_with(s, "remain")) {
+    t.objective.push_back("ca.sumsqr(" + x + " - " + x0 + ")");
+    return t;
+  }
+  for (const char* keep : {" keeping the distance between the grippers", " keeping their distance",
+                           " keeping the distance between the robots", " keeping the grippers' distance"}) {
+    const auto at = s.find(keep);
+    if (at != std::string::npos) {
+      t.keep_distance = true;
+      s.erase(at, std::string(keep).size());
+    }
+  }
+  std::string avoid_clause;
+  if (const auto at = s.find(" avoiding "); at != std::string::npos) {
+    avoid_clause = s.substr(at + 10);
+    s = s.substr(0, at);
+  } else if (const auto at2 = s.find(" while avoiding "); at2 != std::string::npos) {
+    avoid_clause = s.substr(at2 + 16);
+    s = s.substr(0, at2);
+  }
+  std::set<std::string> exclude;
+  auto finish = [&](const std::vector<std::string>& refs) {
+    if (avoid_clause.empty()) return;
+    for (const auto& r : refs) exclude.insert(r);
+    add_avoid(t, x, parse_avoid(avoid_clause, scene, exclude, t));
+  };
+  if (kitchen_motion(a, s, scene, t)) {
+    finish({});
+    return t;
+  }
+
+  // Up: "move the gripper 10 cm up", "lift the red cube by 10 cm", "raise the pan by 5 cm".
+  {
+    static const std::regex up(R"(^(?:move|lift|raise|bring) (?:the gripper|up|the [a-z_' ]+?)(?: by)?(?: ([0-9.]+ ?(?:cm|mm|m)))?(?: up| upwards)?$)");
+    std::smatch m;
+    const bool lift = starts_with(s, "lift ") || starts_with(s, "raise ");
+    if (std::regex_match(s, m, up) && (lift || s.find(" up") != std::string::npos)) {
+      double d = 0.10;
+      if (m[1].matched) {
+        std::string dist = m[1];
+        leading_distance(dist, d);
+      }
+      t.objective.push_back("ca.norm_2(" + x + " - (" + x0 + " + " + z_offset(d) + "))**2");
+      finish({});
+      return t;
+    }
+  }
+  // The gripper to an object: "move the gripper 10 cm above the red cube", "... down to the ...".
+  if (starts_with(s, "move the gripper ") || starts_with(s, "move gripper ") || starts_with(s, "go ")) {
+    std::string r = starts_with(s, "move the gripper ") ? s.substr(17)
+                    : starts_with(s, "move gripper ")   ? s.substr(13)
+                                                        : s.substr(3);
+    double d = 0.0;
+    const bool has_d = leading_distance(r, d);
+    if (starts_with(r, "above ") || starts_with(r, "over ")) {
+      const std::string obj = resolve_object(r.substr(r.find(' ') + 1), scene);
+      if (!has_d) d = 0.10;
+      t.objective.push_back("ca.norm_2(" + x + " - (" + obj + ".position + " + z_offset(d) + "))**2");
+      t.objective.push_back(grasp_yaw(psi, obj));
+      finish({obj});
+      return t;
+    }
+    for (const char* lead : {"down to ", "down onto ", "onto ", "to "}) {
+      if (!starts_with(r, lead)) continue;
+      const std::string obj = resolve_object(r.substr(std::string(lead).size()), scene);
+      t.objective.push_back("ca.norm_2(" + x + " - " + obj + ".position)**2");
+      t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - " + obj + ".position[:2])");
+      t.objective.push_back(grasp_yaw(psi, obj));
+      finish({obj});
+      return t;
+    }
+  }
+  // A held object to a place: "move the red cube 8 cm above the blue cube", "move the red cube
+  // down until it rests on the blue cube", "lower the pan onto the burner".
+  for (const char* verb : {"move the ", "carry the ", "bring the ", "lower the ", "put the ", "place the "}) {
+    if (!starts_with(s, verb)) continue;
+    std::string r = s.substr(std::string(verb).size());
+    const bool lower = starts_with(s, "lower ") || starts_with(s, "put ") || starts_with(s, "place ");
+    std::size_t cut = std::string::npos;
+    std::string rest;
+    for (const char* key : {" down until it rests ", " until it rests ", " above ", " over ", " onto ", " on top of ", " on ", " to "}) {
+      const auto at = r.find(key);
+      if (at != std::string::npos && at < cut) {
+        cut = at;
+        rest = r.substr(at);
+      }
+    }
+    // "move the red cube 8 cm above ...": the distance sits between the object and "above".
+    static const std::regex dist_re(R"( ([0-9.]+ ?(?:cm|mm|m))$)");
+    std::string subject = cut == std::string::npos ? r : r.substr(0, cut);
+    double d = 0.0;
+    bool has_d = false;
+    std::smatch m;
+    if (std::regex_search(subject, m, dist_re)) {
+      std::string dist = m[1];
+      has_d = leading_distance(dist, d);
+      subject = m.prefix();
+    }
+    if (cut == std::string::npos) break;
+    const std::string held = resolve_object(subject, scene);
+    std::string place_text;
+    bool above = false;
+    if (starts_with(rest, " down until it rests ") || starts_with(rest, " until it rests ")) {
+      place_text = rest.substr(rest.find("rests ") + 6);
+    } else if (starts_with(rest, " above ") || starts_with(rest, " over ")) {
+      place_text = rest.substr(rest.find(' ', 1) + 1);
+      above = true;
+    } else {
+      place_text = rest.substr(1);
+      above = !lower;
+      if (!lower && !has_d) d = 0.0;
+    }
+    const Place p = parse_place(place_text, scene);
+    std::string target = p.rest;
+    if (above) target = target + " + " + z_offset(has_d ? d : 0.08);
+    else target = target + " + " + z_offset(0.002);  // set down, not pressed into the support
+    t.objective.push_back("ca.norm_2(" + x + " - (" + target + "))**2");
+    if (!above) t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - (" + target + ")[:2])");
+    t.objective.push_back(yaw_term(psi, p));
+    exclude.insert(held);
+    std::vector<std::string> refs = p.beside ? std::vector<std::string>{} : p.refs;
+    for (const auto& ref : p.refs)
+      if (!p.beside)
+        for (const auto& under : supports(ref, scene)) refs.push_back(under);
+    finish(refs);
+    return t;
+  }
+  throw NotUnderstood("the offline planner does not know how to formulate \"" + a.text + "\"");
+}
+
+// "left robot: A. right robot: B" -> the two parts; a single-arm sentence is one part.
+std::vector<ArmSentence> split_arms(const std::string& sub_task, const SceneText& scene) {
+  std::vector<ArmSentence> out;
+  static const std::regex tag(R"((left|right) (?:robot|arm)\s*:)", std::regex::icase);
+  auto begin = std::sregex_iterator(sub_task.begin(), sub_task.end(), tag);
+  std::vector<std::pair<std::string, std::size_t>> marks;
+  std::vector<std::size_t> starts;
+  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+    std::string arm = (*it)[1];
+    std::transform(arm.begin(), arm.end(), arm.begin(), [](unsigned char c) { return std::tolower(c); });
+    marks.emplace_back(arm, static_cast<std::size_t>(it->position() + it->length()));
+    starts.push_back(static_cast<std::size_t>(it->position()));
+  }
+  if (marks.empty()) {
+    if (scene.two_arms())
+      throw NotUnderstood("a sub-task for two robots names each: \"left robot: ... right robot: ...\"");
+    out.push_back({"", normalize(sub_task)});
+    return out;
+  }
+  for (std::size_t i = 0; i < marks.size(); ++i) {
+    const std::size_t end = i + 1 < marks.size() ? starts[i + 1] : sub_task.size();
+    out.push_back({"_" + marks[i].first, normalize(sub_task.substr(marks[i].second, end - marks[i].second))});
+  }
+  return out;
+}
+
+}  // namespace
+
+dialect::OdAnswer formulate_motion(const std::string& sub_task, const SceneText& scene) {
+  dialect::OdAnswer a;
+  bool keep = false, apart = false;
+  std::vector<std::string> objective;
+  for (const ArmSentence& s : split_arms(sub_task, scene)) {
+    Terms t = formulate_arm(s, scene);
+    objective.insert(objective.end(), t.objective.begin(), t.objective.end());
+    a.equality_constraints.insert(a.equality_constraints.end(), t.eq.begin(), t.eq.end());
+    a.inequality_constraints.insert(a.inequality_constraints.end(), t.ineq.begin(), t.ineq.end());
+    keep = keep || t.keep_distance;
+    apart = apart || t.avoid_other_arm;
+  }
+  if (keep) a.equality_constraints.push_back("ca.norm_2(x0_left - x0_right) - ca.norm_2(x_left - x_right)");
+  if (apart) a.inequality_constraints.push_back("0.15 - ca.norm_2(x_left - x_right)");
+  for (const auto& term : objective) a.objective += (a.objective.empty() ? "" : " + ") + term;
+  return a;
+}
+
+}  // namespace narrate::language::offline

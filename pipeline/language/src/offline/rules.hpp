@@ -1,0 +1,68 @@
+#pragma once
+// The offline planner's rules (not an LLM): the scene as the prompts describe it, read back;
+// instructions of the paper's task families turned into sub-task lists; the sub-task sentences
+// those lists use turned into formulations in the dialect; feedback applied to a formulation.
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "narrate/core/scene.hpp"
+#include "narrate/dialect/od_answer.hpp"
+
+namespace narrate::language::offline {
+
+/// An object line of the scene description.
+struct TextObject {
+  std::string name;
+  Vec3 position = Vec3::Zero();
+  double size = 0.0;
+  double psi = 0.0;
+};
+
+/// A gripper line of the scene description.
+struct TextRobot {
+  std::string name;  ///< "" single arm, "left", "right"
+  Vec3 position = Vec3::Zero();
+  double yaw = 0.0;
+  std::string gripper;  ///< "open", "holding red_cube", ...
+};
+
+/// The scene as describe_scene() wrote it.
+struct SceneText {
+  std::vector<TextObject> objects;
+  std::vector<TextRobot> robots;
+  const TextObject* find(std::string_view name) const;
+  bool two_arms() const { return robots.size() > 1; }
+  /// Names of the objects that end in "_cube", in scene order.
+  std::vector<std::string> cubes() const;
+};
+
+/// Reads a scene description back; unknown lines are skipped.
+SceneText parse_scene_text(std::string_view text);
+
+/// An instruction or sub-task outside what the rules cover; the message says what they cover.
+class NotUnderstood : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// What the offline planner understands, for error messages and --help.
+std::string understood_instructions();
+
+/// Instruction -> the Task Planner's list of sub-tasks.
+std::vector<std::string> plan_task(const std::string& instruction, const SceneText& scene);
+
+/// Sub-task sentence -> formulation.
+dialect::OdAnswer formulate_motion(const std::string& sub_task, const SceneText& scene);
+
+/// A person's feedback on a formulation ("go twice as fast", "keep more distance from the red
+/// cube"): the changed formulation. Throws NotUnderstood.
+dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::string& feedback);
+
+/// Lower case, punctuation as spaces, single spaces, trimmed.
+std::string normalize(std::string_view text);
+
+}  // namespace narrate::language::offline

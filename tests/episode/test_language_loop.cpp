@@ -1,0 +1,175 @@
+// Episodes driven by language: an instruction in, the Task Planner's plan and the Optimization
+// Designer's formulations executed in the simulator, the verdict out. Through the offline
+// backend, through the real HTTP client against a local OpenAI-compatible server, and from a
+// recorded cassette — all three must give the same episode.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "narrate/language/cassette.hpp"
+#include "narrate/language/offline_backend.hpp"
+#include "narrate/language/openai_backend.hpp"
+#include "narrate/runner/in_process.hpp"
+
+// After the Eigen-using headers: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen.
+#include "language/fake_openai_server.hpp"
+
+namespace narrate::runner {
+namespace {
+
+using testing::FakeOpenAiServer;
+using ::testing::HasSubstr;
+using testing::Reply;
+
+std::string temp(const std::string& name) {
+  const auto p = std::filesystem::path(::testing::TempDir()) / name;
+  std::filesystem::remove(p);
+  return p.string();
+}
+
+struct Logged {
+  std::vector<std::string> lines;
+  std::function<void(const std::string&)> sink() {
+    return [this](const std::string& l) { lines.push_back(l); };
+  }
+  bool has(const std::string& what) const {
+    for (const auto& l : lines)
+      if (l.find(what) != std::string::npos) return true;
+    return false;
+  }
+};
+
+TEST(LanguageLoop, OfflineHttpAndReplayGiveTheSameEpisode) {
+  // 1. The offline backend, recorded.
+  const std::string cassette = temp("narrate_stack_cassette.jsonl");
+  RunOptions o;
+  o.task = "stack";
+  o.seed = 4;
+  language::RecordingBackend recorder(std::make_unique<language::OfflineBackend>(), cassette);
+  o.llm = &recorder;
+  Logged log;
+  o.progress = log.sink();
+  const RunResult offline = run_episode(o);
+  ASSERT_TRUE(offline.success) << ::testing::PrintToString(offline.reasons);
+  EXPECT_FALSE(offline.collision);
+  EXPECT_THAT(offline.designer, HasSubstr("offline"));
+  EXPECT_EQ(offline.query, "stack all cubes on top of the blue one");
+  EXPECT_GT(offline.plan.size(), 10u);
+  EXPECT_TRUE(log.has("plan (offline"));
+  EXPECT_TRUE(log.has("formulation: "));
+
+  // 2. The same answers served by an OpenAI-compatible server on loopback, through the real
+  // HTTP client: the same requests reach it and the episode is the same to the last bit.
+  std::vector<Reply> replies;
+  std::vector<nlohmann::json> requests;
+  std::ifstream in(cassette);
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    replies.push_back({200, "", j["response"]["content"].get<std::string>()});
+    requests.push_back(j["messages"]);
+  }
+  ASSERT_GT(replies.size(), 5u);
+  FakeOpenAiServer server;
+  server.script(replies);
+  language::OpenAiConfig c;
+  c.base_url = server.base_url();
+  c.model = "fake-model";
+  c.api_key_env = "";
+  language::OpenAiBackend http(c);
+  o.llm = &http;
+  o.progress = nullptr;
+  const RunResult served = run_episode(o);
+  EXPECT_EQ(served.success, offline.success);
+  EXPECT_EQ(served.final_objects, offline.final_objects);
+  EXPECT_EQ(served.time_s, offline.time_s);
+  EXPECT_THAT(served.designer, HasSubstr("openai:fake-model"));
+  const auto seen = server.received();
+  ASSERT_EQ(seen.size(), requests.size());
+  for (std::size_t i = 0; i < seen.size(); ++i)
+    EXPECT_EQ(seen[i].body["messages"], requests[i]) << "request " << i;
+
+  // 3. Replayed from the cassette.
+  language::ReplayBackend replay(cassette);
+  o.llm = &replay;
+  const RunResult replayed = run_episode(o);
+  EXPECT_EQ(replayed.final_objects, offline.final_objects);
+  EXPECT_EQ(replay.remaining(), 0u);
+}
+
+TEST(LanguageLoop, GarbageMathIsACodeFailureAndTheArmHolds) {
+  FakeOpenAiServer server;
+  server.script({{200, "", "[\"move the gripper 10 cm above the red cube\", \"close_gripper()\"]"},
+                 {200, "", "{\"objective\": \"ca.norm_2(x - red_cube.position +* 2)\"}"},
+                 {200, "", "{\"objective\": \"ca.nrom_2(x - red_cube.position)\"}"}});
+  language::OpenAiConfig c;
+  c.base_url = server.base_url();
+  c.model = "fake-model";
+  c.api_key_env = "";
+  language::OpenAiBackend http(c);
+  RunOptions o;
+  o.task = "stack";
+  o.llm = &http;
+  std::optional<Vec3> start;
+  double moved = 0.0;
+  o.observe = [&](const sim::Snapshot& s) {
+    if (!start) start = s.grippers[0].tcp.position;
+    moved = std::max(moved, (s.grippers[0].tcp.position - *start).norm());
+  };
+  const RunResult r = run_episode(o);
+  EXPECT_FALSE(r.success);
+  EXPECT_TRUE(r.code_failure);
+  EXPECT_FALSE(r.planning_failure) << "a code failure is not also a planning failure";
+  EXPECT_THAT(::testing::PrintToString(r.reasons), HasSubstr("no usable formulation"));
+  EXPECT_LT(moved, 0.005) << "the arm holds";
+  EXPECT_EQ(server.received().size(), 3u) << "plan, formulation, one retry";
+}
+
+TEST(LanguageLoop, AnInstructionTheOfflinePlannerCannotReadIsAnError) {
+  language::OfflineBackend offline;
+  RunOptions o;
+  o.task = "stack";
+  o.query = "juggle the red cube on top of the blue one";  // the judge reads it, the rules do not
+  o.llm = &offline;
+  EXPECT_THROW(run_episode(o), language::LlmError);
+}
+
+TEST(LanguageLoop, FeedbackReachesTheDesignerAndThePlanner) {
+  language::OfflineBackend offline;
+  RunOptions o;
+  o.task = "stack";
+  o.seed = 2;
+  o.llm = &offline;
+  o.feedback = {parse_feedback("1.0:od:go half as fast"), parse_feedback("4:tp:stop")};
+  Logged log;
+  o.progress = log.sink();
+  const RunResult r = run_episode(o);
+  EXPECT_TRUE(log.has("feedback to the Optimization Designer: go half as fast"));
+  EXPECT_TRUE(log.has("reformulated after: go half as fast"));
+  EXPECT_TRUE(log.has("feedback to the Task Planner: stop"));
+  EXPECT_TRUE(log.has("stay where you are"));
+  EXPECT_FALSE(r.success) << "the person stopped the stacking";
+  EXPECT_EQ(r.plan.back(), "stay where you are");
+}
+
+TEST(LanguageLoop, FeedbackSpecificationsAreChecked) {
+  const Feedback f = parse_feedback("2.5:od:go twice as fast");
+  EXPECT_DOUBLE_EQ(f.at_s, 2.5);
+  EXPECT_FALSE(f.to_task_planner);
+  EXPECT_EQ(f.text, "go twice as fast");
+  EXPECT_EQ(parse_feedback("0:tp:a: b").text, "a: b");
+  for (const char* bad :
+       {"go faster", "x:od:faster", "-1:od:faster", "2:me:faster", "2:od:  ", "nan:tp:x"}) {
+    try {
+      parse_feedback(bad);
+      ADD_FAILURE() << bad;
+    } catch (const InputError& e) {
+      EXPECT_THAT(e.what(), HasSubstr(bad));
+    }
+  }
+}
+
+}  // namespace
+}  // namespace narrate::runner
