@@ -131,13 +131,13 @@ bool Executive::formulate(double t, const SceneState& scene, const dialect::OdAn
   SceneState s = scene;
   for (std::size_t i = 0; i < s.arms.size() && i < x0_.size(); ++i) s.arms[i].x0 = x0_[i];
   try {
-    auto f = std::make_shared<const dialect::Formulation>(
-        dialect::compile(answer, dialect::Environment::from_scene(s)));
+    // Compiled here only to check it: the MPC compiles the same answer against the same scene.
+    (void)dialect::compile(answer, dialect::Environment::from_scene(s));
     FormulationChange change;
     change.id = ++formulation_id_;
+    change.task = steps_[step_].task.text;
     change.answer = answer;
     change.x0 = x0_;
-    change.formulation = std::move(f);
     d.formulation = std::move(change);
     steps_[step_].od = answer;
     motion_ = true;

@@ -1,8 +1,8 @@
 #pragma once
-// One episode's control loop in one process: the executive decides at every MPC tick, the
-// Trajectory Generator solves with the current formulation, and the Trajectory Trackers turn
-// its plans into torques at every tick. The DDS participants run the same three blocks in the
-// same order at the same ticks, so both compositions give the same motion.
+// One episode's control loop in one process: the decision stage (executive) at every MPC tick,
+// the planning stage (Trajectory Generator) with the current formulation, and the tracking
+// stage (Trajectory Trackers) at every tick. The DDS participants run the same three stages in
+// the same order at the same ticks, so both compositions give the same motion.
 
 #include <functional>
 #include <memory>
@@ -11,57 +11,9 @@
 #include <vector>
 
 #include "narrate/core/scene.hpp"
-#include "narrate/episode/executive.hpp"
-#include "narrate/mpc/trajectory_generator.hpp"
-#include "narrate/tracker/gripper.hpp"
-#include "narrate/tracker/trajectory_tracker.hpp"
+#include "narrate/episode/stages.hpp"
 
 namespace narrate::episode {
-
-/// One arm as the loop drives it: its model and controller settings.
-struct ArmSetup {
-  std::string name;  ///< "" single arm, "left", "right"
-  tracker::RobotModel model;
-  tracker::TrackerConfig tracker;
-  tracker::GripperConfig gripper;
-};
-
-/// Measured state of one arm at a tick.
-struct ArmInput {
-  Eigen::VectorXd q, qd;
-  double gripper_width = 0.08;
-};
-
-/// Commands for one arm at a tick.
-struct ArmOutput {
-  Eigen::VectorXd torque;
-  std::optional<tracker::GripperCommand> gripper;  ///< only when it changes
-};
-
-/// The end-effector state the MPC plans from, computed from the joint state with the arm's
-/// model. Yaw is unwrapped across calls so the MPC never sees a jump of 2 pi. Every
-/// composition observes the arms at the MPC ticks only, so all of them see the same values.
-class ArmObserver {
- public:
-  explicit ArmObserver(tracker::RobotModel model) : model_(std::move(model)) {}
-  /// False (state unchanged) for a joint state of the wrong size or with non-finite values.
-  bool observe(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, double gripper_width,
-               ArmState& out);
-
- private:
-  tracker::RobotModel model_;
-  bool have_ = false;
-  double yaw_ = 0.0;
-};
-
-/// Tracking figures of an episode.
-struct Statistics {
-  double tracking_sq = 0.0;  ///< sum of squared tracking errors during motion steps, m^2
-  int tracking_samples = 0;
-  double tracking_max = 0.0;
-  double tracking_rms() const;
-  SolveStatistics mpc;
-};
 
 /// The closed loop of one episode. Deterministic: no wall clock is read.
 class Episode {
@@ -79,32 +31,32 @@ class Episode {
   std::vector<ArmOutput> tick(double t, const std::vector<ArmInput>& arms,
                               const std::function<std::vector<ObjectState>()>& objects);
 
-  Executive& executive() { return executive_; }
-  const Executive& executive() const { return executive_; }
-  bool finished() const { return executive_.finished(); }
-  bool code_failure() const { return executive_.code_failure(); }
-  std::vector<Event> take_events() { return executive_.take_events(); }
+  Executive& executive() { return decision_.executive(); }
+  const Executive& executive() const { return decision_.executive(); }
+  bool finished() const { return executive().finished(); }
+  bool code_failure() const { return executive().code_failure(); }
+  std::vector<Event> take_events() { return executive().take_events(); }
   Statistics statistics() const;
   const std::vector<std::string>& arm_names() const { return names_; }
+  /// Observes the scene without deciding (the Task Planner plans from it at the start).
+  const SceneState& observe(double t, const std::vector<ArmInput>& arms,
+                            std::vector<ObjectState> objects) {
+    return decision_.observe(t, arms, std::move(objects));
+  }
   /// The scene of the last MPC tick (arms as observed, objects).
-  const SceneState& scene() const { return scene_; }
+  const SceneState& scene() const { return decision_.scene(); }
   /// Ticks between MPC ticks (dt / tick period).
   int mpc_every() const { return mpc_every_; }
 
  private:
-  struct Arm;
-  std::vector<Arm> arms_;
   std::vector<std::string> names_;
-  Executive executive_;
-  mpc::TrajectoryGenerator tg_;
+  DecisionStage decision_;
+  PlanningStage planning_;
+  TrackingStage tracking_;
   int mpc_every_;
   long ticks_ = 0;
-  bool moving_ = false;
-  std::vector<Vec3> x0_;
   std::optional<mpc::MpcSolution> last_;
   int last_id_ = 0;
-  SceneState scene_;
-  Statistics stats_;
 };
 
 }  // namespace narrate::episode

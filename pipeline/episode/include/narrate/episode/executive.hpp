@@ -82,12 +82,13 @@ struct Event {
 /// One line for logs and progress output ("step 3/27: move the gripper down to the red cube").
 std::string describe(const Event& e, int steps_total);
 
-/// A formulation the MPC uses from this tick on (its solve now starts a new ΔJ sequence).
+/// A formulation the MPC uses from this tick on (its solve now starts a new ΔJ sequence). It
+/// travels as the answer, not compiled: the MPC compiles it against the scene it solves in.
 struct FormulationChange {
-  int id = 0;  ///< increasing over the episode
-  dialect::OdAnswer answer;
-  std::vector<Vec3> x0;  ///< per arm: where it was when the formulation was applied
-  std::shared_ptr<const dialect::Formulation> formulation;  ///< compiled against the scene
+  int id = 0;                ///< increasing over the episode
+  std::string task;          ///< the sub-task it formulates
+  dialect::OdAnswer answer;  ///< checked: it compiles against the scene of this tick
+  std::vector<Vec3> x0;      ///< per arm: where it was when the formulation was applied
 };
 
 /// One arm's part of a decision.

@@ -1,0 +1,111 @@
+#pragma once
+// The parts of an episode that are not the control loop, written once for every composition:
+// the simulated world with its judge (the sim participant), and the plan with the language
+// blocks and a person's feedback (the language participant). run_episode() uses both in one
+// process; the DDS participants use one each.
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "narrate/episode/episode.hpp"
+#include "narrate/episode/language_designer.hpp"
+#include "narrate/runner/in_process.hpp"
+#include "narrate/sim/checkers.hpp"
+#include "narrate/sim/render.hpp"
+#include "narrate/sim/scenes.hpp"
+#include "narrate/sim/video.hpp"
+#include "narrate/sim/world.hpp"
+
+namespace narrate::runner {
+
+/// The arms of a task scene as the loop drives them: dialect names, models from the URDF the
+/// simulator loads, controller and gripper settings. Every participant builds the same ones.
+std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene);
+
+/// The simulator side of an episode: world, judge, end-effector path, video, real-time pacing.
+class SimulatedEpisode {
+ public:
+  /// Throws InputError for a bad task name or a query the judge cannot read.
+  explicit SimulatedEpisode(const RunOptions& options);
+  ~SimulatedEpisode();
+
+  const sim::SceneSpec& scene() const { return scene_; }
+  const std::string& query() const { return query_; }
+  double time() const { return world_.time(); }
+  /// The physics tick, s.
+  double tick_period() const { return world_.time_step(); }
+  /// The episode's end in sim time (the task's limit or --time-limit).
+  double limit() const { return limit_; }
+  /// Measured joint states and gripper widths, in the order of episode_arms().
+  std::vector<episode::ArmInput> inputs() const;
+  std::vector<ObjectState> objects() const;
+  /// Torques and gripper commands for the next step.
+  void apply(const std::vector<episode::ArmOutput>& out);
+  /// Holds every arm in the simulator (no controller runs).
+  void hold_arms();
+  /// One physics step; the judge, the path length, the video and the pacing follow it.
+  void step();
+  /// The plan is done (or failed): the episode ends after the settle time.
+  void mark_finished();
+  bool finished_marked() const { return finished_at_ >= 0.0; }
+  /// True when the episode is over: time limit, or settled after the plan.
+  bool over() const;
+  /// The verdict and the simulator's figures; the caller adds the plan's and the loop's.
+  RunResult result(bool code_failure, bool plan_finished) const;
+
+ private:
+  RunOptions options_;
+  sim::SceneSpec scene_;
+  std::string query_;
+  sim::World world_;
+  sim::EpisodeMonitor monitor_;
+  std::vector<std::string> robots_;
+  double limit_;
+  double finished_at_ = -1.0;
+  double ee_distance_ = 0.0;
+  std::vector<Vec3> last_tcp_;
+  std::unique_ptr<sim::VideoWriter> video_;
+  sim::Renderer renderer_;
+  const sim::Camera* viewer_ = nullptr;
+  int frame_ = 0;
+  std::chrono::steady_clock::time_point wall0_;
+};
+
+/// The plan side of an episode: a scripted plan or the Task Planner's, the designer of the
+/// formulations, and a person's feedback delivered to the Task Planner or the executive.
+class EpisodePlan {
+ public:
+  /// `arms` as the dialect names them.
+  EpisodePlan(const RunOptions& options, std::vector<std::string> arms);
+  /// Makes the plan for the scene at the start (the Task Planner's answer to `query`, or the
+  /// plan file's). False when the Task Planner gave no usable plan (a Cd failure: `error()`).
+  /// Throws language::LlmError when the backend fails outright.
+  bool start(const std::string& query, const SceneState& scene, episode::Executive& executive);
+  /// Delivers the scripted feedback due at sim time t (and what poll_feedback has) to the
+  /// Task Planner (re-plan from `scene`) or the executive (the OD, at its next MPC tick).
+  void deliver_due(double t, bool mpc_tick, const SceneState& scene, episode::Executive& executive);
+  const std::string& error() const { return error_; }
+  std::string designer() const;
+  /// The sub-tasks as planned and re-planned.
+  const std::vector<std::string>& plan() const { return plan_; }
+
+ private:
+  void note(const std::vector<episode::Step>& steps, const std::string& title);
+  void deliver(double t, const Feedback& f, const SceneState& scene, episode::Executive& executive);
+  const RunOptions& options_;
+  std::vector<std::string> arms_;
+  std::shared_ptr<episode::Designer> designer_;
+  std::shared_ptr<episode::LanguageDesigner> language_;
+  std::vector<Feedback> feedback_;
+  std::size_t next_ = 0;
+  std::vector<std::string> plan_;
+  std::string error_;
+};
+
+/// "t=  3.20 s  " + text: a progress line.
+std::string progress_line(double t, const std::string& text);
+
+}  // namespace narrate::runner

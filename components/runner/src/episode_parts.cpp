@@ -1,0 +1,241 @@
+#include "narrate/runner/episode_parts.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <thread>
+
+#include "narrate/core/error.hpp"
+
+namespace narrate::runner {
+
+std::string progress_line(double t, const std::string& text) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "t=%6.2f s  ", t);
+  return buf + text;
+}
+
+std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene) {
+  const bool single = scene.robots.size() == 1;
+  std::vector<episode::ArmSetup> arms;
+  for (const auto& r : scene.robots) {
+    const sim::RobotDescription& d = r.spec.description;
+    tracker::ChainSpec chain;
+    chain.base_link = d.links[d.root_link].name;
+    chain.tip_link = r.spec.tcp_link;
+    chain.world_to_base = r.base.isometry();  // where the world puts the robot's base
+    episode::ArmSetup a{
+        single ? "" : r.name, tracker::RobotModel::from_urdf_file(d.source, chain), {}, {}};
+    a.tracker.rest_posture = Eigen::Map<const Eigen::VectorXd>(
+        r.spec.home.data(), static_cast<Eigen::Index>(r.spec.home.size()));
+    a.gripper.grasp_force = std::min(a.gripper.grasp_force, r.spec.max_grasp_force);
+    arms.push_back(std::move(a));
+  }
+  return arms;
+}
+
+// ---- SimulatedEpisode ----------------------------------------------------------------------
+
+namespace {
+
+sim::SceneSpec scene_of(const RunOptions& o) {
+  return sim::make_scene(sim::parse_task(o.task), o.seed);
+}
+
+}  // namespace
+
+SimulatedEpisode::SimulatedEpisode(const RunOptions& options)
+    : options_(options),
+      scene_(scene_of(options)),
+      query_(options.query.empty() ? scene_.query : options.query),
+      world_(sim::build_world(scene_)),
+      monitor_(scene_, sim::parse_query(scene_.task, query_)),
+      limit_(options.time_limit > 0.0 ? options.time_limit : scene_.time_limit),
+      wall0_(std::chrono::steady_clock::now()) {
+  for (const auto& r : scene_.robots) robots_.push_back(r.name);
+  if (!options.video_path.empty()) {
+    viewer_ = &scene_.camera("viewer");
+    video_ = std::make_unique<sim::VideoWriter>(options.video_path, viewer_->intrinsics.width,
+                                                viewer_->intrinsics.height, 30.0);
+  }
+}
+
+SimulatedEpisode::~SimulatedEpisode() {
+  try {
+    if (video_) video_->close();
+  } catch (const std::exception& e) {
+    spdlog::error("video: {}", e.what());
+  }
+}
+
+std::vector<episode::ArmInput> SimulatedEpisode::inputs() const {
+  std::vector<episode::ArmInput> in(robots_.size());
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    const sim::JointState js = world_.joint_state(robots_[i]);
+    in[i].q = Eigen::Map<const Eigen::VectorXd>(js.position.data(),
+                                                static_cast<Eigen::Index>(js.position.size()));
+    in[i].qd = Eigen::Map<const Eigen::VectorXd>(js.velocity.data(),
+                                                 static_cast<Eigen::Index>(js.velocity.size()));
+    in[i].gripper_width = world_.gripper(robots_[i]).width;
+  }
+  return in;
+}
+
+std::vector<ObjectState> SimulatedEpisode::objects() const { return world_.scene_state().objects; }
+
+void SimulatedEpisode::apply(const std::vector<episode::ArmOutput>& out) {
+  if (out.size() != robots_.size())
+    throw InputError("simulator: commands for " + std::to_string(out.size()) +
+                     " arms, the scene has " + std::to_string(robots_.size()));
+  for (std::size_t i = 0; i < robots_.size(); ++i) {
+    world_.set_joint_torques(
+        robots_[i], std::span<const double>(out[i].torque.data(),
+                                            static_cast<std::size_t>(out[i].torque.size())));
+    if (out[i].gripper)
+      world_.set_gripper(robots_[i], {out[i].gripper->width, out[i].gripper->max_force});
+  }
+}
+
+void SimulatedEpisode::hold_arms() {
+  for (const auto& n : robots_) world_.hold(n);
+}
+
+void SimulatedEpisode::step() {
+  world_.step();
+  const sim::Snapshot snap = world_.snapshot();
+  monitor_.observe(snap);
+  for (std::size_t i = 0; i < snap.grippers.size(); ++i) {  // end-effector path length
+    if (i < last_tcp_.size()) {
+      ee_distance_ += (snap.grippers[i].tcp.position - last_tcp_[i]).norm();
+      last_tcp_[i] = snap.grippers[i].tcp.position;
+    } else {
+      last_tcp_.push_back(snap.grippers[i].tcp.position);
+    }
+  }
+  if (options_.observe) options_.observe(snap);
+  if (video_ && world_.time() * 30.0 >= frame_) {
+    video_->write(renderer_.render_color(world_.visuals(), *viewer_, 1));
+    ++frame_;
+  }
+  if (options_.real_time) {
+    const auto due = wall0_ + std::chrono::duration<double>(world_.time());
+    if (due > std::chrono::steady_clock::now()) std::this_thread::sleep_until(due);
+  }
+}
+
+void SimulatedEpisode::mark_finished() {
+  if (finished_at_ < 0.0) finished_at_ = world_.time();
+}
+
+bool SimulatedEpisode::over() const {
+  if (world_.time() >= limit_) return true;
+  return finished_at_ >= 0.0 && world_.time() - finished_at_ >= options_.settle_time;
+}
+
+RunResult SimulatedEpisode::result(bool code_failure, bool plan_finished) const {
+  const double wall =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0_).count();
+  const sim::Verdict v = monitor_.verdict();
+  RunResult r;
+  r.query = query_;
+  r.code_failure = code_failure;
+  r.success = v.success && !code_failure;
+  r.collision = v.collision;
+  r.planning_failure = !r.success && !code_failure;  // Cd is its own category
+  r.time_s = r.success && finished_at_ >= 0.0 ? finished_at_ : world_.time();
+  r.ee_distance_m = ee_distance_;
+  r.real_time_factor = wall > 0.0 ? world_.time() / wall : 0.0;
+  r.reasons = v.reasons;
+  for (const auto& c : v.collisions) r.reasons.push_back("collision: " + c);
+  if (code_failure) r.reasons.push_back("code failure (no usable formulation)");
+  if (!plan_finished) r.reasons.push_back("time limit reached");
+  for (const auto& m : v.measures) r.measures.emplace_back(m.name, m.value);
+  for (const auto& o : world_.snapshot().objects)
+    if (!o.fixed)
+      r.final_objects[o.name] = {o.pose.position.x(), o.pose.position.y(), o.pose.position.z()};
+  return r;
+}
+
+// ---- EpisodePlan ---------------------------------------------------------------------------
+
+EpisodePlan::EpisodePlan(const RunOptions& options, std::vector<std::string> arms)
+    : options_(options),
+      arms_(std::move(arms)),
+      designer_(options.designer),
+      feedback_(options.feedback) {
+  std::stable_sort(feedback_.begin(), feedback_.end(),
+                   [](const Feedback& a, const Feedback& b) { return a.at_s < b.at_s; });
+}
+
+std::string EpisodePlan::designer() const {
+  return designer_ ? designer_->describe() : "plan file";
+}
+
+void EpisodePlan::note(const std::vector<episode::Step>& steps, const std::string& title) {
+  if (options_.progress) options_.progress(title);
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    plan_.push_back(language::describe(steps[i].task));
+    if (options_.progress)
+      options_.progress("  " + std::to_string(i + 1) + ". " + steps[i].task.text);
+  }
+}
+
+bool EpisodePlan::start(const std::string& query, const SceneState& scene,
+                        episode::Executive& executive) {
+  std::vector<episode::Step> steps = options_.plan;
+  if (steps.empty() && options_.llm) {
+    language_ =
+        std::make_shared<episode::LanguageDesigner>(*options_.llm, arms_, options_.design_attempts);
+    designer_ = language_;
+    try {
+      steps = language_->plan(query, scene, std::vector<std::string>(scene.arms.size(), "open"));
+      note(steps, "plan (" + designer_->describe() + ") for \"" + query + "\":");
+    } catch (const InputError& e) {
+      // The Task Planner gave no usable plan: Cd, the arms hold.
+      error_ = std::string("code failure (no usable plan): ") + e.what();
+      if (options_.progress) options_.progress(std::string("no usable plan: ") + e.what());
+      return false;
+    }
+  } else if (!steps.empty()) {
+    note(steps, "plan (plan file):");
+  }
+  if (!designer_) designer_ = std::make_shared<episode::ScriptedDesigner>();
+  if (steps.empty()) throw InputError("run: no plan and no language backend");
+  executive.set_plan(std::move(steps), designer_);
+  return true;
+}
+
+void EpisodePlan::deliver(double t, const Feedback& f, const SceneState& scene,
+                          episode::Executive& executive) {
+  if (options_.progress)
+    options_.progress(progress_line(
+        t, std::string("feedback to the ") +
+               (f.to_task_planner ? "Task Planner" : "Optimization Designer") + ": " + f.text));
+  if (!language_) {
+    if (options_.progress) options_.progress("  ignored: a scripted plan takes no feedback");
+    return;
+  }
+  if (!f.to_task_planner) {
+    executive.feedback(f.text);
+    return;
+  }
+  try {
+    auto steps =
+        language_->replan(f.text, scene, executive.gripper_facts(scene), executive.steps_done());
+    note(steps, "new plan:");
+    executive.replace_remaining(std::move(steps));
+  } catch (const std::exception& e) {
+    if (options_.progress) options_.progress(std::string("  the plan stays: ") + e.what());
+  }
+}
+
+void EpisodePlan::deliver_due(double t, bool mpc_tick, const SceneState& scene,
+                              episode::Executive& executive) {
+  while (next_ < feedback_.size() && feedback_[next_].at_s <= t + 1e-9)
+    deliver(t, feedback_[next_++], scene, executive);
+  if (options_.poll_feedback && mpc_tick)
+    if (const auto f = options_.poll_feedback()) deliver(t, *f, scene, executive);
+}
+
+}  // namespace narrate::runner
