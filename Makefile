@@ -24,7 +24,7 @@ test: build
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 
 demo: build
-	$(BUILD_DIR)/components/narrate run --task stack --llm offline
+	$(BUILD_DIR)/components/narrate launch components/launch/stack.yaml
 
 bench: build
 	$(BUILD_DIR)/tests/narrate_bench_mpc

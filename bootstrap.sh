@@ -17,6 +17,8 @@ packages=(
   libcurl4-openssl-dev libcpp-httplib-dev
   # infrastructure: logging, JSON
   libspdlog-dev nlohmann-json3-dev
+  # launcher: launch files and docker/compose.yaml are YAML (yaml-cpp keeps line numbers)
+  libyaml-cpp-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # simulator: Bullet (double precision), tinyxml2 (URDF line numbers), OpenCV + contrib aruco

@@ -1,5 +1,8 @@
 # Thin components: the `narrate` CLI, the in-process runner (and, later, the DDS participants).
 add_subdirectory(runner)
+add_subdirectory(dds)    # Fast DDS for the participants
+add_subdirectory(nodes)  # narrate node sim|language|mpc|tracker
+add_subdirectory(launch)  # narrate launch: launch files and the process Supervisor
 add_executable(narrate cli/main.cpp cli/args.cpp cli/general_commands.cpp cli/od_commands.cpp
                        cli/mpc_commands.cpp cli/sim_commands.cpp cli/run_commands.cpp
                        cli/bench_commands.cpp)
@@ -8,3 +11,9 @@ target_link_libraries(narrate PRIVATE narrate_mpc narrate_dialect narrate_core s
 target_link_libraries(narrate PRIVATE narrate_sim narrate_runner)
 target_compile_definitions(narrate PRIVATE NARRATE_VERSION="${PROJECT_VERSION}"
                                            NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# narrate launch (components/launch):
+target_sources(narrate PRIVATE cli/launch_commands.cpp)
+target_link_libraries(narrate PRIVATE narrate_launch)
+# narrate node (components/nodes):
+target_sources(narrate PRIVATE cli/node_commands.cpp)
+target_link_libraries(narrate PRIVATE narrate_nodes)

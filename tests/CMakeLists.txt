@@ -91,3 +91,28 @@ target_link_libraries(test_run_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_run_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                 NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_run_cli narrate)
+
+# Launcher (components/launch): launch files, the process Supervisor (with /bin/sh children),
+# docker/compose.yaml against the shipped launch file, and `narrate launch` itself.
+narrate_test(test_launch launch/test_launch_file.cpp launch/test_supervisor.cpp
+             launch/test_compose.cpp)
+target_link_libraries(test_launch PRIVATE narrate_launch yaml-cpp)
+target_compile_definitions(test_launch PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+narrate_test(test_launch_cli launch/test_launch_cli.cpp)
+target_compile_definitions(test_launch_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
+                                                   NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_launch_cli narrate)
+
+# DDS participants: multi-process = in-process to 1e-9, partitions keep runs apart, a vanished
+# participant is noticed and named.
+narrate_test(test_participants nodes/test_participants.cpp)
+target_link_libraries(test_participants PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
+                                                     NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(test_participants narrate)
+# Participant figures: state -> command round trip, multi-process vs in-process real-time factor.
+add_executable(narrate_bench_dds bench/bench_dds.cpp)
+target_link_libraries(narrate_bench_dds PRIVATE narrate_dds nlohmann_json::nlohmann_json narrate_warnings)
+target_compile_definitions(narrate_bench_dds PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
+                                                     NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(narrate_bench_dds narrate)

@@ -15,13 +15,13 @@ void ArgParser::positional(const std::string& name, const std::string& help, std
   positionals_.push_back({name, help, out, required});
 }
 
-void ArgParser::option(const std::string& name, const std::string& metavar,
-                       const std::string& help, std::string* out) {
+void ArgParser::option(const std::string& name, const std::string& metavar, const std::string& help,
+                       std::string* out) {
   options_.push_back({name, metavar, help, [out](const std::string& v) { *out = v; }});
 }
 
-void ArgParser::option(const std::string& name, const std::string& metavar,
-                       const std::string& help, int* out) {
+void ArgParser::option(const std::string& name, const std::string& metavar, const std::string& help,
+                       int* out) {
   options_.push_back({name, metavar, help, [out, name](const std::string& v) {
                         char* end = nullptr;
                         const long x = std::strtol(v.c_str(), &end, 10);
@@ -31,8 +31,8 @@ void ArgParser::option(const std::string& name, const std::string& metavar,
                       }});
 }
 
-void ArgParser::option(const std::string& name, const std::string& metavar,
-                       const std::string& help, double* out) {
+void ArgParser::option(const std::string& name, const std::string& metavar, const std::string& help,
+                       double* out) {
   options_.push_back({name, metavar, help, [out, name](const std::string& v) {
                         char* end = nullptr;
                         const double x = std::strtod(v.c_str(), &end);
@@ -125,7 +125,8 @@ std::string ArgParser::usage() const {
   for (const auto& p : positionals_) out << "  " << p.name << "\n      " << p.help << "\n";
   for (const auto& o : options_)
     out << "  " << o.name << (o.is_flag ? "" : " " + o.metavar) << "\n      " << o.help << "\n";
-  out << "  --log-level LEVEL\n      trace, debug, info, warn, error, off (default: $NARRATE_LOG or "
+  out << "  --log-level LEVEL\n      trace, debug, info, warn, error, off (default: $NARRATE_LOG "
+         "or "
          "warn)\n";
   return out.str();
 }

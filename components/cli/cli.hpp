@@ -4,8 +4,16 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
+
+namespace narrate::runner {
+struct RunOptions;
+}
+namespace narrate::language {
+class LlmBackend;
+}
 
 namespace narrate::cli {
 
@@ -87,6 +95,17 @@ void register_mpc_commands(Registry& registry);
 void register_sim_commands(Registry& registry);
 void register_run_commands(Registry& registry);
 void register_bench_commands(Registry& registry);
+void register_node_commands(Registry& registry);  // narrate node
+
+/// The language flags `narrate run` and `narrate node language` share (--plan, --llm, ...).
+struct LanguageFlags {
+  std::string plan, llm = "offline", model, base_url, key_env, cassette, record;
+  void add(ArgParser& p);
+  /// Loads the plan file into `o`, or makes the backend and points `o.llm` at it (the backend
+  /// must outlive the run).
+  std::unique_ptr<language::LlmBackend> apply(runner::RunOptions& o) const;
+};
+void register_launch_commands(Registry& registry);  // launch_commands.cpp
 
 /// Prints JSON-ready numbers: non-finite values become null.
 std::string json_number(double v);

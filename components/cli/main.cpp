@@ -51,7 +51,7 @@ bool configure_logging(std::string level) {
 }
 
 void print_overview(const Registry& registry, const std::vector<std::string>& prefix) {
-  std::cout << "usage: narrate " << (prefix.empty() ? "" : "") ;
+  std::cout << "usage: narrate " << (prefix.empty() ? "" : "");
   for (const auto& w : prefix) std::cout << w << " ";
   std::cout << "<command> [options]   (every command takes --help)\n\n"
                "NARRATE: natural language in, safe optimal robot motion out.\n\ncommands:\n";
@@ -82,6 +82,8 @@ int main(int argc, char** argv) {
   narrate::cli::register_sim_commands(registry);
   narrate::cli::register_run_commands(registry);
   narrate::cli::register_bench_commands(registry);
+  narrate::cli::register_node_commands(registry);
+  narrate::cli::register_launch_commands(registry);
 
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     print_overview(registry, {});
@@ -102,19 +104,22 @@ int main(int argc, char** argv) {
     if (is_group) {
       print_overview(registry, {args[0]});
       const bool help = args.size() > 1 && (args[1] == "--help" || args[1] == "-h");
-      if (!help && args.size() > 1) std::cerr << "narrate: unknown command \"" << args[0] << " " << args[1] << "\"\n";
+      if (!help && args.size() > 1)
+        std::cerr << "narrate: unknown command \"" << args[0] << " " << args[1] << "\"\n";
       return help ? narrate::cli::kExitOk : narrate::cli::kExitBadInput;
     }
     std::cerr << "narrate: unknown command \"" << args[0] << "\" (see narrate --help)\n";
     return narrate::cli::kExitBadInput;
   }
-  const std::vector<std::string> rest(args.begin() + static_cast<long>(best->words.size()), args.end());
+  const std::vector<std::string> rest(args.begin() + static_cast<long>(best->words.size()),
+                                      args.end());
   try {
     return best->run(rest);
   } catch (const narrate::cli::UsageError& e) {
     std::string name;
     for (const auto& w : best->words) name += (name.empty() ? "" : " ") + w;
-    std::cerr << "narrate " << name << ": " << e.message << "\n(see narrate " << name << " --help)\n";
+    std::cerr << "narrate " << name << ": " << e.message << "\n(see narrate " << name
+              << " --help)\n";
     return narrate::cli::kExitBadInput;
   } catch (const narrate::InputError& e) {
     std::cerr << "error: " << e.what() << "\n";

@@ -4,8 +4,8 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <limits>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "cli.hpp"
@@ -83,15 +83,17 @@ int mpc_solve(const std::vector<std::string>& args) {
       spdlog::warn("step {}: {} — holding", k, sol.message);
     }
     mpc::step_point_mass(scene, sol.arms, dt);
-    json step{{"t", scene.t},
-              {"J", sol.hold ? json(nullptr) : json(sol.objective)},
-              {"dJ", std::isfinite(sol.objective_delta) ? json(sol.objective_delta) : json(nullptr)},
-              {"stage_objective", sol.hold ? json(nullptr) : json(sol.stage_objective)},
-              {"status", mpc::to_string(sol.status)},
-              {"hold", sol.hold},
-              {"iterations", sol.iterations},
-              {"solve_time_ms", sol.solve_time_s * 1e3},
-              {"max_violation", std::isfinite(sol.max_violation) ? json(sol.max_violation) : json(nullptr)}};
+    json step{
+        {"t", scene.t},
+        {"J", sol.hold ? json(nullptr) : json(sol.objective)},
+        {"dJ", std::isfinite(sol.objective_delta) ? json(sol.objective_delta) : json(nullptr)},
+        {"stage_objective", sol.hold ? json(nullptr) : json(sol.stage_objective)},
+        {"status", mpc::to_string(sol.status)},
+        {"hold", sol.hold},
+        {"iterations", sol.iterations},
+        {"solve_time_ms", sol.solve_time_s * 1e3},
+        {"max_violation",
+         std::isfinite(sol.max_violation) ? json(sol.max_violation) : json(nullptr)}};
     json robots = json::array();
     for (const auto& name : arms) {
       const ArmState* a = scene.arm(name);
@@ -126,7 +128,8 @@ constexpr const char* kDemoScene = R"J({"t": 0.0,
              {"name": "red_cube", "position": [0.42, 0.08, 0.02], "size": 0.04},
              {"name": "green_cube", "position": [0.56, -0.09, 0.02], "size": 0.04},
              {"name": "orange_cube", "position": [0.4, -0.07, 0.02], "size": 0.04}]})J";
-constexpr const char* kDemoOd = R"J({"objective": "ca.norm_2(x - (blue_cube.position + np.array([0, 0, blue_cube.size])))**2",
+constexpr const char* kDemoOd =
+    R"J({"objective": "ca.norm_2(x - (blue_cube.position + np.array([0, 0, blue_cube.size])))**2",
  "equality_constraints": [],
  "inequality_constraints": ["blue_cube.size - ca.norm_2(x - blue_cube.position)",
                             "1.5 * red_cube.size - ca.norm_2(x - red_cube.position)",
@@ -172,7 +175,8 @@ int mpc_demo(const std::vector<std::string>& args) {
             << tg.options().horizon << ", dt = " << tg.options().dt << " s)\n"
             << "sub-task: move above the blue cube avoiding the other cubes\n"
             << "  objective: " << answer.objective << "\n";
-  for (const auto& c : answer.inequality_constraints) std::cout << "  subject to: " << c << " <= 0\n";
+  for (const auto& c : answer.inequality_constraints)
+    std::cout << "  subject to: " << c << " <= 0\n";
   std::cout << "  -> " << tg.program().num_inequalities()
             << " scalar inequalities per stage (collision-style ones at "
             << tg.options().gripper_points.size() << " gripper points)\n";
@@ -211,8 +215,10 @@ int mpc_demo(const std::vector<std::string>& args) {
 }  // namespace
 
 void register_mpc_commands(Registry& registry) {
-  registry.add({{"mpc", "solve"}, "run K receding-horizon MPC steps on the point-mass model", mpc_solve});
-  registry.add({{"mpc", "demo"}, "the MPC alone: one arm above the blue cube around the others", mpc_demo});
+  registry.add(
+      {{"mpc", "solve"}, "run K receding-horizon MPC steps on the point-mass model", mpc_solve});
+  registry.add(
+      {{"mpc", "demo"}, "the MPC alone: one arm above the blue cube around the others", mpc_demo});
 }
 
 }  // namespace narrate::cli

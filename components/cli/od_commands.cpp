@@ -27,9 +27,10 @@ void print_diagnostics(const dialect::DialectError& e, const std::string& file) 
 int od_check(const std::vector<std::string>& args) {
   std::string file, scene_path;
   bool as_json = false;
-  ArgParser p("od check", "Validates an OD answer (JSON, possibly inside prose or a ```json fence).\n"
-                          "Prints `ok` and the constraint counts, or every error; exit 0 / 2.\n"
-                          "Without --scene, any `<object>.<attribute>` is accepted.");
+  ArgParser p("od check",
+              "Validates an OD answer (JSON, possibly inside prose or a ```json fence).\n"
+              "Prints `ok` and the constraint counts, or every error; exit 0 / 2.\n"
+              "Without --scene, any `<object>.<attribute>` is accepted.");
   p.positional("FILE", "the OD answer (- for standard input)", &file);
   p.option("--scene", "SCENE.json", "check names against this scene's robots and objects",
            &scene_path);
@@ -38,7 +39,8 @@ int od_check(const std::vector<std::string>& args) {
 
   dialect::Environment env;
   if (!scene_path.empty()) {
-    env = dialect::Environment::from_scene(parse_scene_json(read_text_file(scene_path), scene_path));
+    env =
+        dialect::Environment::from_scene(parse_scene_json(read_text_file(scene_path), scene_path));
   } else {
     env.infer_objects = true;
   }
@@ -72,7 +74,8 @@ int od_check(const std::vector<std::string>& args) {
               << f.scalar_inequalities() << " scalar, " << collision_scalars
               << " collision-style, evaluated at the gripper points)\n";
     std::string arms, objects;
-    for (const auto& a : f.arms) arms += (arms.empty() ? "" : ", ") + (a.empty() ? "single arm" : a);
+    for (const auto& a : f.arms)
+      arms += (arms.empty() ? "" : ", ") + (a.empty() ? "single arm" : a);
     for (const auto& o : f.objects_used) objects += (objects.empty() ? "" : ", ") + o;
     std::cout << "arms: " << (arms.empty() ? "none" : arms) << "\n"
               << "objects: " << (objects.empty() ? "none" : objects) << "\n";
@@ -81,8 +84,11 @@ int od_check(const std::vector<std::string>& args) {
     if (as_json) {
       json errors = json::array();
       for (const auto& d : e.diagnostics())
-        errors.push_back({{"field", d.field}, {"column", d.column}, {"message", d.message},
-                          {"hint", d.hint}, {"text", d.to_string()}});
+        errors.push_back({{"field", d.field},
+                          {"column", d.column},
+                          {"message", d.message},
+                          {"hint", d.hint},
+                          {"text", d.to_string()}});
       std::cout << json{{"ok", false}, {"errors", errors}}.dump() << "\n";
     }
     print_diagnostics(e, file);
@@ -210,7 +216,8 @@ int od_eval(const std::vector<std::string>& args) {
 }  // namespace
 
 void register_od_commands(Registry& registry) {
-  registry.add({{"od", "check"}, "validate an OD answer; print ok and counts, or the errors", od_check});
+  registry.add(
+      {{"od", "check"}, "validate an OD answer; print ok and counts, or the errors", od_check});
   registry.add({{"od", "eval"}, "evaluate an OD answer (and gradients) on a scene", od_eval});
 }
 

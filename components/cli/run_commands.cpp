@@ -14,48 +14,12 @@
 #include "narrate/core/error.hpp"
 #include "narrate/language/backends.hpp"
 #include "narrate/runner/in_process.hpp"
+#include "narrate/runner/verdict.hpp"
 
 namespace narrate::cli {
 namespace {
 
 using nlohmann::json;
-
-json result_json(const runner::RunResult& r, const runner::RunOptions& o) {
-  json objects = json::object();
-  for (const auto& [name, p] : r.final_objects) objects[name] = {p[0], p[1], p[2]};
-  json measures = json::object();
-  for (const auto& [name, v] : r.measures)
-    measures[name] = std::isfinite(v) ? json(v) : json(nullptr);
-  const auto& st = r.statistics;
-  std::vector<double> times = st.mpc.solve_times;
-  std::sort(times.begin(), times.end());
-  return {
-      {"task", o.task},
-      {"seed", o.seed},
-      {"success", r.success},
-      {"collision", r.collision},
-      {"planning_failure", r.planning_failure},
-      {"code_failure", r.code_failure},
-      {"time_s", r.time_s},
-      {"ee_distance_m", r.ee_distance_m},
-      {"steps_done", r.steps_done},
-      {"steps_total", r.steps_total},
-      {"reasons", r.reasons},
-      {"measures", measures},
-      {"final_objects", objects},
-      {"mpc",
-       {{"solves", st.mpc.solves},
-        {"holds", st.mpc.holds},
-        {"solve_ms_median", times.empty() ? 0.0 : times[times.size() / 2] * 1e3},
-        {"solve_ms_p99",
-         times.empty() ? 0.0 : times[std::min(times.size() - 1, times.size() * 99 / 100)] * 1e3}}},
-      {"tracking_rms_mm", st.tracking_rms() * 1e3},
-      {"tracking_max_mm", st.tracking_max * 1e3},
-      {"real_time_factor", r.real_time_factor},
-      {"designer", r.designer},
-      {"query", r.query},
-      {"plan", r.plan}};
-}
 
 // A line typed during an --interactive run: "tp: TEXT", "od: TEXT", or TEXT (to the TP).
 class TerminalFeedback {
@@ -100,7 +64,7 @@ class TerminalFeedback {
 
 int run(const std::vector<std::string>& args) {
   runner::RunOptions o;
-  std::string plan_path, llm = "offline", record, cassette, model, base_url, key_env;
+  LanguageFlags lang;
   std::vector<std::string> feedback;
   int seed = 1, attempts = 2;
   bool as_json = false, objective_only = false, quiet = false, interactive = false;
@@ -116,18 +80,7 @@ int run(const std::vector<std::string>& args) {
   p.option("--seed", "S", "scene seed (default 1)", &seed);
   p.option("--query", "TEXT", "the instruction (default: the paper's query for the task)",
            &o.query);
-  p.option("--plan", "FILE",
-           "scripted plan {\"tasks\": [{\"text\", \"od\"}, ...]} instead of the language module",
-           &plan_path);
-  p.option("--llm", "BACKEND", "offline (rule-based, not an LLM; default), openai, replay", &llm);
-  p.option("--model", "NAME", "openai: the model (default gpt-4o)", &model);
-  p.option("--base-url", "URL", "openai: the server's .../v1 (default https://api.openai.com/v1)",
-           &base_url);
-  p.option("--api-key-env", "VAR",
-           "openai: environment variable with the key (default OPENAI_API_KEY)", &key_env);
-  p.option("--cassette", "FILE", "replay: the recording to answer from", &cassette);
-  p.option("--record-llm", "FILE", "record every request and answer (JSON lines) for --llm replay",
-           &record);
+  lang.add(p);
   p.option("--attempts", "N", "answers per TP/OD request the parsers may reject (default 2)",
            &attempts);
   p.repeated("--feedback", "AT:tp|od:TEXT",
@@ -154,24 +107,9 @@ int run(const std::vector<std::string>& args) {
   for (const auto& f : feedback) o.feedback.push_back(runner::parse_feedback(f));
   if (!quiet) o.progress = [](const std::string& l) { std::cout << l << "\n" << std::flush; };
 
-  std::unique_ptr<language::LlmBackend> backend;
-  if (!plan_path.empty()) {
-    o.plan =
-        episode::parse_plan_file(read_text_file(plan_path), runner::task_arms(o.task), plan_path);
-    spdlog::info("run: task {} seed {} plan {} ({} steps)", o.task, o.seed, plan_path,
-                 o.plan.size());
-  } else {
-    language::BackendOptions b;
-    b.kind = llm;
-    if (!model.empty()) b.openai.model = model;
-    if (!base_url.empty()) b.openai.base_url = base_url;
-    if (!key_env.empty()) b.openai.api_key_env = key_env;
-    b.cassette = cassette;
-    b.record = record;
-    backend = language::make_backend(b);
-    o.llm = backend.get();
-    spdlog::info("run: task {} seed {} language backend {}", o.task, o.seed, backend->describe());
-  }
+  const std::unique_ptr<language::LlmBackend> backend = lang.apply(o);
+  spdlog::info("run: task {} seed {} {}", o.task, o.seed,
+               backend ? "language backend " + backend->describe() : "plan " + lang.plan);
   std::unique_ptr<TerminalFeedback> terminal;
   if (interactive) {
     terminal = std::make_unique<TerminalFeedback>();
@@ -196,11 +134,43 @@ int run(const std::vector<std::string>& args) {
               << "\n";
     for (const auto& reason : r.reasons) std::cout << "  " << reason << "\n";
   }
-  if (as_json) std::cout << result_json(r, o).dump() << "\n";
+  if (as_json) std::cout << runner::verdict_json(r, o.task, o.seed).dump() << "\n";
   return r.success ? kExitOk : kExitTaskFailed;
 }
 
 }  // namespace
+
+void LanguageFlags::add(ArgParser& p) {
+  p.option("--plan", "FILE",
+           "scripted plan {\"tasks\": [{\"text\", \"od\"}, ...]} instead of the language module",
+           &plan);
+  p.option("--llm", "BACKEND", "offline (rule-based, not an LLM; default), openai, replay", &llm);
+  p.option("--model", "NAME", "openai: the model (default gpt-4o)", &model);
+  p.option("--base-url", "URL", "openai: the server's .../v1 (default https://api.openai.com/v1)",
+           &base_url);
+  p.option("--api-key-env", "VAR",
+           "openai: environment variable with the key (default OPENAI_API_KEY)", &key_env);
+  p.option("--cassette", "FILE", "replay: the recording to answer from", &cassette);
+  p.option("--record-llm", "FILE", "record every request and answer (JSON lines) for --llm replay",
+           &record);
+}
+
+std::unique_ptr<language::LlmBackend> LanguageFlags::apply(runner::RunOptions& o) const {
+  if (!plan.empty()) {
+    o.plan = episode::parse_plan_file(read_text_file(plan), runner::task_arms(o.task), plan);
+    return nullptr;
+  }
+  language::BackendOptions b;
+  b.kind = llm;
+  if (!model.empty()) b.openai.model = model;
+  if (!base_url.empty()) b.openai.base_url = base_url;
+  if (!key_env.empty()) b.openai.api_key_env = key_env;
+  b.cassette = cassette;
+  b.record = record;
+  auto backend = language::make_backend(b);
+  o.llm = backend.get();
+  return backend;
+}
 
 void register_run_commands(Registry& registry) {
   registry.add({{"run"}, "run one episode (simulator + MPC + trackers) and judge it", run});

@@ -87,6 +87,8 @@ class EpisodePlan {
   /// Delivers the scripted feedback due at sim time t (and what poll_feedback has) to the
   /// Task Planner (re-plan from `scene`) or the executive (the OD, at its next MPC tick).
   void deliver_due(double t, bool mpc_tick, const SceneState& scene, episode::Executive& executive);
+  /// Delivers one message now (a person typed it, or it came over /language/feedback).
+  void deliver(double t, const Feedback& f, const SceneState& scene, episode::Executive& executive);
   const std::string& error() const { return error_; }
   std::string designer() const;
   /// The sub-tasks as planned and re-planned.
@@ -94,7 +96,6 @@ class EpisodePlan {
 
  private:
   void note(const std::vector<episode::Step>& steps, const std::string& title);
-  void deliver(double t, const Feedback& f, const SceneState& scene, episode::Executive& executive);
   const RunOptions& options_;
   std::vector<std::string> arms_;
   std::shared_ptr<episode::Designer> designer_;

@@ -1,0 +1,5 @@
+# Fast DDS for the participants: one DomainParticipant per process, typed writers and readers
+# with per-topic QoS, liveliness-aware waits. Only participant sources include it.
+add_library(narrate_dds STATIC src/bus.cpp)
+target_include_directories(narrate_dds PUBLIC include)
+target_link_libraries(narrate_dds PUBLIC narrate_msgs fastrtps fastcdr PRIVATE narrate_warnings)

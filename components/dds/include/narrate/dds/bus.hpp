@@ -1,0 +1,216 @@
+#pragma once
+// A thin layer over Fast DDS for the participants: one DomainParticipant per process, typed
+// writers and readers with the QoS of their topic, and readers that queue samples so a
+// lockstep participant can wait for the sample of a given tick while watching the writers'
+// liveliness. Included only by participant sources (it pulls in Fast DDS).
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <chrono>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+namespace narrate::dds {
+
+/// How a topic's samples travel (DESIGN §3: state streams vs. plans and formulations).
+enum class TopicKind {
+  Lockstep,  ///< reliable, volatile, keep last 64, liveliness watched: a tick's data must arrive
+  Latched,   ///< reliable, transient local, keep last 1: a late joiner gets the current value
+  Events,    ///< reliable, transient local, keep last 64, liveliness watched (progress, verdict)
+  Sampled,   ///< best effort, keep last 1 (clock, for observers)
+};
+
+/// Where a run lives: domain id and partition keep concurrent runs apart.
+struct BusOptions {
+  int domain = 0;
+  std::string partition = "narrate";
+  std::string name = "narrate";  ///< participant name (shown by discovery tools)
+  /// A writer that stops asserting liveliness for this long is taken as gone.
+  double liveliness_lease_s = 0.3;
+};
+
+/// Lost contact with the writers of a topic, or a wait that timed out.
+class PeerLost : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// One process's DomainParticipant with one publisher and one subscriber in the run's partition.
+class Bus {
+ public:
+  explicit Bus(BusOptions options);
+  ~Bus();
+  Bus(const Bus&) = delete;
+  Bus& operator=(const Bus&) = delete;
+
+  const BusOptions& options() const { return options_; }
+  eprosima::fastdds::dds::DomainParticipant& participant() { return *participant_; }
+  eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
+  eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
+  /// The topic (created once per name), registering its type on first use.
+  eprosima::fastdds::dds::Topic& topic(const std::string& name,
+                                       eprosima::fastdds::dds::TypeSupport type);
+  eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind kind) const;
+  eprosima::fastdds::dds::DataReaderQos reader_qos(TopicKind kind) const;
+
+ private:
+  BusOptions options_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;  // owned by the factory
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::vector<eprosima::fastdds::dds::Topic*> topics_;
+};
+
+/// A typed writer. `PubSub` is the fastddsgen PubSubType of `T`.
+template <class T, class PubSub>
+class Writer {
+ public:
+  Writer(Bus& bus, const std::string& topic, TopicKind kind) : bus_(bus) {
+    auto& t =
+        bus.topic(topic, eprosima::fastdds::dds::TypeSupport(std::make_unique<PubSub>().release()));
+    writer_ = bus.publisher().create_datawriter(&t, bus.writer_qos(kind));
+    if (!writer_) throw std::runtime_error("DDS: cannot create a writer for " + topic);
+  }
+  ~Writer() {
+    if (writer_) bus_.publisher().delete_datawriter(writer_);
+  }
+  Writer(const Writer&) = delete;
+  Writer& operator=(const Writer&) = delete;
+  void write(T& sample) {
+    if (!writer_->write(&sample))
+      throw std::runtime_error("DDS: write failed on " + writer_->get_topic()->get_name());
+  }
+  /// Waits until every sample written so far was acknowledged by the matched readers.
+  void flush(double timeout_s) {
+    writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s));
+  }
+  /// Readers matched so far.
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus s;
+    writer_->get_publication_matched_status(s);
+    return s.current_count;
+  }
+
+ private:
+  Bus& bus_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+/// A typed reader; waits notice writers that vanish. Samples are taken in the waiting thread
+/// (no hand-over from the middleware's thread: one wake-up less per lockstep hop); only the
+/// matched and liveliness statuses come through the listener.
+template <class T, class PubSub>
+class Reader : private eprosima::fastdds::dds::DataReaderListener {
+ public:
+  Reader(Bus& bus, const std::string& topic, TopicKind kind) : bus_(bus), name_(topic) {
+    auto& t =
+        bus.topic(topic, eprosima::fastdds::dds::TypeSupport(std::make_unique<PubSub>().release()));
+    using eprosima::fastdds::dds::StatusMask;
+    reader_ = bus.subscriber().create_datareader(&t, bus.reader_qos(kind), this,
+                                                 StatusMask::subscription_matched()
+                                                     << StatusMask::liveliness_changed());
+    if (!reader_) throw std::runtime_error("DDS: cannot create a reader for " + topic);
+  }
+  ~Reader() override {
+    if (reader_) {
+      reader_->set_listener(nullptr);
+      bus_.subscriber().delete_datareader(reader_);
+    }
+  }
+  Reader(const Reader&) = delete;
+  Reader& operator=(const Reader&) = delete;
+
+  /// The next sample, if one has arrived.
+  std::optional<T> poll() {
+    drain();
+    if (queue_.empty()) return std::nullopt;
+    T v = std::move(queue_.front());
+    queue_.pop_front();
+    return v;
+  }
+  /// Waits for the first sample that `accept` takes (older ones that `stale` says are past are
+  /// dropped). Throws PeerLost when the writers vanish (`who` names them) or after `timeout_s`
+  /// without it; `keep_going` is asked between slices (false: stop waiting, nullopt).
+  std::optional<T> wait_for(const std::function<bool(const T&)>& accept,
+                            const std::function<bool(const T&)>& stale, const std::string& who,
+                            double timeout_s, const std::function<bool()>& keep_going = {}) {
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    for (;;) {
+      drain();
+      while (!queue_.empty() && stale && stale(queue_.front()) && !accept(queue_.front()))
+        queue_.pop_front();
+      for (auto it = queue_.begin(); it != queue_.end(); ++it)
+        if (accept(*it)) {
+          T v = std::move(*it);
+          queue_.erase(it);
+          return v;
+        }
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (lost_) throw PeerLost(who + " vanished (" + name_ + ": " + lost_reason_ + ")");
+      }
+      if (std::chrono::steady_clock::now() >= deadline)
+        throw PeerLost(who + " sent nothing on " + name_ + " for " + std::to_string(timeout_s) +
+                       " s");
+      if (keep_going && !keep_going()) return std::nullopt;
+      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0.02));
+    }
+  }
+  /// True once a writer matched and then vanished (liveliness lost or unmatched).
+  bool lost() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return lost_;
+  }
+  int writers() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return writers_;
+  }
+
+ private:
+  void drain() {
+    T sample;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (reader_->take_next_sample(&sample, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) queue_.push_back(sample);
+  }
+  void on_subscription_matched(
+      eprosima::fastdds::dds::DataReader*,
+      const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    writers_ = s.current_count;
+    if (s.current_count_change < 0 && s.current_count == 0)
+      lost_ = true, lost_reason_ = "left the domain";
+  }
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& s) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (s.not_alive_count_change > 0) lost_ = true, lost_reason_ = "liveliness lost";
+  }
+
+  Bus& bus_;
+  std::string name_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  std::deque<T> queue_;  // only the owning thread touches it
+  mutable std::mutex mutex_;
+  int writers_ = 0;
+  bool lost_ = false;
+  std::string lost_reason_;
+};
+
+}  // namespace narrate::dds

@@ -1,0 +1,121 @@
+#include "narrate/dds/bus.hpp"
+
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include <cstdlib>
+
+namespace narrate::dds {
+
+using namespace eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+
+Bus::Bus(BusOptions options) : options_(std::move(options)) {
+  if (options_.domain < 0 || options_.domain > 232)
+    throw std::invalid_argument("DDS: domain id " + std::to_string(options_.domain) +
+                                " is outside 0..232");
+  DomainParticipantQos pq = PARTICIPANT_QOS_DEFAULT;
+  pq.name(options_.name);
+  // A participant that dies without saying goodbye is dropped after this lease (the topic
+  // liveliness below notices much sooner).
+  pq.wire_protocol().builtin.discovery_config.leaseDuration = Duration_t(3.0);
+  pq.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(1.0);
+  if (const char* t = std::getenv("NARRATE_DDS_TRANSPORT"); t && std::string(t) == "udp") {
+    pq.transport().use_builtin_transports = false;
+    pq.transport().user_transports.push_back(
+        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
+  }
+  participant_ = DomainParticipantFactory::get_instance()->create_participant(options_.domain, pq);
+  if (!participant_)
+    throw std::runtime_error("DDS: cannot create a participant in domain " +
+                             std::to_string(options_.domain));
+  PublisherQos pub = PUBLISHER_QOS_DEFAULT;
+  pub.partition().push_back(options_.partition.c_str());
+  publisher_ = participant_->create_publisher(pub);
+  SubscriberQos sub = SUBSCRIBER_QOS_DEFAULT;
+  sub.partition().push_back(options_.partition.c_str());
+  subscriber_ = participant_->create_subscriber(sub);
+  if (!publisher_ || !subscriber_)
+    throw std::runtime_error("DDS: cannot create a publisher/subscriber");
+}
+
+Bus::~Bus() {
+  if (!participant_) return;
+  participant_->delete_contained_entities();
+  DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Topic& Bus::topic(const std::string& name, TypeSupport type) {
+  for (Topic* t : topics_)
+    if (t->get_name() == name) return *t;
+  if (!participant_->find_type(type.get_type_name())) type.register_type(participant_);
+  Topic* t = participant_->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+  if (!t) throw std::runtime_error("DDS: cannot create topic " + name);
+  topics_.push_back(t);
+  return *t;
+}
+
+namespace {
+
+template <class Qos>
+void watch_liveliness(Qos& q, double lease) {
+  q.liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
+  q.liveliness().lease_duration = Duration_t(lease);
+  q.liveliness().announcement_period = Duration_t(lease / 3.0);
+}
+
+template <class Qos>
+void configure(Qos& q, TopicKind kind, double lease) {
+  switch (kind) {
+    case TopicKind::Lockstep:
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = VOLATILE_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 64;
+      watch_liveliness(q, lease);
+      break;
+    case TopicKind::Latched:
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      break;
+    case TopicKind::Events:
+      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
+      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 64;
+      watch_liveliness(q, lease);  // the simulator waits on the language participant's status
+      break;
+    case TopicKind::Sampled:
+      q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+      q.durability().kind = VOLATILE_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 1;
+      break;
+  }
+}
+
+}  // namespace
+
+DataWriterQos Bus::writer_qos(TopicKind kind) const {
+  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  configure(q, kind, options_.liveliness_lease_s);
+  if (kind != TopicKind::Sampled) {
+    // Lockstep: a lost sample is repaired at once, not after the default 3 s heartbeat.
+    q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0.02);
+    q.reliable_writer_qos().times.nackResponseDelay = Duration_t(0.0);
+  }
+  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+  return q;
+}
+
+DataReaderQos Bus::reader_qos(TopicKind kind) const {
+  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  configure(q, kind, options_.liveliness_lease_s);
+  q.reliable_reader_qos().times.heartbeatResponseDelay = Duration_t(0.0);
+  return q;
+}
+
+}  // namespace narrate::dds

@@ -1,0 +1,41 @@
+#pragma once
+// The DDS participants of an episode: each runs one part of the pipeline in its own process
+// with its own DomainParticipant, in lockstep on the simulator's ticks (DESIGN §3), on the
+// same libraries and in the same order as the in-process run, so both give the same motion.
+//
+// Per physics tick k the simulator publishes /robot/state (and at MPC ticks /scene/ground_truth
+// and /clock); at MPC ticks the language participant decides (/episode/status, then
+// /episode/decision), the MPC participant plans (/mpc/trajectory); the tracker participant
+// answers every tick with /tracker/command, and only then does the simulator step.
+
+#include <string>
+
+#include "narrate/runner/in_process.hpp"
+
+namespace narrate::nodes {
+
+/// Where the participants meet and how long they wait.
+struct NodeOptions {
+  int domain = 0;
+  std::string partition = "narrate";
+  /// A wait for a peer's sample gives up after this long even when the peer looks alive (a
+  /// hang guard; a vanished peer is noticed through liveliness within ~0.3 s).
+  double wait_timeout_s = 600.0;
+  /// How long the simulator waits for every participant to join before the first tick.
+  double join_timeout_s = 30.0;
+};
+
+/// Exit codes of the participants (the simulator's is the episode's).
+constexpr int kNodeOk = 0, kNodeTaskFailed = 1, kNodeBadInput = 2, kNodeVanished = 3;
+
+/// The simulator and the judge; runs the episode and, with `json`, prints the verdict object
+/// as the last stdout line. Progress lines go to `options.progress`.
+int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, bool json);
+/// The executive with the Task Planner and the Optimization Designer (or a plan file).
+int run_language_node(const runner::RunOptions& options, const NodeOptions& node);
+/// The Trajectory Generator.
+int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node);
+/// The Trajectory Trackers of every arm.
+int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node);
+
+}  // namespace narrate::nodes

@@ -1,0 +1,46 @@
+#pragma once
+// Episode values <-> IDL samples. Every conversion is exact (doubles travel as doubles), so a
+// multi-process run computes what the in-process run computes.
+
+#include <narrate_msgs/Episode.h>
+#include <narrate_msgs/Trajectory.h>
+
+#include <vector>
+
+#include "narrate/episode/stages.hpp"
+
+namespace narrate::nodes {
+
+msg::Vector3 to_msg(const Vec3& v);
+Vec3 from_msg(const msg::Vector3& v);
+
+/// Joint states of every arm at one tick.
+msg::RobotStates to_msg(unsigned long long tick, double t, const std::vector<std::string>& arms,
+                        const std::vector<episode::ArmInput>& in);
+/// Throws InputError for a sample that does not fit the arms (count, sizes, non-finite).
+std::vector<episode::ArmInput> from_msg(const msg::RobotStates& s,
+                                        const std::vector<std::string>& arms,
+                                        const std::vector<int>& dofs);
+
+msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects);
+std::vector<ObjectState> from_msg(const msg::SceneSample& s);
+
+/// The decision with the scene it was made on.
+msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision& d,
+                     const SceneState& scene);
+episode::Decision decision_from_msg(const msg::Decision& m);
+SceneState scene_from_msg(const msg::Decision& m);
+
+msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,
+                       const std::vector<std::string>& arms, const mpc::MpcSolution& s);
+mpc::MpcSolution from_msg(const msg::Trajectory& m);
+
+msg::JointCommands to_msg(unsigned long long tick, const std::vector<std::string>& arms,
+                          const std::vector<episode::ArmOutput>& out);
+/// Throws InputError for torques that do not fit or are not finite (never applied).
+std::vector<episode::ArmOutput> from_msg(const msg::JointCommands& m, const std::vector<int>& dofs);
+/// The fault text of a command ("" when none).
+std::string fault_of(const msg::JointCommands& m);
+void set_fault(msg::JointCommands& m, const std::string& fault);
+
+}  // namespace narrate::nodes

@@ -1,0 +1,507 @@
+#include "narrate/nodes/nodes.hpp"
+
+#include <narrate_msgs/EpisodePubSubTypes.h>
+#include <narrate_msgs/TrajectoryPubSubTypes.h>
+#include <spdlog/spdlog.h>
+
+#include <atomic>
+#include <cmath>
+#include <csignal>
+#include <iostream>
+#include <thread>
+
+#include "convert.hpp"
+#include "narrate/core/error.hpp"
+#include "narrate/dds/bus.hpp"
+#include "narrate/runner/episode_parts.hpp"
+#include "narrate/runner/verdict.hpp"
+#include "narrate/sim/scenes.hpp"
+
+namespace narrate::nodes {
+namespace {
+
+using dds::PeerLost;
+using dds::TopicKind;
+using StatesReader = dds::Reader<msg::RobotStates, msg::RobotStatesPubSubType>;
+using ScenesReader = dds::Reader<msg::SceneSample, msg::SceneSamplePubSubType>;
+using DecisionReader = dds::Reader<msg::Decision, msg::DecisionPubSubType>;
+using TrajectoryReader = dds::Reader<msg::Trajectory, msg::TrajectoryPubSubType>;
+using CommandReader = dds::Reader<msg::JointCommands, msg::JointCommandsPubSubType>;
+using StatusReader = dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
+using FeedbackReader = dds::Reader<msg::UserMessage, msg::UserMessagePubSubType>;
+
+// Topic names (DESIGN §3, ROS 2 habits).
+constexpr const char* kStates = "/robot/state";
+constexpr const char* kScene = "/scene/ground_truth";
+constexpr const char* kClock = "/clock";
+constexpr const char* kDecision = "/episode/decision";
+constexpr const char* kStatus = "/episode/status";    // the language participant's progress
+constexpr const char* kVerdict = "/episode/verdict";  // the simulator's end of the episode
+constexpr const char* kTrajectory = "/mpc/trajectory";
+constexpr const char* kCommand = "/tracker/command";
+constexpr const char* kFeedback = "/language/feedback";
+constexpr const char* kPlan = "/language/plan";
+
+// Ctrl-C / SIGTERM (the launcher stops participants with SIGINT): the one global a signal
+// handler needs.
+std::atomic<bool> g_stop{false};
+void on_stop_signal(int) { g_stop.store(true); }
+
+void install_stop_handlers() {
+  g_stop.store(false);
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+}
+
+// What every participant derives from the task and the seed alone.
+struct Setup {
+  sim::SceneSpec scene;
+  std::vector<episode::ArmSetup> arms;
+  std::vector<std::string> names;
+  std::vector<int> dofs;
+  double tick = 0.001;
+  int every = 50;
+  mpc::MpcOptions mpc;
+};
+
+Setup setup_of(const runner::RunOptions& o) {
+  Setup s;
+  s.scene = sim::make_scene(sim::parse_task(o.task), o.seed);
+  s.arms = runner::episode_arms(s.scene);
+  for (const auto& a : s.arms) s.names.push_back(a.name), s.dofs.push_back(a.model.dof());
+  s.tick = sim::WorldOptions{}.time_step;
+  s.mpc = o.mpc;
+  s.mpc.max_solve_time_s =
+      std::max(s.mpc.max_solve_time_s, 5.0);  // lockstep: never wall-clock bound
+  s.every = std::max(1, static_cast<int>(std::lround(s.mpc.dt / s.tick)));
+  return s;
+}
+
+dds::BusOptions bus_options(const NodeOptions& n, const std::string& name) {
+  dds::BusOptions b;
+  b.domain = n.domain;
+  b.partition = n.partition;
+  b.name = "narrate_" + name;
+  return b;
+}
+
+// Waits until `ready` holds (peers discovered and matched), or throws after the timeout.
+void wait_until(const std::function<bool()>& ready, double timeout_s, const std::string& what) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!ready()) {
+    if (g_stop.load()) throw PeerLost("stopped while waiting for " + what);
+    if (std::chrono::steady_clock::now() >= deadline)
+      throw PeerLost("no " + what + " joined within " +
+                     std::to_string(static_cast<int>(timeout_s)) + " s");
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+// True once the simulator said the episode is over (drains what the reader queued).
+bool sim_over(StatusReader& statuses) {
+  bool over = false;
+  while (auto s = statuses.poll())
+    if (s->source() == "sim" && s->over()) over = true;
+  return over;
+}
+
+template <class T>
+std::function<bool(const T&)> at_tick(unsigned long long k) {
+  return [k](const T& s) { return s.tick() == k; };
+}
+template <class T>
+std::function<bool(const T&)> before_tick(unsigned long long k) {
+  return [k](const T& s) { return s.tick() < k; };
+}
+
+// The last-line protocol of a participant that is told to stop: keep waiting unless stopped
+// or the simulator ended the episode.
+struct StopWatch {
+  StatusReader& statuses;
+  bool over = false;
+  bool operator()() {
+    if (g_stop.load()) return false;
+    if (!over) over = sim_over(statuses);
+    return !over;
+  }
+};
+
+}  // namespace
+
+// ---- simulator -----------------------------------------------------------------------------
+
+int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, bool json) {
+  install_stop_handlers();
+  runner::SimulatedEpisode sim(options);
+  const Setup s = setup_of(options);
+  dds::Bus bus(bus_options(node, "sim"));
+  dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states(bus, kStates,
+                                                                   TopicKind::Lockstep);
+  dds::Writer<msg::SceneSample, msg::SceneSamplePubSubType> scenes(bus, kScene,
+                                                                   TopicKind::Lockstep);
+  dds::Writer<msg::Clock, msg::ClockPubSubType> clock(bus, kClock, TopicKind::Sampled);
+  dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> status(bus, kVerdict,
+                                                                       TopicKind::Events);
+  CommandReader commands(bus, kCommand, TopicKind::Lockstep);
+  StatusReader statuses(bus, kStatus, TopicKind::Events);
+  const auto say = [&](const std::string& l) {
+    if (options.progress) options.progress(l);
+  };
+  spdlog::info("sim: task {} seed {}, domain {} partition {}", options.task, options.seed,
+               node.domain, node.partition);
+  // Everyone must be there before tick 0: volatile samples written earlier would be lost.
+  wait_until(
+      [&] {
+        return states.matched() >= 2 && scenes.matched() >= 1 && commands.writers() >= 1 &&
+               statuses.writers() >= 1;
+      },
+      node.join_timeout_s, "language and tracker participants");
+
+  const double timeout = node.wait_timeout_s;
+  const auto keep_going = [] { return !g_stop.load(); };
+  msg::EpisodeStatus lang;  // the language participant's last report
+  std::vector<double> solve_times;
+  msg::JointCommands last_cmd;
+  bool language_alive = true, tracker_alive = true, plan_done = false;
+  std::string fault, bad_input;
+  double fault_at = -1.0;
+  unsigned long long k = 0;
+  while (!sim.over() && !g_stop.load()) {
+    const double t = sim.time();
+    const bool mpc_tick = k % static_cast<unsigned long long>(s.every) == 0;
+    if (mpc_tick) {
+      auto sc = to_msg(k, sim.objects());
+      scenes.write(sc);
+      msg::Clock c;
+      c.tick(k);
+      c.t(t);
+      clock.write(c);
+    }
+    auto st = to_msg(k, t, s.names, sim.inputs());
+    states.write(st);
+    if (mpc_tick && language_alive) {
+      try {
+        const auto got = statuses.wait_for(
+            [k](const msg::EpisodeStatus& m) { return m.source() == "language" && m.tick() == k; },
+            [k](const msg::EpisodeStatus& m) { return m.source() != "language" || m.tick() < k; },
+            "the language participant", timeout, keep_going);
+        if (!got) break;
+        lang = *got;
+        for (const auto& e : lang.events()) say(e);
+        solve_times.insert(solve_times.end(), lang.solve_times_ms().begin(),
+                           lang.solve_times_ms().end());
+        if (!lang.error().empty()) {
+          bad_input = lang.error();
+          break;
+        }
+      } catch (const PeerLost& e) {
+        language_alive = false;
+        if (fault.empty()) fault = e.what();
+      }
+    }
+    if (tracker_alive) {
+      try {
+        const auto cmd =
+            commands.wait_for(at_tick<msg::JointCommands>(k), before_tick<msg::JointCommands>(k),
+                              "the tracker participant", timeout, keep_going);
+        if (!cmd) break;
+        last_cmd = *cmd;
+        sim.apply(from_msg(*cmd, s.dofs));
+        plan_done = plan_done || cmd->finished();
+        if (const std::string f = fault_of(*cmd); !f.empty() && fault.empty()) fault = f;
+      } catch (const PeerLost& e) {
+        tracker_alive = false;
+        if (fault.empty()) fault = e.what();
+        sim.hold_arms();  // no controller any more: the simulator's own hold
+      } catch (const InputError& e) {
+        tracker_alive = false;
+        if (fault.empty()) fault = std::string("bad command: ") + e.what();
+        sim.hold_arms();
+      }
+    }
+    sim.step();
+    ++k;
+    if (plan_done) sim.mark_finished();
+    if (!fault.empty()) {
+      if (fault_at < 0.0) {
+        fault_at = sim.time();
+        spdlog::error("sim: {}; the arms hold", fault);
+        say(runner::progress_line(sim.time(), fault + "; the arms hold"));
+      }
+      if (sim.time() - fault_at >= 0.5) break;  // hold a moment, then end the episode
+    }
+  }
+
+  runner::RunResult r = sim.result(lang.code_failure(), plan_done);
+  if (!plan_done && !r.reasons.empty())
+    r.reasons.back() += " at step " + std::to_string(lang.steps_done() + 1);
+  if (!lang.query().empty()) r.query = lang.query();
+  r.designer = lang.designer();
+  r.plan.assign(lang.plan().begin(), lang.plan().end());
+  r.steps_done = static_cast<int>(lang.steps_done());
+  r.steps_total = static_cast<int>(lang.steps_total());
+  r.statistics.tracking_sq = last_cmd.tracking_sq();
+  r.statistics.tracking_samples = static_cast<int>(last_cmd.tracking_samples());
+  r.statistics.tracking_max = last_cmd.tracking_max();
+  r.statistics.mpc.solves = static_cast<int>(lang.mpc_solves());
+  r.statistics.mpc.holds = static_cast<int>(lang.mpc_holds());
+  for (double ms : solve_times) r.statistics.mpc.solve_times.push_back(ms * 1e-3);
+  int code = r.success ? kNodeOk : kNodeTaskFailed;
+  if (!fault.empty()) {
+    r.success = false;
+    r.reasons.insert(r.reasons.begin(), "participant vanished: " + fault);
+    code = kNodeVanished;
+  }
+  if (g_stop.load()) r.reasons.insert(r.reasons.begin(), "stopped");
+  const nlohmann::json verdict = runner::verdict_json(r, options.task, options.seed);
+  msg::EpisodeStatus end;
+  end.source("sim");
+  end.tick(k);
+  end.t(sim.time());
+  end.over(true);
+  end.error(bad_input);
+  end.verdict_json(verdict.dump());
+  status.write(end);
+  status.flush(1.0);
+  if (!bad_input.empty()) {
+    std::cerr << "narrate: " << bad_input << "\n";
+    return kNodeBadInput;
+  }
+  if (options.progress) {
+    std::cout << (r.success ? "SUCCESS" : "FAILED") << ": task " << options.task << ", seed "
+              << options.seed << ", " << r.time_s << " s, end-effector path " << r.ee_distance_m
+              << " m" << (r.collision ? ", collision" : "")
+              << (r.code_failure ? ", code failure" : "") << "\n";
+    for (const auto& reason : r.reasons) std::cout << "  " << reason << "\n";
+  }
+  if (json) std::cout << verdict.dump() << "\n";
+  std::cout << std::flush;
+  return code;
+}
+
+// ---- language + executive ------------------------------------------------------------------
+
+int run_language_node(const runner::RunOptions& options, const NodeOptions& node) {
+  install_stop_handlers();
+  const Setup s = setup_of(options);
+  std::vector<std::string> pending;  // progress lines for the next status
+  runner::RunOptions o = options;
+  o.progress = [&pending](const std::string& l) { pending.push_back(l); };
+  episode::DecisionStage decision(s.arms, o.progression);
+  episode::Executive& ex = decision.executive();
+  runner::EpisodePlan plan(o, s.names);
+
+  dds::Bus bus(bus_options(node, "language"));
+  StatesReader states(bus, kStates, TopicKind::Lockstep);
+  ScenesReader scenes(bus, kScene, TopicKind::Lockstep);
+  TrajectoryReader trajectories(bus, kTrajectory, TopicKind::Lockstep);
+  StatusReader statuses(bus, kVerdict, TopicKind::Events);
+  FeedbackReader feedback(bus, kFeedback, TopicKind::Events);
+  dds::Writer<msg::Decision, msg::DecisionPubSubType> decisions(bus, kDecision,
+                                                                TopicKind::Lockstep);
+  dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> status(bus, kStatus,
+                                                                       TopicKind::Events);
+  dds::Writer<msg::Plan, msg::PlanPubSubType> plans(bus, kPlan, TopicKind::Latched);
+  StopWatch go{statuses};
+  const double timeout = node.wait_timeout_s;
+  try {
+    wait_until([&] { return decisions.matched() >= 2 && trajectories.writers() >= 1; },
+               node.join_timeout_s, "MPC and tracker participants");
+    const std::string query = options.query.empty() ? s.scene.query : options.query;
+    std::optional<mpc::MpcSolution> last;
+    int last_id = 0;
+    bool expect = false;
+    long long prev = -1;
+    std::size_t solves_sent = 0, plan_sent = 0;
+    bool planned = false;
+    for (unsigned long long k = 0;; k += static_cast<unsigned long long>(s.every)) {
+      const auto st =
+          states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
+                          "the simulator", timeout, go);
+      if (!st) break;
+      const auto sc =
+          scenes.wait_for(at_tick<msg::SceneSample>(k), before_tick<msg::SceneSample>(k),
+                          "the simulator", timeout, go);
+      if (!sc) break;
+      const double t = st->t();
+      const auto inputs = from_msg(*st, s.names, s.dofs);
+      msg::EpisodeStatus out;
+      out.source("language");
+      out.tick(k);
+      out.t(t);
+      if (k == 0) {
+        // The plan, for the scene as the executive sees it at the start.
+        try {
+          planned = plan.start(query, decision.observe(t, inputs, from_msg(*sc)), ex);
+        } catch (
+            const std::exception& e) {  // the backend failed, or the offline rules do not cover it
+          out.error(e.what());
+          out.events(pending);
+          status.write(out);
+          status.flush(1.0);
+          return kNodeBadInput;
+        }
+        if (!planned) ex.set_plan({}, std::make_shared<episode::ScriptedDesigner>());
+      }
+      if (expect) {
+        const auto tr = trajectories.wait_for(
+            at_tick<msg::Trajectory>(static_cast<unsigned long long>(prev)),
+            before_tick<msg::Trajectory>(static_cast<unsigned long long>(prev)),
+            "the MPC participant", timeout, go);
+        if (!tr) break;
+        last = from_msg(*tr);
+      } else {
+        last.reset();
+      }
+      // Scripted feedback due since the last MPC tick, at the tick it is due (as in one process).
+      for (long long j = prev + 1; j <= static_cast<long long>(k); ++j)
+        plan.deliver_due(static_cast<double>(j) * s.tick, j % s.every == 0, decision.scene(), ex);
+      while (auto m = feedback.poll())
+        plan.deliver(t, runner::Feedback{t, m->to_task_planner(), m->text()}, decision.scene(), ex);
+      const episode::Decision& d =
+          decision.decide(t, inputs, from_msg(*sc), last ? &*last : nullptr, last_id);
+      last_id = d.formulation_id;
+      expect = d.solve;
+      prev = static_cast<long long>(k);
+      for (const auto& e : ex.take_events())
+        pending.push_back(runner::progress_line(e.t, episode::describe(e, ex.steps_total())));
+      out.events(pending);
+      pending.clear();
+      out.steps_done(static_cast<uint32_t>(ex.steps_done()));
+      out.steps_total(static_cast<uint32_t>(ex.steps_total()));
+      out.plan_finished(ex.finished());
+      out.code_failure(ex.code_failure() || !planned);
+      out.designer(plan.designer());
+      out.query(query);
+      out.plan(plan.plan());
+      const auto& stats = ex.statistics();
+      out.mpc_solves(static_cast<uint32_t>(stats.solves));
+      out.mpc_holds(static_cast<uint32_t>(stats.holds));
+      for (; solves_sent < stats.solve_times.size(); ++solves_sent)
+        out.solve_times_ms().push_back(stats.solve_times[solves_sent] * 1e3);
+      status.write(out);
+      if (plan.plan().size() != plan_sent) {
+        msg::Plan p;
+        p.instruction(query);
+        p.designer(plan.designer());
+        p.tasks(plan.plan());
+        plans.write(p);
+        plan_sent = plan.plan().size();
+      }
+      auto dm = to_msg(k, t, d, decision.scene());
+      decisions.write(dm);
+    }
+  } catch (const PeerLost& e) {
+    spdlog::error("language: {}", e.what());
+    return kNodeVanished;
+  }
+  return kNodeOk;
+}
+
+// ---- MPC -----------------------------------------------------------------------------------
+
+int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
+  install_stop_handlers();
+  const Setup s = setup_of(options);
+  episode::PlanningStage planning(s.names, s.mpc);
+  dds::Bus bus(bus_options(node, "mpc"));
+  DecisionReader decisions(bus, kDecision, TopicKind::Lockstep);
+  StatusReader statuses(bus, kVerdict, TopicKind::Events);
+  dds::Writer<msg::Trajectory, msg::TrajectoryPubSubType> trajectories(bus, kTrajectory,
+                                                                       TopicKind::Lockstep);
+  StopWatch go{statuses};
+  try {
+    wait_until([&] { return trajectories.matched() >= 2; }, node.join_timeout_s,
+               "tracker and language participants");
+    for (;;) {
+      const auto m = decisions.wait_for([](const msg::Decision&) { return true; }, {},
+                                        "the language participant", node.wait_timeout_s, go);
+      if (!m) break;
+      const episode::Decision d = decision_from_msg(*m);
+      std::optional<mpc::MpcSolution> sol;
+      try {
+        sol = planning.plan(scene_from_msg(*m), d);
+      } catch (const InputError& e) {
+        // A formulation that does not compile here: the arms hold, the executive is told.
+        spdlog::error("mpc: tick {}: {}", m->tick(), e.what());
+        sol = mpc::MpcSolution{};
+        sol->message = e.what();
+        sol->status = mpc::SolveStatus::Failed;
+      }
+      if (!d.solve) continue;
+      auto out = to_msg(m->tick(), d.formulation_id, s.mpc.dt, s.names, *sol);
+      trajectories.write(out);
+    }
+  } catch (const PeerLost& e) {
+    spdlog::error("mpc: {}", e.what());
+    return kNodeVanished;
+  }
+  return kNodeOk;
+}
+
+// ---- trackers ------------------------------------------------------------------------------
+
+int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node) {
+  install_stop_handlers();
+  const Setup s = setup_of(options);
+  episode::TrackingStage tracking(s.arms);
+  dds::Bus bus(bus_options(node, "tracker"));
+  StatesReader states(bus, kStates, TopicKind::Lockstep);
+  DecisionReader decisions(bus, kDecision, TopicKind::Lockstep);
+  TrajectoryReader trajectories(bus, kTrajectory, TopicKind::Lockstep);
+  StatusReader statuses(bus, kVerdict, TopicKind::Events);
+  dds::Writer<msg::JointCommands, msg::JointCommandsPubSubType> commands(bus, kCommand,
+                                                                         TopicKind::Lockstep);
+  StopWatch go{statuses};
+  const double timeout = node.wait_timeout_s;
+  std::string fault;
+  bool finished = false;
+  try {
+    wait_until([&] { return commands.matched() >= 1; }, node.join_timeout_s, "simulator");
+    for (unsigned long long k = 0;; ++k) {
+      const auto st =
+          states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
+                          "the simulator", timeout, go);
+      if (!st) break;
+      const double t = st->t();
+      const auto inputs = from_msg(*st, s.names, s.dofs);
+      if (k % static_cast<unsigned long long>(s.every) == 0 && fault.empty()) {
+        try {
+          const auto dm =
+              decisions.wait_for(at_tick<msg::Decision>(k), before_tick<msg::Decision>(k),
+                                 "the language participant", timeout, go);
+          if (!dm) break;
+          const episode::Decision d = decision_from_msg(*dm);
+          std::optional<mpc::MpcSolution> sol;
+          if (d.solve) {
+            const auto tm =
+                trajectories.wait_for(at_tick<msg::Trajectory>(k), before_tick<msg::Trajectory>(k),
+                                      "the MPC participant", timeout, go);
+            if (!tm) break;
+            sol = from_msg(*tm);
+          }
+          tracking.apply(t, d, scene_from_msg(*dm), sol ? &*sol : nullptr, s.mpc.dt);
+          finished = d.finished;
+        } catch (const PeerLost& e) {
+          fault = e.what();
+          tracking.hold_all(fault);
+          spdlog::error("tracker: {}; holding the arms", fault);
+        }
+      }
+      auto out = to_msg(k, s.names, tracking.update(t, inputs));
+      out.finished(finished);
+      const auto& stats = tracking.statistics();
+      out.tracking_sq(stats.tracking_sq);
+      out.tracking_samples(static_cast<uint32_t>(stats.tracking_samples));
+      out.tracking_max(stats.tracking_max);
+      set_fault(out, fault);
+      commands.write(out);
+    }
+  } catch (const PeerLost& e) {
+    spdlog::error("tracker: {}", e.what());
+    return kNodeVanished;
+  }
+  return kNodeOk;
+}
+
+}  // namespace narrate::nodes

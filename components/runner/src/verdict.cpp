@@ -1,0 +1,46 @@
+#include "narrate/runner/verdict.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace narrate::runner {
+
+nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigned seed) {
+  using nlohmann::json;
+  json objects = json::object();
+  for (const auto& [name, p] : r.final_objects) objects[name] = {p[0], p[1], p[2]};
+  json measures = json::object();
+  for (const auto& [name, v] : r.measures)
+    measures[name] = std::isfinite(v) ? json(v) : json(nullptr);
+  const auto& st = r.statistics;
+  std::vector<double> times = st.mpc.solve_times;
+  std::sort(times.begin(), times.end());
+  return {
+      {"task", task},
+      {"seed", seed},
+      {"success", r.success},
+      {"collision", r.collision},
+      {"planning_failure", r.planning_failure},
+      {"code_failure", r.code_failure},
+      {"time_s", r.time_s},
+      {"ee_distance_m", r.ee_distance_m},
+      {"steps_done", r.steps_done},
+      {"steps_total", r.steps_total},
+      {"reasons", r.reasons},
+      {"measures", measures},
+      {"final_objects", objects},
+      {"mpc",
+       {{"solves", st.mpc.solves},
+        {"holds", st.mpc.holds},
+        {"solve_ms_median", times.empty() ? 0.0 : times[times.size() / 2] * 1e3},
+        {"solve_ms_p99",
+         times.empty() ? 0.0 : times[std::min(times.size() - 1, times.size() * 99 / 100)] * 1e3}}},
+      {"tracking_rms_mm", st.tracking_rms() * 1e3},
+      {"tracking_max_mm", st.tracking_max * 1e3},
+      {"real_time_factor", r.real_time_factor},
+      {"designer", r.designer},
+      {"query", r.query},
+      {"plan", r.plan}};
+}
+
+}  // namespace narrate::runner

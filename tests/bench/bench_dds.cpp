@@ -1,0 +1,128 @@
+// Participant figures: the round trip of a state -> command exchange between two DDS
+// participants in two processes on this host (the lockstep tracker loop's cost per tick), and
+// the real-time factor of the multi-process Stack demo against the in-process run, same seed.
+//   narrate_bench_dds [--round-trips N] [--seed S]
+
+#include <narrate_msgs/EpisodePubSubTypes.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "narrate/dds/bus.hpp"
+
+namespace {
+
+namespace msg = narrate::msg;
+using States = msg::RobotStates;
+using Commands = msg::JointCommands;
+
+narrate::dds::BusOptions bus(const std::string& name, const std::string& partition) {
+  narrate::dds::BusOptions b;
+  b.name = name;
+  b.partition = partition;
+  b.domain = 42;
+  return b;
+}
+
+// The tracker's side: answers every state with a command of the same tick.
+int echo(const std::string& partition, long n) {
+  narrate::dds::Bus b(bus("bench_echo", partition));
+  narrate::dds::Reader<States, msg::RobotStatesPubSubType> in(b, "/robot/state",
+                                                              narrate::dds::TopicKind::Lockstep);
+  narrate::dds::Writer<Commands, msg::JointCommandsPubSubType> out(
+      b, "/tracker/command", narrate::dds::TopicKind::Lockstep);
+  Commands c;
+  c.arm_count(1);
+  c.joint_count()[0] = 7;
+  c.torques()[0].fill(0.1);
+  for (long k = 0; k < n; ++k) {
+    const auto s =
+        in.wait_for([k](const States& m) { return m.tick() == static_cast<unsigned long long>(k); },
+                    {}, "bench", 30.0);
+    c.tick(s->tick());
+    out.write(c);
+  }
+  out.flush(2.0);
+  return 0;
+}
+
+std::string run(const std::string& cmd) {
+  std::string out;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return out;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+double rtf_of(const std::string& out) {
+  const auto end = out.find_last_not_of('\n');
+  const auto start = out.rfind('\n', end);
+  const auto j =
+      nlohmann::json::parse(out.substr(start == std::string::npos ? 0 : start + 1, end - start));
+  return j["real_time_factor"].get<double>();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  long n = 5000;
+  int seed = 1;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--round-trips")) n = std::atol(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--seed")) seed = std::atoi(argv[i + 1]);
+  }
+  const std::string partition = "bench-" + std::to_string(getpid());
+  const long warm = 200;
+  const pid_t child = fork();
+  if (child == 0) _exit(echo(partition, n + warm));
+  std::vector<double> us;
+  {
+    narrate::dds::Bus b(bus("bench_sim", partition));
+    narrate::dds::Writer<States, msg::RobotStatesPubSubType> out(b, "/robot/state",
+                                                                 narrate::dds::TopicKind::Lockstep);
+    narrate::dds::Reader<Commands, msg::JointCommandsPubSubType> in(
+        b, "/tracker/command", narrate::dds::TopicKind::Lockstep);
+    while (out.matched() < 1 || in.writers() < 1) usleep(1000);
+    States s;
+    s.arm_count(1);
+    s.joint_count()[0] = 7;
+    s.joint_positions()[0].fill(0.2);
+    for (long k = 0; k < n + warm; ++k) {
+      s.tick(static_cast<unsigned long long>(k));
+      const auto t0 = std::chrono::steady_clock::now();
+      out.write(s);
+      in.wait_for([k](const Commands& m) { return m.tick() == static_cast<unsigned long long>(k); },
+                  {}, "bench", 30.0);
+      const auto t1 = std::chrono::steady_clock::now();
+      if (k >= warm) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+    }
+  }
+  waitpid(child, nullptr, 0);
+  std::sort(us.begin(), us.end());
+  std::printf(
+      "state -> command round trip, two processes, %ld exchanges: median %.1f us, p99 %.1f us "
+      "(target median <= 200 us)\n",
+      n, us[us.size() / 2], us[us.size() * 99 / 100]);
+
+  const std::string bin = NARRATE_BIN,
+                    launch = std::string(NARRATE_SOURCE_DIR) + "/components/launch/stack.yaml";
+  const double single =
+      rtf_of(run(bin + " run --task stack --seed " + std::to_string(seed) + " --json --quiet"));
+  const double multi = rtf_of(run(bin + " launch " + launch + " --seed " + std::to_string(seed) +
+                                  " --json --partition " + partition + "-demo 2>/dev/null"));
+  std::printf(
+      "Stack seed %d real-time factor: in-process %.2fx, multi-process %.2fx, ratio %.2f (target "
+      ">= 0.5)\n",
+      seed, single, multi, multi / single);
+  return 0;
+}

@@ -1,0 +1,82 @@
+// `narrate launch` as a user runs it: the commands it would start (--dry-run), the flags that
+// override the file, and bad input (exit 2 with the file and line in the message).
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+namespace {
+
+using ::testing::HasSubstr;
+
+const std::string kBin = NARRATE_BIN;
+const std::string kSource = NARRATE_SOURCE_DIR;
+
+struct Result {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+Result narrate(const std::string& args) {
+  Result r;
+  FILE* pipe = ::popen(
+      ("env -u NARRATE_DOMAIN -u NARRATE_PARTITION '" + kBin + "' " + args + " 2>&1").c_str(), "r");
+  if (!pipe) return r;
+  std::array<char, 4096> buf{};
+  while (const std::size_t n = std::fread(buf.data(), 1, buf.size(), pipe))
+    r.out.append(buf.data(), n);
+  const int status = ::pclose(pipe);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(LaunchCli, DryRunPrintsEveryNodesCommand) {
+  const Result r = narrate("launch " + kSource +
+                           "/components/launch/stack.yaml --dry-run --seed 7 --domain 3 "
+                           "--partition test-part --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr("sim (episode): "));
+  EXPECT_THAT(r.out, HasSubstr(" node sim --task stack --seed 7 --domain 3 --partition test-part "
+                               "--json\n"));
+  EXPECT_THAT(r.out,
+              HasSubstr(" node language --task stack --llm offline --query 'stack all cubes "
+                        "on top of the blue one' --seed 7 --domain 3 --partition test-part\n"));
+  EXPECT_THAT(r.out,
+              HasSubstr(" node mpc --task stack --seed 7 --domain 3 --partition test-part\n"));
+  EXPECT_THAT(r.out,
+              HasSubstr(" node tracker --task stack --seed 7 --domain 3 --partition test-part\n"));
+}
+
+TEST(LaunchCli, DefaultsComeFromTheFileAndAutoPartition) {
+  const Result r = narrate("launch " + kSource + "/components/launch/steak.yaml --dry-run");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(" node sim --task steak --seed 1 --domain 0 --partition narrate-"));
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("--json")));
+}
+
+TEST(LaunchCli, BadFileIsExit2NamingFileAndLine) {
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("narrate_launch_cli_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(path) << "nodes:\n  - name: sim\n    node: simulator\n    episode: true\n";
+  const Result r = narrate("launch " + path.string());
+  std::filesystem::remove(path);
+  EXPECT_EQ(r.code, 2) << r.out;
+  EXPECT_THAT(r.out, HasSubstr(path.string() + ":3:11: nodes[0].node: unknown node kind"));
+}
+
+TEST(LaunchCli, BadFlagsAreExit2) {
+  const std::string stack = kSource + "/components/launch/stack.yaml";
+  EXPECT_EQ(narrate("launch " + stack + " --dry-run --domain 999").code, 2);
+  EXPECT_EQ(narrate("launch " + stack + " --dry-run --partition 'a*'").code, 2);
+  EXPECT_EQ(narrate("launch /nonexistent.yaml").code, 2);
+  EXPECT_EQ(narrate("launch").code, 2);
+  EXPECT_EQ(narrate("launch --help").code, 0);
+}
+
+}  // namespace

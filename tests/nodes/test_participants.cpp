@@ -1,0 +1,167 @@
+// The pipeline as separate DDS participants (narrate launch / narrate node): the same episode
+// as in one process, to the bit; concurrent runs apart by partition; a participant that
+// vanishes is noticed, named, and the arms hold.
+
+#include <fcntl.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <future>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "cli/run_cli.hpp"
+
+extern char** environ;
+
+namespace narrate {
+namespace {
+
+using nlohmann::json;
+using testing::CliRun;
+using ::testing::HasSubstr;
+
+const std::string kLaunch = std::string(NARRATE_SOURCE_DIR) + "/components/launch/";
+
+json last_line(const std::string& out) {
+  const auto end = out.find_last_not_of('\n');
+  const auto start = out.rfind('\n', end);
+  return json::parse(out.substr(start == std::string::npos ? 0 : start + 1, end - start));
+}
+
+std::string unique_partition(const std::string& what) {
+  return "test-" + what + "-" + std::to_string(getpid());
+}
+
+void expect_same_episode(const json& multi, const json& single) {
+  EXPECT_EQ(multi["success"], single["success"]);
+  EXPECT_EQ(multi["collision"], single["collision"]);
+  EXPECT_EQ(multi["code_failure"], single["code_failure"]);
+  EXPECT_EQ(multi["time_s"], single["time_s"]);
+  EXPECT_EQ(multi["steps_done"], single["steps_done"]);
+  ASSERT_EQ(multi["final_objects"].size(), single["final_objects"].size());
+  for (const auto& [name, p] : single["final_objects"].items())
+    for (int i = 0; i < 3; ++i)
+      EXPECT_NEAR(multi["final_objects"][name][i].get<double>(), p[i].get<double>(), 1e-9)
+          << name << "[" << i << "]";
+  EXPECT_EQ(multi["mpc"]["solves"], single["mpc"]["solves"]);
+  EXPECT_DOUBLE_EQ(multi["ee_distance_m"].get<double>(), single["ee_distance_m"].get<double>());
+}
+
+TEST(Participants, AMultiProcessRunIsTheInProcessRunAndConcurrentRunsStayApart) {
+  // Two launches at once on the same domain, kept apart by their partitions.
+  auto a = std::async(std::launch::async, [] {
+    return testing::run_narrate("launch " + kLaunch + "stack.yaml --seed 2 --json --partition " +
+                                unique_partition("a"));
+  });
+  auto b = std::async(std::launch::async, [] {
+    return testing::run_narrate("launch " + kLaunch + "stack.yaml --seed 3 --json --partition " +
+                                unique_partition("b"));
+  });
+  const CliRun ra = a.get(), rb = b.get();
+  ASSERT_EQ(ra.code, 0) << ra.err;
+  ASSERT_EQ(rb.code, 0) << rb.err;
+  EXPECT_THAT(ra.out, HasSubstr("[sim] "));
+  EXPECT_THAT(ra.out, HasSubstr("plan (offline"));
+  const CliRun sa = testing::run_narrate("run --task stack --seed 2 --json --quiet");
+  const CliRun sb = testing::run_narrate("run --task stack --seed 3 --json --quiet");
+  expect_same_episode(last_line(ra.out), last_line(sa.out));
+  expect_same_episode(last_line(rb.out), last_line(sb.out));
+  EXPECT_TRUE(last_line(ra.out)["success"]);
+}
+
+TEST(Participants, TwoArmsRunAsParticipantsToo) {
+  const CliRun m = testing::run_narrate(
+      "launch " + kLaunch + "steak.yaml --seed 4 --json --partition " + unique_partition("steak"));
+  const CliRun s = testing::run_narrate("run --task steak --seed 4 --json --quiet");
+  ASSERT_NE(m.code, 2) << m.err;
+  expect_same_episode(last_line(m.out), last_line(s.out));
+}
+
+// Starts `narrate node KIND ...` as its own process; returns its pid.
+pid_t spawn_node(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> argv = {NARRATE_BIN, "node"};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> c;
+  for (auto& s : argv) c.push_back(s.data());
+  c.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, (log + ".err").c_str(), O_WRONLY | O_CREAT | O_TRUNC,
+                                   0644);
+  pid_t pid = -1;
+  EXPECT_EQ(posix_spawn(&pid, NARRATE_BIN, &fa, nullptr, c.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  return pid;
+}
+
+int wait_exit(pid_t pid, double timeout_s) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
+  const std::string dir = ::testing::TempDir() + "narrate_vanish_" + std::to_string(getpid());
+  const std::vector<std::string> common = {"--task", "stack",       "--seed",
+                                           "1",      "--partition", unique_partition("vanish")};
+  auto with = [&](std::string kind, std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = {kind};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const pid_t sim = spawn_node(with("sim", {"--json"}), dir + "_sim.log");
+  const pid_t language = spawn_node(with("language"), dir + "_language.log");
+  const pid_t mpc = spawn_node(with("mpc"), dir + "_mpc.log");
+  const pid_t tracker = spawn_node(with("tracker"), dir + "_tracker.log");
+  // Let the episode get going, then the MPC dies without a word.
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  ASSERT_EQ(waitpid(mpc, nullptr, WNOHANG), 0)
+      << "the MPC ended early: " << read_file(dir + "_mpc.log.err");
+  kill(mpc, SIGKILL);
+  waitpid(mpc, nullptr, 0);
+  const int sim_exit = wait_exit(sim, 60.0);
+  EXPECT_EQ(sim_exit, 3) << read_file(dir + "_sim.log.err");
+  const json v = last_line(read_file(dir + "_sim.log"));
+  EXPECT_FALSE(v["success"]);
+  EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("MPC participant vanished"));
+  EXPECT_THAT(read_file(dir + "_tracker.log.err"), HasSubstr("holding the arms"));
+  for (pid_t p : {language, tracker}) EXPECT_GE(wait_exit(p, 30.0), 0);
+}
+
+TEST(Participants, BadNodeFlagsAreExitTwo) {
+  CliRun r = testing::run_narrate("node sim --task stak");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("stak"));
+  r = testing::run_narrate("node mpc --task stack --domain 999");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--domain"));
+  r = testing::run_narrate("node tracker --task stack --partition 'a*'");
+  EXPECT_EQ(r.code, 2);
+  r = testing::run_narrate("node dance --task stack");
+  EXPECT_EQ(r.code, 2);
+}
+
+}  // namespace
+}  // namespace narrate
