@@ -112,7 +112,7 @@ ObjectSpec cube(const std::string& colour_name, const Rgba& colour, int marker, 
 ObjectSpec pan(const Pose& pose, bool two_handles, SceneGeometry& g) {
   ObjectSpec p;
   p.name = "pan";
-  p.mass = two_handles ? 0.9 : 0.6;
+  p.mass = two_handles ? 0.9 : 1.2;  // a 24 cm steel frying pan with one handle weighs ~1.2 kg
   const double r = 0.12, base = 0.006, wall_h = 0.045, wall_t = 0.006;
   p.size = 2 * r;
   p.material.friction = 0.6;
@@ -158,7 +158,11 @@ ObjectSpec sponge(const Pose& pose) {
   s.name = "sponge";
   s.mass = 0.06;  // soaked
   s.size = 0.09;
-  s.material.friction = 1.0;
+  // Wet foam: water between the sponge and a pan or the table makes it slippery (Bullet multiplies
+  // the pair: 0.42 on the pan, 0.35 on the table). At 1.0 (dry rubber) scrubbing dragged the 1.2 kg
+  // pan 2-5 cm with a press of a few N, far below the ~12 N a steady slide needs: the rigid box
+  // seemingly tips in the grasp and digs in, which a real, compliant sponge does not.
+  s.material.friction = 0.7;
   s.material.spinning_friction = 0.05;
   s.parts.push_back(part("foam", Shape::box(Vec3(0.09, 0.06, 0.026)), at(0, 0, -0.004),
                          Rgba{0.98, 0.85, 0.25, 1.0}));

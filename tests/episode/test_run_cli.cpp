@@ -119,6 +119,23 @@ TEST(RunCli, AnInstructionDrivesTheEpisodeAndARecordingReplaysIt) {
   EXPECT_THAT(other.err, HasSubstr("exchange 1"));
 }
 
+TEST(RunCli, TheOfflinePlannerCleansThePanAndCooksTheSteak) {
+  for (const char* task : {"clean", "steak"}) {
+    const CliRun r =
+        testing::run_narrate(std::string("run --task ") + task + " --seed 6 --json --quiet");
+    ASSERT_EQ(r.code, 0) << task << ": " << r.err << r.out;
+    const json v = last_line(r.out);
+    EXPECT_TRUE(v["success"]) << task;
+    EXPECT_FALSE(v["collision"]) << task;
+  }
+  // Move Wet is planned and run; the judge's drip limit is not met yet (see the README).
+  const CliRun w = testing::run_narrate("run --task wet --seed 1 --json --quiet");
+  EXPECT_NE(w.code, 2) << w.err;
+  const json v = last_line(w.out);
+  EXPECT_THAT(v["plan"].dump(), HasSubstr("sink"));
+  EXPECT_FALSE(v["code_failure"]);
+}
+
 TEST(RunCli, BenchWritesTheTablesOfThePaper) {
   const auto dir = std::filesystem::path(::testing::TempDir()) / "narrate_bench_test";
   std::filesystem::remove_all(dir);

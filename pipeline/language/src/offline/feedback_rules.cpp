@@ -10,19 +10,15 @@
 namespace narrate::language::offline {
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 bool has(const std::string& s, const std::string& w) { return s.find(w) != std::string::npos; }
 
 // Replaces the name `t` (not part of another name, not an attribute) by `(k * t)`.
 std::string scale_time(const std::string& e, double k, bool* changed) {
   std::string out;
   for (std::size_t i = 0; i < e.size(); ++i) {
-    const auto ident = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+    const auto ident = [](char c) {
+      return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+    };
     const bool start = i == 0 || (!ident(e[i - 1]) && e[i - 1] != '.');
     if (e[i] == 't' && start && (i + 1 == e.size() || !ident(e[i + 1]))) {
       out += "(" + num(k) + " * t)";
@@ -36,11 +32,15 @@ std::string scale_time(const std::string& e, double k, bool* changed) {
 
 // How much faster (> 1) or slower (< 1) the feedback asks for; 0 when it is not about speed.
 double speed_factor(const std::string& f) {
-  static const std::regex times(R"(([0-9.]+|twice|three|two|half) (?:times )?(?:as )?(fast|faster|quick|quicker|slow|slower))");
+  static const std::regex times(
+      R"(([0-9.]+|twice|three|two|half) (?:times )?(?:as )?(fast|faster|quick|quicker|slow|slower))");
   std::smatch m;
   if (std::regex_search(f, m, times)) {
     const std::string n = m[1];
-    double k = n == "twice" || n == "two" ? 2.0 : n == "three" ? 3.0 : n == "half" ? 0.5 : std::stod(n);
+    double k = n == "twice" || n == "two" ? 2.0
+               : n == "three"             ? 3.0
+               : n == "half"              ? 0.5
+                                          : std::stod(n);
     const bool slow = has(std::string(m[2]), "slow");
     if (n == "half") return slow ? 0.5 : 0.5;
     return slow ? 1.0 / k : k;
@@ -48,7 +48,8 @@ double speed_factor(const std::string& f) {
   if (has(f, "half the speed") || has(f, "half speed")) return 0.5;
   if (has(f, "double the speed") || has(f, "double speed")) return 2.0;
   if (has(f, "faster") || has(f, "speed up") || has(f, "hurry") || has(f, "quicker")) return 2.0;
-  if (has(f, "slower") || has(f, "slow down") || has(f, "more slowly") || has(f, "carefully") || has(f, "gently"))
+  if (has(f, "slower") || has(f, "slow down") || has(f, "more slowly") || has(f, "carefully") ||
+      has(f, "gently"))
     return 0.5;
   return 0.0;
 }
@@ -75,30 +76,36 @@ dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::st
       if (std::regex_match(e, m, kCap)) {
         capped = true;
         const double v = std::stod(m[2]) * k;
-        if (v < std::sqrt(3.0) * kAxisLimit) kept.push_back("ca.norm_2(dx" + std::string(m[1]) + ") - " + num(v));
+        if (v < std::sqrt(3.0) * kAxisLimit)
+          kept.push_back("ca.norm_2(dx" + std::string(m[1]) + ") - " + num(v));
         continue;
       }
       kept.push_back(e);
     }
     if (!capped) {
       if (k > 1.0)
-        throw NotUnderstood("the gripper already moves at the controller's speed limit (" + num(kAxisLimit) +
+        throw NotUnderstood("the gripper already moves at the controller's speed limit (" +
+                            num(kAxisLimit) +
                             " m/s per axis); only a time-varying motion can go faster");
       const bool two = has(a.objective, "x_left") || has(a.objective, "x_right");
-      for (const char* arm : two ? std::vector<const char*>{"_left", "_right"} : std::vector<const char*>{""})
+      for (const char* arm :
+           two ? std::vector<const char*>{"_left", "_right"} : std::vector<const char*>{""})
         kept.push_back("ca.norm_2(dx" + std::string(arm) + ") - " + num(kAxisLimit * k));
     }
     a.inequality_constraints = kept;
     return a;
   }
   // "keep more distance from the red cube", "stay further away from the cubes".
-  if (has(f, "distance") || has(f, "further") || has(f, "farther") || has(f, "clearance") || has(f, "closer")) {
+  if (has(f, "distance") || has(f, "further") || has(f, "farther") || has(f, "clearance") ||
+      has(f, "closer")) {
     const double k = has(f, "closer") || has(f, "less") ? 1.0 / 1.3 : 1.3;
-    static const std::regex sphere(R"(^([0-9.]+) \* ([a-z_]+)\.size - (ca\.norm_2\(x(?:_left|_right)? - [a-z_]+\.position\))$)");
+    static const std::regex sphere(
+        R"(^([0-9.]+) \* ([a-z_]+)\.size - (ca\.norm_2\(x(?:_left|_right)? - [a-z_]+\.position\))$)");
     std::string only;
     static const std::regex colour(R"((?:from|to) the ([a-z]+)(?: cube)?)");
     std::smatch cm;
-    if (std::regex_search(f, cm, colour) && std::string(cm[1]) != "cubes" && std::string(cm[1]) != "objects")
+    if (std::regex_search(f, cm, colour) && std::string(cm[1]) != "cubes" &&
+        std::string(cm[1]) != "objects")
       only = std::string(cm[1]);
     bool changed = false;
     for (auto& e : a.inequality_constraints) {
@@ -132,9 +139,10 @@ dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::st
     a.objective = out + a.objective.substr(last);
     return a;
   }
-  throw NotUnderstood("the offline planner understands feedback about speed (\"go twice as fast\", "
-                      "\"slower\"), distance (\"keep more distance from the red cube\") and height "
-                      "(\"go higher\"); for other feedback use an LLM (--llm openai)");
+  throw NotUnderstood(
+      "the offline planner understands feedback about speed (\"go twice as fast\", "
+      "\"slower\"), distance (\"keep more distance from the red cube\") and height "
+      "(\"go higher\"); for other feedback use an LLM (--llm openai)");
 }
 
 }  // namespace narrate::language::offline

@@ -13,12 +13,6 @@
 namespace narrate::language::offline {
 namespace {
 
-std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", v);
-  return buf;
-}
-
 std::string z_offset(double dz) { return "np.array([0, 0, " + num(dz) + "])"; }
 
 std::vector<std::string> words_of(const std::string& s, char sep = ' ') {
@@ -59,23 +53,25 @@ std::string resolve_object(const std::string& phrase, const SceneText& scene) {
     const auto parts = words_of(o.name, '_');
     const std::multiset<std::string> have(parts.begin(), parts.end());
     if (have == want_set) return o.name;
-    if (std::includes(have.begin(), have.end(), want_set.begin(), want_set.end())) partial.push_back(o.name);
+    if (std::includes(have.begin(), have.end(), want_set.begin(), want_set.end()))
+      partial.push_back(o.name);
   }
   if (!partial.empty()) {
     std::sort(partial.begin(), partial.end(),
               [](const std::string& a, const std::string& b) { return a.size() < b.size(); });
     return partial.front();
   }
-  throw NotUnderstood("there is no \"" + phrase + "\" in the scene (objects: " + object_list(scene) + ")");
+  throw NotUnderstood("there is no \"" + phrase +
+                      "\" in the scene (objects: " + object_list(scene) + ")");
 }
 
 namespace {
 
 // Where a carried object comes to rest: on a cube, on two cubes, or on the table next to one.
 struct Place {
-  std::string rest;  // expression of the resting position of the carried object's centre
-  std::string yaw;   // the yaw term's target expression, "" for the faces of `faces`
-  std::string faces; // a cube whose faces the gripper aligns with (quarter turns)
+  std::string rest;   // expression of the resting position of the carried object's centre
+  std::string yaw;    // the yaw term's target expression, "" for the faces of `faces`
+  std::string faces;  // a cube whose faces the gripper aligns with (quarter turns)
   std::vector<std::string> refs;  // cubes the place is defined by
   bool beside = false;            // on the table next to refs[0] (which is then avoided)
 };
@@ -83,7 +79,7 @@ struct Place {
 // "in front of the blue cube" -> direction (x, y) and the reference phrase.
 bool parse_direction(const std::string& s, double& dx, double& dy, std::string& ref) {
   static const std::vector<std::tuple<std::string, double, double>> dirs = {
-      {"in front of ", 1, 0}, {"behind ", -1, 0},       {"to the left of ", 0, 1},
+      {"in front of ", 1, 0}, {"behind ", -1, 0},          {"to the left of ", 0, 1},
       {"left of ", 0, 1},     {"to the right of ", 0, -1}, {"right of ", 0, -1}};
   for (const auto& [p, x, y] : dirs) {
     const auto at = s.find(p);
@@ -97,7 +93,8 @@ bool parse_direction(const std::string& s, double& dx, double& dy, std::string& 
 
 Place parse_place(std::string s, const SceneText& scene) {
   Place p;
-  for (const char* lead : {"on top of ", "onto ", "on ", "the spot ", "a spot ", "the table ", "the place "})
+  for (const char* lead :
+       {"on top of ", "onto ", "on ", "the spot ", "a spot ", "the table ", "the place "})
     if (starts_with(s, lead)) s = s.substr(std::string(lead).size());
   for (const char* lead : {"on top of ", "on ", "the table ", "the spot "})
     if (starts_with(s, lead)) s = s.substr(std::string(lead).size());
@@ -107,7 +104,8 @@ Place parse_place(std::string s, const SceneText& scene) {
     const std::string b = resolve_object(ref, scene);
     p.beside = true;
     p.refs = {b};
-    std::string off = "np.array([" + num(dx * 1.2) + " * " + b + ".size, " + num(dy * 1.2) + " * " + b + ".size, 0])";
+    std::string off = "np.array([" + num(dx * 1.2) + " * " + b + ".size, " + num(dy * 1.2) + " * " +
+                      b + ".size, 0])";
     // The fingers close across the line to the neighbour, so they never touch it.
     p.rest = b + ".position + " + off;
     p.yaw = dx != 0.0 ? b + ".psi" : b + ".psi + np.pi / 2";
@@ -120,7 +118,8 @@ Place parse_place(std::string s, const SceneText& scene) {
     const std::string a = resolve_object(first, scene), b = resolve_object(second, scene);
     p.refs = {a, b};
     p.rest = "(" + a + ".position + " + b + ".position) / 2 + np.array([0, 0, " + a + ".size])";
-    p.yaw = "ca.atan2(" + b + ".position[1] - " + a + ".position[1], " + b + ".position[0] - " + a + ".position[0])";
+    p.yaw = "ca.atan2(" + b + ".position[1] - " + a + ".position[1], " + b + ".position[0] - " + a +
+            ".position[0])";
     return p;
   }
   const std::string b = resolve_object(s, scene);
@@ -128,8 +127,10 @@ Place parse_place(std::string s, const SceneText& scene) {
   const TextObject* o = scene.find(b);
   p.rest = b + ".position + np.array([0, 0, " + b + ".size])";
   if (o && !is_cube(b)) p.rest = b + ".position + np.array([0, 0, " + b + ".size / 2])";
-  if (is_cube(b)) p.faces = b;
-  else p.yaw = b + ".psi";
+  if (is_cube(b))
+    p.faces = b;
+  else
+    p.yaw = b + ".psi";
   return p;
 }
 
@@ -159,7 +160,8 @@ struct ArmSentence {
 };
 
 void add_avoid(Terms& t, const std::string& x, const std::vector<std::string>& names) {
-  for (const auto& n : names) t.ineq.push_back("1.5 * " + n + ".size - ca.norm_2(" + x + " - " + n + ".position)");
+  for (const auto& n : names)
+    t.ineq.push_back("1.5 * " + n + ".size - ca.norm_2(" + x + " - " + n + ".position)");
 }
 
 std::string yaw_term(const std::string& psi, const Place& p) {
@@ -174,7 +176,8 @@ std::string grasp_yaw(const std::string& psi, const std::string& obj) {
 
 // "10 cm" at the start of s -> metres (and the rest of s); false when s does not start so.
 bool leading_distance(std::string& s, double& metres) {
-  static const std::regex re(R"(^(-?[0-9]+(?:\.[0-9]+)?) ?(cm|mm|m|centimeters|centimetres|millimeters|meters|metres)\b ?)");
+  static const std::regex re(
+      R"(^(-?[0-9]+(?:\.[0-9]+)?) ?(cm|mm|m|centimeters|centimetres|millimeters|meters|metres)\b ?)");
   std::smatch m;
   if (!std::regex_search(s, m, re)) return false;
   const double v = std::stod(m[1]);
@@ -211,7 +214,8 @@ std::vector<std::string> parse_avoid(const std::string& clause, const SceneText&
       // Other cubes: every cube that is not handled, not the place and not under it. Other
       // objects are not guessed (a fixture must not become a sphere to avoid): name them.
       if (scene.cubes().empty())
-        throw NotUnderstood("\"" + it + "\": name the objects to avoid (objects: " + object_list(scene) + ")");
+        throw NotUnderstood("\"" + it +
+                            "\": name the objects to avoid (objects: " + object_list(scene) + ")");
       for (const auto& c : scene.cubes())
         if (!exclude.count(c)) out.push_back(c);
       continue;
@@ -249,7 +253,9 @@ const TextRobot* robot_of(const std::string& suffix, const SceneText& scene) {
   return scene.robots.size() == 1 ? &scene.robots.front() : nullptr;
 }
 
-std::string vec3(const Vec3& v) { return "np.array([" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "])"; }
+std::string vec3(const Vec3& v) {
+  return "np.array([" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "])";
+}
 
 // Gripper minus held object, from the scene as it is when the sub-task starts.
 Vec3 grasp_offset(const std::string& suffix, const std::string& held, const SceneText& scene) {
@@ -259,21 +265,220 @@ Vec3 grasp_offset(const std::string& suffix, const std::string& held, const Scen
   return r->position - o->position;
 }
 
+// ---- Move Wet: a pan held under a sponge ------------------------------------------------------
+// One arm holds the pan by its handle, the other the sponge. Where the other arm holds the pan,
+// the pan's centre is written through that gripper (x_other - grasp offset): the MPC then
+// predicts pan and sponge together over its horizon instead of seeing a pan that stands still.
+
+constexpr double kPanRim = 0.051;       // top of the pan's wall above its frame (base + wall)
+constexpr double kSpongeHalfL = 0.045;  // half the sponge's length (along its yaw)
+constexpr double kSpongeHalfW = 0.03;   // half its width: the fingers close across it
+// Sponge centre above the pan's frame while carried: the rim, the foam below the centre, 8 mm.
+constexpr double kCarryAbove = kPanRim + 0.017 + 0.008;
+
+double pan_radius(const SceneText& scene) {
+  const TextObject* p = scene.find("pan");
+  return p && p->size > 0 ? p->size / 2 : 0.12;
+}
+
+std::string other_arm(const std::string& suffix) { return suffix == "_left" ? "_right" : "_left"; }
+
+// The pan's centre as an expression: through the other gripper where it holds the pan.
+struct PanRef {
+  std::string base;           // "x_right" or "pan.position"
+  Vec3 minus = Vec3::Zero();  // pan centre = base - minus
+  bool coupled = false;
+};
+
+PanRef pan_ref(const ArmSentence& a, const SceneText& scene) {
+  PanRef p{"pan.position", Vec3::Zero(), false};
+  if (a.suffix.empty()) return p;
+  const std::string o = other_arm(a.suffix);
+  const TextRobot* r = robot_of(o, scene);
+  if (r && r->gripper.find("pan") != std::string::npos && scene.find("pan")) {
+    p.base = "x" + o;
+    p.minus = grasp_offset(o, "pan", scene);
+    p.coupled = true;
+  }
+  return p;
+}
+
+// Half the sponge's extent along unit direction u (xy).
+double half_extent(const TextObject& sponge, const Vec3& u) {
+  const double c = std::cos(sponge.psi), s = std::sin(sponge.psi);
+  return kSpongeHalfL * std::abs(u.x() * c + u.y() * s) +
+         kSpongeHalfW * std::abs(-u.x() * s + u.y() * c);
+}
+
+// Unit xy vector from the pan's centre to the sponge's, from the scene at the sub-task's start.
+Vec3 pan_to_sponge(const SceneText& scene) {
+  const TextObject *p = scene.find("pan"), *sp = scene.find("sponge");
+  Vec3 u = sp->position - p->position;
+  u.z() = 0;
+  return u.norm() > 1e-6 ? Vec3(u / u.norm()) : Vec3(1, 0, 0);
+}
+
+// The sponge's underside stays above the rim while any of it is over the pan. Along u (pan ->
+// sponge) the sponge's centre lies s = u . (sponge - pan) from the pan's centre; below s_touch
+// part of it is over the wall, so its centre must be at least `above` over the pan's frame. The
+// bound relaxes steeply outside s_touch (slope k, chosen so the state the sub-task starts from
+// satisfies it): no disjunction, and no norm, so the MPC evaluates it at the tool centre only.
+void add_rim_clearance(Terms& t, const std::string& x, const Vec3& hold, const PanRef& pan,
+                       const Vec3& u, double s_touch, double above, const SceneText& scene) {
+  const TextObject *p = scene.find("pan"), *sp = scene.find("sponge");
+  const Vec3 c = hold - pan.minus;  // x - base - c = sponge centre - pan centre
+  const std::string& b = pan.base;
+  const std::string s = num(u.x()) + " * (" + x + "[0] - " + b + "[0] - " + num(c.x()) + ") + " +
+                        num(u.y()) + " * (" + x + "[1] - " + b + "[1] - " + num(c.y()) + ")";
+  const double s_now = u.dot(sp->position - p->position);
+  const double deficit = p->position.z() + above - sp->position.z();
+  // A pan set down closer than planned: the bound starts just inside the sponge's position, or
+  // the sub-task would start infeasible.
+  s_touch = std::min(s_touch, s_now - 0.005);
+  double k = 4.0;
+  if (deficit > 0) k = std::max(k, 1.3 * deficit / (s_now - s_touch));
+  t.ineq.push_back("(" + b + "[2] + " + num(c.z() + above) + ") - " + x + "[2] - " + num(k) +
+                   " * ca.fmax(0, " + s + " - " + num(s_touch) + ")");
+}
+
+// The pan arm keeps its yaw: without a yaw term the pan's weight on its one handle turns the
+// gripper (tried: 0.14-0.23 rad per move), which swings the pan off its target.
+void hold_yaw(Terms& t, const std::string& suffix, const SceneText& scene) {
+  if (const TextRobot* r = robot_of(suffix, scene))
+    t.objective.push_back("ca.sin(psi" + suffix + " - " + num(r->yaw) + ")**2");
+}
+
+bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& scene, Terms& t) {
+  if (!scene.find("pan") || !scene.find("sponge")) return false;
+  const std::string x = "x" + a.suffix, x0 = "x0" + a.suffix;
+  const double r = pan_radius(scene);
+  const TextObject* sp = scene.find("sponge");
+  const TextObject* pn = scene.find("pan");
+  // Pan arm: "move the pan 6 cm above the table next to the sponge", "lower the pan onto the
+  // table next to the sponge": its wall 18 mm from the sponge's end that faces the sink (the
+  // fingers close across the width, so that end is free of them). Set down, not hovering: held
+  // by its one handle the pan pitches ~6 degrees and its far side would drag or dip into the sink.
+  static const std::regex next_to(
+      R"(^(?:move|bring|lower) the pan (?:([0-9.]+ ?(?:cm|mm|m)) above|onto) the table next to the sponge$)");
+  std::smatch nm;
+  if (std::regex_match(s, nm, next_to)) {
+    // "Onto": 1.5 cm by the offset measured while it hangs pitched, which sets the low side down
+    // without the gripper pressing on (pressed, the handle slipped in the fingers).
+    double hover = 0.015;
+    if (nm[1].matched) {
+      std::string dist = nm[1];
+      leading_distance(dist, hover);
+    }
+    Vec3 u(std::cos(sp->psi), std::sin(sp->psi), 0);
+    Vec3 toward = pn->position - sp->position;
+    if (const TextObject* sink = scene.find("sink")) toward = sink->position - sp->position;
+    if (u.dot(toward) < 0) u = -u;
+    const Vec3 off = grasp_offset(a.suffix, "pan", scene);
+    // Hovering it waits 5 cm further out: coming in straight, its wall passed within 1 cm of
+    // the sponge gripper's hand (hit on half the seeds); it closes that gap only while going down.
+    const double out = nm[1].matched ? 0.05 : 0.0;
+    Vec3 centre = sp->position + u * (r + half_extent(*sp, u) + 0.018 + out);
+    centre.z() = hover;
+    t.objective.push_back("ca.norm_2(" + x + " - " + vec3(centre + off) + ")**2");
+    hold_yaw(t, a.suffix, scene);
+    return true;
+  }
+  // Sponge arm: "lift the sponge over the rim of the pan": to 7.5 cm inside the rim from its
+  // side, at carrying height, never over the wall lower than its top.
+  if (s == "lift the sponge over the rim of the pan" || s == "move the sponge over the pan") {
+    const PanRef pan = pan_ref(a, scene);
+    const Vec3 u = pan_to_sponge(scene);
+    const Vec3 hold = grasp_offset(a.suffix, "sponge", scene);
+    const Vec3 goal = u * (r - 0.045) + Vec3(0, 0, kCarryAbove) + hold - pan.minus;
+    t.objective.push_back("ca.norm_2(" + x + " - (" + pan.base + " + " + vec3(goal) + "))**2");
+    add_rim_clearance(t, x, hold, pan, u, r + half_extent(*sp, u) + 0.008, kCarryAbove, scene);
+    return true;
+  }
+  // Pan arm: "move the pan under the sponge": towards the other gripper's sponge, at its height
+  // (meeting halfway halves the time the sponge is in the air beside the pan).
+  if (s == "move the pan under the sponge") {
+    const std::string o = other_arm(a.suffix);
+    const Vec3 u = pan_to_sponge(scene);
+    const Vec3 off = grasp_offset(a.suffix, "pan", scene);
+    const Vec3 hold = grasp_offset(o, "sponge", scene);
+    const Vec3 d = off - hold - u * (r - 0.045);  // pan gripper minus sponge gripper, in xy
+    t.objective.push_back("ca.sumsqr(" + x + "[:2] - (x" + o + " + " + vec3(d) + ")[:2])");
+    t.objective.push_back("(" + x + "[2] - " + x0 + "[2])**2");
+    return true;
+  }
+  // Pan arm: "keep the pan under the sponge": the grippers keep their xy offset (an equality,
+  // so the sponge never leaves the pan's cover however the other arm moves), the pan its height.
+  if (s == "keep the pan under the sponge") {
+    const std::string o = other_arm(a.suffix);
+    t.eq.push_back(x + "[0] - x" + o + "[0] - (" + x0 + "[0] - x0" + o + "[0])");
+    t.eq.push_back(x + "[1] - x" + o + "[1] - (" + x0 + "[1] - x0" + o + "[1])");
+    t.objective.push_back("(" + x + "[2] - " + x0 + "[2])**2");
+    hold_yaw(t, a.suffix, scene);
+    return true;
+  }
+  // Sponge arm: "keep the sponge above the pan": the grippers keep their offset (equalities: the
+  // sponge moves with the pan the other arm lifts or carries).
+  if (s == "keep the sponge above the pan") {
+    const std::string o = other_arm(a.suffix);
+    for (int i = 0; i < 3; ++i) {
+      const std::string k = "[" + std::to_string(i) + "]";
+      t.eq.push_back(x + k + " - x" + o + k + " - (" + x0 + k + " - x0" + o + k + ")");
+    }
+    return true;
+  }
+  // Pan arm: "move the pan away from the sponge": straight back from under it, at its height.
+  if (s == "move the pan away from the sponge") {
+    const Vec3 u = pan_to_sponge(scene);
+    t.objective.push_back("ca.norm_2(" + x + " - (" + x0 + " + " + vec3(-u * 0.12) + "))**2");
+    hold_yaw(t, a.suffix, scene);
+    return true;
+  }
+  // Sponge arm: "lower the sponge into the sink clear of the pan": away from the pan and down
+  // into the basin, its underside over the rim until it is clear of the wall.
+  if (s == "lower the sponge into the sink clear of the pan") {
+    const TextObject* sink = scene.find("sink");
+    if (!sink) return false;
+    const PanRef pan = pan_ref(a, scene);
+    const Vec3 u = pan_to_sponge(scene);
+    const Vec3 hold = grasp_offset(a.suffix, "sponge", scene);
+    Vec3 goal = sp->position + u * 0.05 + hold;
+    goal.z() = sink->position.z() - 0.08 + hold.z();
+    t.objective.push_back("ca.norm_2(" + x + " - " + vec3(goal) + ")**2");
+    add_rim_clearance(t, x, hold, pan, u, r + half_extent(*sp, u) + 0.004, kCarryAbove - 0.006,
+                      scene);
+    return true;
+  }
+  return false;
+}
+
 bool kitchen_motion(const ArmSentence& a, const std::string& s, const SceneText& scene, Terms& t) {
   const std::string x = "x" + a.suffix;
   std::smatch m;
+  if (wet_motion(a, s, scene, t)) return true;
   // "move the sponge 10 cm above the pan", "move the pan 10 cm above the burner".
-  static const std::regex above(R"(^(?:move|bring|carry) the ([a-z_ ]+?)(?: ([0-9.]+ ?(?:cm|mm|m)))? (?:above|over) the ([a-z_ ]+)$)");
-  // "lower the sponge onto the pan", "lower the pan onto the burner", "lower the steak into the pan".
-  static const std::regex onto(R"(^(?:lower|put|place|set) the ([a-z_ ]+?)(?: down)? (?:onto|into|in|on) the ([a-z_ ]+)$)");
+  static const std::regex above(
+      R"(^(?:move|bring|carry) the ([a-z_ ]+?)(?: ([0-9.]+ ?(?:cm|mm|m)))? (?:above|over) the ([a-z_ ]+)$)");
+  // "lower the sponge onto the pan", "lower the pan onto the burner", "lower the steak into the
+  // pan".
+  static const std::regex onto(
+      R"(^(?:lower|put|place|set) the ([a-z_ ]+?)(?: down)? (?:onto|into|in|on) the ([a-z_ ]+)$)");
   // "scrub the pan with the sponge towards its left side".
-  static const std::regex scrub(R"(^(?:scrub|wipe|clean) the ([a-z_ ]+?) with the ([a-z_ ]+?) (?:towards|to) (?:its|the) (left|right|front|back)(?: side)?$)");
+  static const std::regex scrub(
+      R"(^(?:scrub|wipe|clean) the ([a-z_ ]+?) with the ([a-z_ ]+?) (?:towards|to) (?:its|the) (left|right|front|back)(?: side)?$)");
   if (std::regex_match(s, m, above) || std::regex_match(s, m, onto)) {
     const bool is_above = m.size() == 4;
     if (m[1] == "gripper" || m[1] == "grippers") return false;
-    const std::string held = resolve_object(m[1], scene);
-    const std::string place = resolve_object(m[is_above ? 3 : 2], scene);
-    if (is_cube(held) || is_cube(place)) return false;
+    // Only kitchen things: cubes and places like "the table to the left of the blue cube" keep the
+    // cube rules below (an unresolved phrase is theirs to report).
+    std::string held, place;
+    try {
+      held = resolve_object(m[1], scene);
+      if (is_cube(held)) return false;
+      place = resolve_object(m[is_above ? 3 : 2], scene);
+    } catch (const NotUnderstood&) {
+      return false;
+    }
+    if (is_cube(place)) return false;
     Vec3 off = grasp_offset(a.suffix, held, scene);
     double dz = 0.10;
     if (is_above && m[2].matched) {
@@ -304,11 +509,14 @@ bool kitchen_motion(const ArmSentence& a, const std::string& s, const SceneText&
     const std::string ax = std::to_string(axis);
     Vec3 goal = Vec3::Zero();
     goal[axis] = sign * 2 * reach;
-    t.objective.push_back("ca.sumsqr(" + x + "[:2] - (" + surface + ".position[:2] + np.array([" + num(goal.x()) +
-                          ", " + num(goal.y()) + "])))");
-    t.objective.push_back("0.003 * (" + x + "[2] - (" + surface + ".position[2] + " + num(press) + "))**2");
-    t.ineq.push_back(x + "[" + ax + "] - (" + surface + ".position[" + ax + "] + " + num(reach) + ")");
-    t.ineq.push_back("(" + surface + ".position[" + ax + "] - " + num(reach) + ") - " + x + "[" + ax + "]");
+    t.objective.push_back("ca.sumsqr(" + x + "[:2] - (" + surface + ".position[:2] + np.array([" +
+                          num(goal.x()) + ", " + num(goal.y()) + "])))");
+    t.objective.push_back("0.003 * (" + x + "[2] - (" + surface + ".position[2] + " + num(press) +
+                          "))**2");
+    t.ineq.push_back(x + "[" + ax + "] - (" + surface + ".position[" + ax + "] + " + num(reach) +
+                     ")");
+    t.ineq.push_back("(" + surface + ".position[" + ax + "] - " + num(reach) + ") - " + x + "[" +
+                     ax + "]");
     return true;
   }
   return false;
@@ -321,13 +529,15 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
   for (const char* lead : {"then ", "now ", "and ", "please "})
     if (starts_with(s, lead)) s = s.substr(std::string(lead).size());
 
-  if (s.empty() || s == "do nothing" || s == "nothing" || starts_with(s, "stay") || starts_with(s, "wait") ||
-      starts_with(s, "hold") || s == "stop" || starts_with(s, "keep still") || starts_with(s, "remain")) {
+  if (s.empty() || s == "do nothing" || s == "nothing" || starts_with(s, "stay") ||
+      starts_with(s, "wait") || starts_with(s, "hold") || s == "stop" ||
+      starts_with(s, "keep still") || starts_with(s, "remain")) {
     t.objective.push_back("ca.sumsqr(" + x + " - " + x0 + ")");
     return t;
   }
-  for (const char* keep : {" keeping the distance between the grippers", " keeping their distance",
-                           " keeping the distance between the robots", " keeping the grippers' distance"}) {
+  for (const char* keep :
+       {" keeping the distance between the grippers", " keeping their distance",
+        " keeping the distance between the robots", " keeping the grippers' distance"}) {
     const auto at = s.find(keep);
     if (at != std::string::npos) {
       t.keep_distance = true;
@@ -355,7 +565,8 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
 
   // Up: "move the gripper 10 cm up", "lift the red cube by 10 cm", "raise the pan by 5 cm".
   {
-    static const std::regex up(R"(^(?:move|lift|raise|bring) (?:the gripper|up|the [a-z_' ]+?)(?: by)?(?: ([0-9.]+ ?(?:cm|mm|m)))?(?: up| upwards)?$)");
+    static const std::regex up(
+        R"(^(?:move|lift|raise|bring) (?:the gripper|up|the [a-z_' ]+?)(?: by)?(?: ([0-9.]+ ?(?:cm|mm|m)))?(?: up| upwards)?$)");
     std::smatch m;
     const bool lift = starts_with(s, "lift ") || starts_with(s, "raise ");
     if (std::regex_match(s, m, up) && (lift || s.find(" up") != std::string::npos)) {
@@ -370,7 +581,8 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     }
   }
   // The gripper to an object: "move the gripper 10 cm above the red cube", "... down to the ...".
-  if (starts_with(s, "move the gripper ") || starts_with(s, "move gripper ") || starts_with(s, "go ")) {
+  if (starts_with(s, "move the gripper ") || starts_with(s, "move gripper ") ||
+      starts_with(s, "go ")) {
     std::string r = starts_with(s, "move the gripper ") ? s.substr(17)
                     : starts_with(s, "move gripper ")   ? s.substr(13)
                                                         : s.substr(3);
@@ -379,7 +591,8 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     if (starts_with(r, "above ") || starts_with(r, "over ")) {
       const std::string obj = resolve_object(r.substr(r.find(' ') + 1), scene);
       if (!has_d) d = 0.10;
-      t.objective.push_back("ca.norm_2(" + x + " - (" + obj + ".position + " + z_offset(d) + "))**2");
+      t.objective.push_back("ca.norm_2(" + x + " - (" + obj + ".position + " + z_offset(d) +
+                            "))**2");
       t.objective.push_back(grasp_yaw(psi, obj));
       finish({obj});
       return t;
@@ -396,13 +609,16 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
   }
   // A held object to a place: "move the red cube 8 cm above the blue cube", "move the red cube
   // down until it rests on the blue cube", "lower the pan onto the burner".
-  for (const char* verb : {"move the ", "carry the ", "bring the ", "lower the ", "put the ", "place the "}) {
+  for (const char* verb :
+       {"move the ", "carry the ", "bring the ", "lower the ", "put the ", "place the "}) {
     if (!starts_with(s, verb)) continue;
     std::string r = s.substr(std::string(verb).size());
-    const bool lower = starts_with(s, "lower ") || starts_with(s, "put ") || starts_with(s, "place ");
+    const bool lower =
+        starts_with(s, "lower ") || starts_with(s, "put ") || starts_with(s, "place ");
     std::size_t cut = std::string::npos;
     std::string rest;
-    for (const char* key : {" down until it rests ", " until it rests ", " above ", " over ", " onto ", " on top of ", " on ", " to "}) {
+    for (const char* key : {" down until it rests ", " until it rests ", " above ", " over ",
+                            " onto ", " on top of ", " on ", " to "}) {
       const auto at = r.find(key);
       if (at != std::string::npos && at < cut) {
         cut = at;
@@ -436,8 +652,10 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     }
     const Place p = parse_place(place_text, scene);
     std::string target = p.rest;
-    if (above) target = target + " + " + z_offset(has_d ? d : 0.08);
-    else target = target + " + " + z_offset(0.002);  // set down, not pressed into the support
+    if (above)
+      target = target + " + " + z_offset(has_d ? d : 0.08);
+    else
+      target = target + " + " + z_offset(0.002);  // set down, not pressed into the support
     t.objective.push_back("ca.norm_2(" + x + " - (" + target + "))**2");
     if (!above) t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - (" + target + ")[:2])");
     t.objective.push_back(yaw_term(psi, p));
@@ -461,19 +679,22 @@ std::vector<ArmSentence> split_arms(const std::string& sub_task, const SceneText
   std::vector<std::size_t> starts;
   for (auto it = begin; it != std::sregex_iterator(); ++it) {
     std::string arm = (*it)[1];
-    std::transform(arm.begin(), arm.end(), arm.begin(), [](unsigned char c) { return std::tolower(c); });
+    std::transform(arm.begin(), arm.end(), arm.begin(),
+                   [](unsigned char c) { return std::tolower(c); });
     marks.emplace_back(arm, static_cast<std::size_t>(it->position() + it->length()));
     starts.push_back(static_cast<std::size_t>(it->position()));
   }
   if (marks.empty()) {
     if (scene.two_arms())
-      throw NotUnderstood("a sub-task for two robots names each: \"left robot: ... right robot: ...\"");
+      throw NotUnderstood(
+          "a sub-task for two robots names each: \"left robot: ... right robot: ...\"");
     out.push_back({"", normalize(sub_task)});
     return out;
   }
   for (std::size_t i = 0; i < marks.size(); ++i) {
     const std::size_t end = i + 1 < marks.size() ? starts[i + 1] : sub_task.size();
-    out.push_back({"_" + marks[i].first, normalize(sub_task.substr(marks[i].second, end - marks[i].second))});
+    out.push_back(
+        {"_" + marks[i].first, normalize(sub_task.substr(marks[i].second, end - marks[i].second))});
   }
   return out;
 }
@@ -492,7 +713,8 @@ dialect::OdAnswer formulate_motion(const std::string& sub_task, const SceneText&
     keep = keep || t.keep_distance;
     apart = apart || t.avoid_other_arm;
   }
-  if (keep) a.equality_constraints.push_back("ca.norm_2(x0_left - x0_right) - ca.norm_2(x_left - x_right)");
+  if (keep)
+    a.equality_constraints.push_back("ca.norm_2(x0_left - x0_right) - ca.norm_2(x_left - x_right)");
   if (apart) a.inequality_constraints.push_back("0.15 - ca.norm_2(x_left - x_right)");
   for (const auto& term : objective) a.objective += (a.objective.empty() ? "" : " + ") + term;
   return a;

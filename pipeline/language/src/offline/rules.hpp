@@ -62,6 +62,9 @@ dialect::OdAnswer formulate_motion(const std::string& sub_task, const SceneText&
 /// cube"): the changed formulation. Throws NotUnderstood.
 dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::string& feedback);
 
+/// A number as the formulations write it (shortest of 6 significant digits).
+std::string num(double v);
+
 /// Lower case, punctuation as spaces, single spaces, trimmed.
 std::string normalize(std::string_view text);
 

@@ -1,4 +1,5 @@
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 
@@ -15,7 +16,8 @@ const TextObject* SceneText::find(std::string_view name) const {
 std::vector<std::string> SceneText::cubes() const {
   std::vector<std::string> c;
   for (const auto& o : objects)
-    if (o.name.size() > 5 && o.name.compare(o.name.size() - 5, 5, "_cube") == 0) c.push_back(o.name);
+    if (o.name.size() > 5 && o.name.compare(o.name.size() - 5, 5, "_cube") == 0)
+      c.push_back(o.name);
   return c;
 }
 
@@ -77,6 +79,12 @@ SceneText parse_scene_text(std::string_view text) {
   return s;
 }
 
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
 std::string normalize(std::string_view text) {
   std::string out;
   bool space = true;
@@ -84,7 +92,8 @@ std::string normalize(std::string_view text) {
     const char c = text[i];
     const unsigned char u = static_cast<unsigned char>(c);
     // A '.' is kept inside numbers only ("0.5"), a '-' only before a digit ("-0.1").
-    const bool digit_next = i + 1 < text.size() && std::isdigit(static_cast<unsigned char>(text[i + 1]));
+    const bool digit_next =
+        i + 1 < text.size() && std::isdigit(static_cast<unsigned char>(text[i + 1]));
     const bool digit_before = i > 0 && std::isdigit(static_cast<unsigned char>(text[i - 1]));
     const bool keep = std::isalnum(u) || c == '_' || (c == '.' && digit_before && digit_next) ||
                       (c == '-' && digit_next) || c == '\'';

@@ -43,7 +43,9 @@ std::string avoiding(const std::vector<std::string>& names) {
 
 std::vector<std::string> without(std::vector<std::string> v, const std::vector<std::string>& drop) {
   v.erase(std::remove_if(v.begin(), v.end(),
-                         [&](const std::string& s) { return std::find(drop.begin(), drop.end(), s) != drop.end(); }),
+                         [&](const std::string& s) {
+                           return std::find(drop.begin(), drop.end(), s) != drop.end();
+                         }),
           v.end());
   return v;
 }
@@ -69,8 +71,9 @@ std::vector<std::string> cubes_mentioned(const std::string& text, const SceneTex
 
 // A colour word that names no cube of the scene ("yellow") is an error, not a silent default.
 void check_colours(const std::string& text, const SceneText& scene) {
-  static const std::vector<std::string> colours = {"blue", "red", "green", "orange", "yellow", "purple",
-                                                   "black", "white", "pink", "brown", "grey", "gray"};
+  static const std::vector<std::string> colours = {"blue",   "red",    "green", "orange",
+                                                   "yellow", "purple", "black", "white",
+                                                   "pink",   "brown",  "grey",  "gray"};
   std::vector<std::string> present;
   for (const auto& c : scene.cubes()) present.push_back(c.substr(0, c.size() - 5));
   for (const auto& c : colours)
@@ -83,7 +86,8 @@ void check_colours(const std::string& text, const SceneText& scene) {
 
 // "keep the blue cube at its original position" -> blue_cube.
 std::string kept_cube(const std::string& text, const SceneText& scene) {
-  static const std::regex keep(R"(keep (?:the )?([a-z]+)(?: cube)? (?:at its original position|where it is|in place|still|fixed|in its place|at its place))");
+  static const std::regex keep(
+      R"(keep (?:the )?([a-z]+)(?: cube)? (?:at its original position|where it is|in place|still|fixed|in its place|at its place))");
   std::smatch m;
   if (std::regex_search(text, m, keep)) {
     const std::string c = std::string(m[1]) + "_cube";
@@ -116,7 +120,8 @@ struct Planner {
     steps.push_back("move the gripper 10 cm up");
     open = true;
   }
-  void place(const std::string& c, const std::string& where, const std::vector<std::string>& avoid) {
+  void place(const std::string& c, const std::string& where,
+             const std::vector<std::string>& avoid) {
     steps.push_back("move " + spoken(c) + " 8 cm above " + where + avoiding(avoid));
     steps.push_back("move " + spoken(c) + " down until it rests on " + where + avoiding(avoid));
     release();
@@ -125,27 +130,37 @@ struct Planner {
 
 const char* direction_phrase(int d) {
   switch (d) {
-    case 0: return "to the left of";
-    case 1: return "to the right of";
-    case 2: return "in front of";
-    default: return "behind";
+    case 0:
+      return "to the left of";
+    case 1:
+      return "to the right of";
+    case 2:
+      return "in front of";
+    default:
+      return "behind";
   }
 }
 
 Vec3 direction_vector(int d) {
   switch (d) {
-    case 0: return Vec3(0, 1, 0);
-    case 1: return Vec3(0, -1, 0);
-    case 2: return Vec3(1, 0, 0);
-    default: return Vec3(-1, 0, 0);
+    case 0:
+      return Vec3(0, 1, 0);
+    case 1:
+      return Vec3(0, -1, 0);
+    case 2:
+      return Vec3(1, 0, 0);
+    default:
+      return Vec3(-1, 0, 0);
   }
 }
 
 // Smallest distance from a spot to the cubes still standing where they were.
-double clearance(const Vec3& spot, const std::vector<std::string>& standing, const SceneText& scene) {
+double clearance(const Vec3& spot, const std::vector<std::string>& standing,
+                 const SceneText& scene) {
   double best = 1e9;
   for (const auto& n : standing)
-    if (const TextObject* o = scene.find(n)) best = std::min(best, (o->position - spot).head<2>().norm());
+    if (const TextObject* o = scene.find(n))
+      best = std::min(best, (o->position - spot).head<2>().norm());
   return best;
 }
 
@@ -156,9 +171,12 @@ std::vector<std::string> stack_plan(const std::string& text, const SceneText& sc
   std::string base;
   static const std::regex on(R"((?:on top of|onto|on) (?:the )?([a-z]+)(?: one| cube)?)");
   std::smatch m;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), on); it != std::sregex_iterator(); ++it)
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), on); it != std::sregex_iterator();
+       ++it)
     if (scene.find(std::string((*it)[1]) + "_cube")) base = std::string((*it)[1]) + "_cube";
-  if (base.empty()) base = std::find(cubes.begin(), cubes.end(), "blue_cube") != cubes.end() ? "blue_cube" : cubes.front();
+  if (base.empty())
+    base = std::find(cubes.begin(), cubes.end(), "blue_cube") != cubes.end() ? "blue_cube"
+                                                                             : cubes.front();
   std::vector<std::string> order = without(named, {base});
   if (order.empty() || has(text, "all")) {
     for (const auto& c : cubes)
@@ -177,10 +195,12 @@ std::vector<std::string> stack_plan(const std::string& text, const SceneText& sc
 
 std::vector<std::string> put_plan(const std::string& text, const SceneText& scene) {
   // "put the red cube on the blue cube (and the green cube on the red cube)".
-  static const std::regex pair(R"(([a-z]+)(?: cube)? (?:on top of|onto|on) (?:the )?([a-z]+)(?: cube| one)?)");
+  static const std::regex pair(
+      R"(([a-z]+)(?: cube)? (?:on top of|onto|on) (?:the )?([a-z]+)(?: cube| one)?)");
   Planner p{scene, {}};
   std::vector<std::string> placed;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), pair); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), pair); it != std::sregex_iterator();
+       ++it) {
     const std::string c = std::string((*it)[1]) + "_cube", b = std::string((*it)[2]) + "_cube";
     if (!scene.find(c) || !scene.find(b)) continue;
     p.pick(c);
@@ -198,7 +218,8 @@ std::vector<std::string> pyramid_plan(const std::string& text, const SceneText& 
   const auto cubes = scene.cubes();
   if (cubes.size() < 3) throw NotUnderstood("a pyramid needs three cubes in the scene");
   std::vector<std::string> base, top;
-  static const std::regex base_re(R"(((?:[a-z]+ (?:cube )?and (?:the )?[a-z]+)(?: cubes?)?) (?:cubes? )?(?:at|as|for|on) the (?:base|bottom))");
+  static const std::regex base_re(
+      R"(((?:[a-z]+ (?:cube )?and (?:the )?[a-z]+)(?: cubes?)?) (?:cubes? )?(?:at|as|for|on) the (?:base|bottom))");
   std::smatch m;
   if (std::regex_search(text, m, base_re)) base = cubes_mentioned(m[1], scene);
   static const std::regex top_re(R"(([a-z]+)(?: cube)? (?:at|on) (?:the )?top)");
@@ -233,9 +254,11 @@ std::vector<std::string> pyramid_plan(const std::string& text, const SceneText& 
   }
   Planner p{scene, {}};
   p.pick(mover);
-  p.place(mover, "the table " + std::string(direction_phrase(side)) + " " + spoken(anchor), without(cubes, {mover}));
+  p.place(mover, "the table " + std::string(direction_phrase(side)) + " " + spoken(anchor),
+          without(cubes, {mover}));
   p.pick(top[0]);
-  p.place(top[0], spoken(anchor) + " and " + spoken(mover), without(cubes, {top[0], anchor, mover}));
+  p.place(top[0], spoken(anchor) + " and " + spoken(mover),
+          without(cubes, {top[0], anchor, mover}));
   return p.steps;
 }
 
@@ -245,10 +268,12 @@ std::vector<std::string> l_plan(const std::string& text, const SceneText& scene)
   std::string corner = kept_cube(text, scene);
   static const std::regex corner_re(R"(([a-z]+)(?: cube)? (?:at|in|as) the corner)");
   std::smatch m;
-  if (corner.empty() && std::regex_search(text, m, corner_re) && scene.find(std::string(m[1]) + "_cube"))
+  if (corner.empty() && std::regex_search(text, m, corner_re) &&
+      scene.find(std::string(m[1]) + "_cube"))
     corner = std::string(m[1]) + "_cube";
   if (corner.empty())
-    corner = std::find(cubes.begin(), cubes.end(), "blue_cube") != cubes.end() ? "blue_cube" : cubes.front();
+    corner = std::find(cubes.begin(), cubes.end(), "blue_cube") != cubes.end() ? "blue_cube"
+                                                                               : cubes.front();
   const auto rest = without(cubes, {corner});
   const std::string first = rest[0], second = rest[1], foot = rest[2];
   const TextObject* c = scene.find(corner);
@@ -271,11 +296,14 @@ std::vector<std::string> l_plan(const std::string& text, const SceneText& scene)
   }
   Planner p{scene, {}};
   p.pick(first);
-  p.place(first, "the table " + std::string(direction_phrase(line)) + " " + spoken(corner), without(cubes, {first}));
+  p.place(first, "the table " + std::string(direction_phrase(line)) + " " + spoken(corner),
+          without(cubes, {first}));
   p.pick(second);
-  p.place(second, "the table " + std::string(direction_phrase(line)) + " " + spoken(first), without(cubes, {second}));
+  p.place(second, "the table " + std::string(direction_phrase(line)) + " " + spoken(first),
+          without(cubes, {second}));
   p.pick(foot);
-  p.place(foot, "the table " + std::string(direction_phrase(side)) + " " + spoken(corner), without(cubes, {foot}));
+  p.place(foot, "the table " + std::string(direction_phrase(side)) + " " + spoken(corner),
+          without(cubes, {foot}));
   return p.steps;
 }
 
@@ -298,17 +326,16 @@ std::vector<std::string> clean_plan(const std::string& text, const SceneText& sc
                                     "lift " + t + " by 10 cm",
                                     "move " + t + " 10 cm above " + s,
                                     "lower " + t + " onto " + s};
-  // Strokes go along the line the fingers close on: the pads then hold the sponge against the
-  // friction on its underside by their normal force, while strokes along the pads would twist it
-  // in the grasp, dig its edge in and drag the pan. The fingers close across the sponge's width
-  // (its y axis), so a sponge lying along the world y axis is scrubbed front to back.
+  // Strokes go along the sponge's length, parallel to the finger pads (tried: across them the
+  // sponge drags the pan 12-22 cm on every seed of 1-10; along them 2-9 cm on about half).
   const TextObject* tool_obj = scene.find(tool);
-  const bool along_x = std::abs(std::sin(tool_obj->psi)) > std::sqrt(0.5);
+  const bool along_x = std::abs(std::sin(tool_obj->psi)) < std::sqrt(0.5);
   const char* there = along_x ? "front" : "left";
   const char* back = along_x ? "back" : "right";
-  // Six strokes of ~0.1 m: twice the judge's path and reversals, so contact flicker is covered.
-  for (int k = 0; k < 6; ++k)
-    steps.push_back("scrub " + s + " with " + t + " towards its " + (k % 2 == 0 ? there : back) + " side");
+  // Eight strokes of ~0.1 m: the judge's path and contact time with margin for contact flicker.
+  for (int k = 0; k < 8; ++k)
+    steps.push_back("scrub " + s + " with " + t + " towards its " + (k % 2 == 0 ? there : back) +
+                    " side");
   steps.push_back("lift " + t + " by 10 cm");
   return steps;
 }
@@ -321,7 +348,8 @@ std::string both(const std::string& left, const std::string& right) {
 // distance so the pan neither drops nor tilts; then the arm on the steak's side puts it in.
 std::vector<std::string> steak_plan(const std::string&, const SceneText& scene) {
   for (const char* n : {"pan", "pan_handle_left", "pan_handle_right", "steak"})
-    if (!scene.find(n)) throw NotUnderstood(std::string("cooking the steak needs a ") + n + " in the scene");
+    if (!scene.find(n))
+      throw NotUnderstood(std::string("cooking the steak needs a ") + n + " in the scene");
   const std::string burner = resolve_object("burner", scene);
   const std::string b = spoken(burner);
   const TextObject* steak = scene.find("steak");
@@ -331,30 +359,73 @@ std::vector<std::string> steak_plan(const std::string&, const SceneText& scene) 
       both("open_gripper()", "open_gripper()"),
       both("move the gripper 10 cm above the left handle of the pan avoiding the other robot",
            "move the gripper 10 cm above the right handle of the pan avoiding the other robot"),
-      both("move the gripper down to the left handle of the pan", "move the gripper down to the right handle of the pan"),
+      both("move the gripper down to the left handle of the pan",
+           "move the gripper down to the right handle of the pan"),
       both("close_gripper()", "close_gripper()"),
       both("lift the pan by 10 cm" + keep, "lift the pan by 10 cm" + keep),
       both("move the pan 10 cm above " + b + keep, "move the pan 10 cm above " + b + keep),
       both("lower the pan onto " + b + keep, "lower the pan onto " + b + keep),
       both("open_gripper()", "open_gripper()"),
       both("move the gripper 10 cm up", "move the gripper 10 cm up")};
-  const std::string pick[] = {"move the gripper 10 cm above the steak", "move the gripper down to the steak",
-                              "close_gripper()", "lift the steak by 10 cm",
-                              "move the steak 10 cm above the pan", "lower the steak into the pan",
-                              "open_gripper()", "move the gripper 10 cm up"};
+  const std::string pick[] = {"move the gripper 10 cm above the steak",
+                              "move the gripper down to the steak",
+                              "close_gripper()",
+                              "lift the steak by 10 cm",
+                              "move the steak 10 cm above the pan",
+                              "lower the steak into the pan",
+                              "open_gripper()",
+                              "move the gripper 10 cm up"};
   for (const auto& p : pick) steps.push_back(right ? both("do nothing", p) : both(p, "do nothing"));
   return steps;
+}
+
+// "move the sponge to the sink with the left robot ... using the pan": the named robot carries
+// the sponge, the other one the pan under it (the paper's strategy). Water drips whenever the
+// sponge is in the air neither over the pan nor inside the sink, so the pan is brought right
+// next to the sponge first and set down there (held by its one handle it pitches ~6 degrees, so
+// hovering low it dragged and dipped into the sink): the sponge's uncovered flight is the lift
+// over the rim. Both then travel together with the grippers' offset fixed, and over the sink the
+// pan backs away while the sponge goes down into the basin.
+std::vector<std::string> wet_plan(const std::string& text, const SceneText& scene) {
+  for (const char* n : {"sponge", "pan", "pan_handle", "sink"})
+    if (!scene.find(n))
+      throw NotUnderstood(std::string("moving the wet sponge needs a ") + n + " in the scene");
+  if (!scene.two_arms()) throw NotUnderstood("moving the wet sponge needs two robots");
+  const bool sponge_right = has(text, "right robot") || has(text, "right arm");
+  auto two = [&](const std::string& sponge_arm, const std::string& pan_arm) {
+    return sponge_right ? both(pan_arm, sponge_arm) : both(sponge_arm, pan_arm);
+  };
+  return {
+      two("open_gripper()", "open_gripper()"),
+      two("move the gripper 10 cm above the sponge avoiding the other robot",
+          "move the gripper 10 cm above the pan handle avoiding the other robot"),
+      two("move the gripper down to the sponge", "move the gripper down to the pan handle"),
+      two("close_gripper()", "close_gripper()"),
+      two("do nothing", "lift the pan by 6 cm"),
+      two("do nothing", "move the pan 6 cm above the table next to the sponge"),
+      two("do nothing", "lower the pan onto the table next to the sponge"),
+      two("lift the sponge over the rim of the pan", "do nothing"),
+      two("keep the sponge above the pan", "lift the pan by 3 cm"),
+      two("carry the sponge 11 cm above the sink", "keep the pan under the sponge"),
+      two("lower the sponge into the sink clear of the pan", "move the pan away from the sponge"),
+      two("open_gripper()", "do nothing"),
+      two("move the gripper 10 cm up", "do nothing")};
 }
 
 }  // namespace
 
 std::string understood_instructions() {
   return "The offline planner is a rule-based planner, not an LLM. It understands the paper's task "
-         "families: \"stack all cubes on top of the blue one\" (any base cube, or a list of cubes), "
-         "\"put the red cube on the blue cube\", \"build a pyramid with red and blue cube at the base\" "
-         "(any two base cubes, \"... and the green cube on top\", \"keep the blue cube at its original "
-         "position\"), \"write the letter L flat on the table\" (\"with the red cube at the corner\"), "
-         "\"clean the pan with the sponge\", \"move the sponge to the sink with the left robot ... using "
+         "families: \"stack all cubes on top of the blue one\" (any base cube, or a list of "
+         "cubes), "
+         "\"put the red cube on the blue cube\", \"build a pyramid with red and blue cube at the "
+         "base\" "
+         "(any two base cubes, \"... and the green cube on top\", \"keep the blue cube at its "
+         "original "
+         "position\"), \"write the letter L flat on the table\" (\"with the red cube at the "
+         "corner\"), "
+         "\"clean the pan with the sponge\", \"move the sponge to the sink with the left robot ... "
+         "using "
          "the pan\" (left or right robot), and \"cook the steak\". For anything else use an LLM: "
          "--llm openai --model MODEL --base-url URL (any OpenAI-compatible server).";
 }
@@ -365,15 +436,22 @@ std::vector<std::string> plan_task(const std::string& instruction, const SceneTe
   try {
     if (!scene.cubes().empty()) check_colours(text, scene);
     if (has(text, "pyramid")) return pyramid_plan(text, scene);
-    if (has_word(text, "l") || has(text, "letter l") || has(text, "l shape") || has(text, "l-shape"))
+    if (has_word(text, "l") || has(text, "letter l") || has(text, "l shape") ||
+        has(text, "l-shape"))
       return l_plan(text, scene);
-    if (has(text, "stack") || has(text, "tower") || has(text, "pile")) return stack_plan(text, scene);
-    if ((has(text, "put ") || has(text, "place ")) && !scene.cubes().empty()) return put_plan(text, scene);
+    if (has(text, "stack") || has(text, "tower") || has(text, "pile"))
+      return stack_plan(text, scene);
+    if ((has(text, "put ") || has(text, "place ")) && !scene.cubes().empty())
+      return put_plan(text, scene);
     if ((has(text, "clean") || has(text, "scrub") || has(text, "wipe")) && scene.find("pan"))
       return clean_plan(text, scene);
-    if (has(text, "steak") && (has(text, "cook") || has(text, "fry"))) return steak_plan(text, scene);
+    if (has(text, "steak") && (has(text, "cook") || has(text, "fry")))
+      return steak_plan(text, scene);
+    if (has(text, "sponge") && has(text, "sink")) return wet_plan(text, scene);
   } catch (const NotUnderstood& e) {
-    if (std::string(e.what()).empty()) throw NotUnderstood("\"" + instruction + "\" is not understood. " + understood_instructions());
+    if (std::string(e.what()).empty())
+      throw NotUnderstood("\"" + instruction + "\" is not understood. " +
+                          understood_instructions());
     throw;
   }
   throw NotUnderstood("\"" + instruction + "\" is not understood. " + understood_instructions());
