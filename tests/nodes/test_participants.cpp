@@ -14,7 +14,11 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <narrate_msgs/EpisodePubSubTypes.h>
+#include <narrate_msgs/FormulationPubSubTypes.h>
+
 #include "cli/run_cli.hpp"
+#include "narrate/dds/bus.hpp"
 
 extern char** environ;
 
@@ -72,6 +76,35 @@ TEST(Participants, AMultiProcessRunIsTheInProcessRunAndConcurrentRunsStayApart) 
   expect_same_episode(last_line(ra.out), last_line(sa.out));
   expect_same_episode(last_line(rb.out), last_line(sb.out));
   EXPECT_TRUE(last_line(ra.out)["success"]);
+}
+
+TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
+  // A participant from elsewhere (a recorder, a dashboard) joins the run's partition.
+  const std::string partition = unique_partition("observer");
+  dds::BusOptions b;
+  b.partition = partition;
+  b.name = "test_observer";
+  dds::Bus bus(b);
+  dds::Reader<msg::Formulation, msg::FormulationPubSubType> formulations(
+      bus, "/language/formulation", dds::TopicKind::Latched);
+  dds::Reader<msg::Plan, msg::PlanPubSubType> plans(bus, "/language/plan", dds::TopicKind::Latched);
+  auto run = std::async(std::launch::async, [&] {
+    return testing::run_narrate("launch " + kLaunch + "stack.yaml --seed 5 --json --partition " +
+                                partition);
+  });
+  const auto plan =
+      plans.wait_for([](const msg::Plan&) { return true; }, {}, "the language participant", 120.0);
+  ASSERT_TRUE(plan);
+  EXPECT_EQ(plan->instruction(), "stack all cubes on top of the blue one");
+  EXPECT_GT(plan->tasks().size(), 10u);
+  const auto f =
+      formulations.wait_for([](const msg::Formulation& m) { return m.formulation_id() >= 2; }, {},
+                            "the language participant", 120.0);
+  ASSERT_TRUE(f);
+  EXPECT_TRUE(f->valid());
+  EXPECT_THAT(f->od_json(), HasSubstr("objective"));
+  EXPECT_FALSE(f->task_text().empty());
+  EXPECT_EQ(run.get().code, 0);
 }
 
 TEST(Participants, TwoArmsRunAsParticipantsToo) {

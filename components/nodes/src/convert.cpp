@@ -208,6 +208,21 @@ SceneState scene_from_msg(const msg::Decision& m) {
   return s;
 }
 
+msg::Formulation to_msg(double t, const episode::FormulationChange& f,
+                        const std::vector<std::string>& arms) {
+  msg::Formulation m;
+  stamp(m.header(), t);
+  m.formulation_id(static_cast<uint32_t>(f.id));
+  m.task_text(f.task);
+  m.od_json(dialect::to_json(f.answer));
+  m.objective(f.answer.objective);
+  m.equality_constraints(f.answer.equality_constraints);
+  m.inequality_constraints(f.answer.inequality_constraints);
+  m.arms(arms);
+  m.valid(true);  // the executive sends only answers that compiled (scalar counts: the caller's)
+  return m;
+}
+
 msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,
                        const std::vector<std::string>& arms, const mpc::MpcSolution& s) {
   msg::Trajectory m;

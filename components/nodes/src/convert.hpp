@@ -3,6 +3,7 @@
 // multi-process run computes what the in-process run computes.
 
 #include <narrate_msgs/Episode.h>
+#include <narrate_msgs/Formulation.h>
 #include <narrate_msgs/Trajectory.h>
 
 #include <vector>
@@ -30,6 +31,10 @@ msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision&
                      const SceneState& scene);
 episode::Decision decision_from_msg(const msg::Decision& m);
 SceneState scene_from_msg(const msg::Decision& m);
+
+/// A formulation as /language/formulation carries it (answer and its constraint counts).
+msg::Formulation to_msg(double t, const episode::FormulationChange& f,
+                        const std::vector<std::string>& arms);
 
 msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,
                        const std::vector<std::string>& arms, const mpc::MpcSolution& s);

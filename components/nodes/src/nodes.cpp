@@ -1,6 +1,7 @@
 #include "narrate/nodes/nodes.hpp"
 
 #include <narrate_msgs/EpisodePubSubTypes.h>
+#include <narrate_msgs/FormulationPubSubTypes.h>
 #include <narrate_msgs/TrajectoryPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
@@ -41,6 +42,8 @@ constexpr const char* kTrajectory = "/mpc/trajectory";
 constexpr const char* kCommand = "/tracker/command";
 constexpr const char* kFeedback = "/language/feedback";
 constexpr const char* kPlan = "/language/plan";
+constexpr const char* kFormulation = "/language/formulation";
+constexpr const char* kInstruction = "/language/instruction";
 
 // Ctrl-C / SIGTERM (the launcher stops participants with SIGINT): the one global a signal
 // handler needs.
@@ -302,6 +305,10 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
   dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> status(bus, kStatus,
                                                                        TopicKind::Events);
   dds::Writer<msg::Plan, msg::PlanPubSubType> plans(bus, kPlan, TopicKind::Latched);
+  dds::Writer<msg::Formulation, msg::FormulationPubSubType> formulations(bus, kFormulation,
+                                                                         TopicKind::Latched);
+  dds::Writer<msg::UserMessage, msg::UserMessagePubSubType> instructions(bus, kInstruction,
+                                                                         TopicKind::Latched);
   StopWatch go{statuses};
   const double timeout = node.wait_timeout_s;
   try {
@@ -342,6 +349,10 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
           return kNodeBadInput;
         }
         if (!planned) ex.set_plan({}, std::make_shared<episode::ScriptedDesigner>());
+        msg::UserMessage instruction;
+        instruction.to_task_planner(true);
+        instruction.text(query);
+        instructions.write(instruction);
       }
       if (expect) {
         const auto tr = trajectories.wait_for(
@@ -387,6 +398,18 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
         p.tasks(plan.plan());
         plans.write(p);
         plan_sent = plan.plan().size();
+      }
+      if (d.formulation) {
+        // For observers and late joiners (narrate topic echo, a recorder): the current one.
+        auto f = to_msg(t, *d.formulation, s.names);
+        SceneState at = decision.scene();
+        for (std::size_t i = 0; i < at.arms.size() && i < d.formulation->x0.size(); ++i)
+          at.arms[i].x0 = d.formulation->x0[i];
+        const auto compiled =
+            dialect::compile(d.formulation->answer, dialect::Environment::from_scene(at));
+        f.scalar_equalities(static_cast<uint32_t>(compiled.scalar_equalities()));
+        f.scalar_inequalities(static_cast<uint32_t>(compiled.scalar_inequalities()));
+        formulations.write(f);
       }
       auto dm = to_msg(k, t, d, decision.scene());
       decisions.write(dm);
