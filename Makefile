@@ -5,7 +5,7 @@ JOBS ?= 2
 BUILD_TYPE ?= Release
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo Ninja || echo "Unix Makefiles")
 
-.PHONY: all deps configure build test demo bench format clean
+.PHONY: all deps configure build test demo bench paper-bench format clean
 
 all: build
 
@@ -31,6 +31,12 @@ bench: build
 	$(BUILD_DIR)/tests/narrate_bench_tracker
 	$(BUILD_DIR)/tests/narrate_bench_sim
 	$(BUILD_DIR)/tests/narrate_bench_closed_loop
+	$(BUILD_DIR)/tests/narrate_bench_dds
+
+# The paper's Tables I and II: 6 tasks x 50 episodes, with and without the OD constraints.
+paper-bench: build
+	$(BUILD_DIR)/components/narrate bench --runs 50 --out bench-results
+	$(BUILD_DIR)/components/narrate bench --runs 50 --objective-only --out bench-results-objective-only
 
 format:
 	git ls-files '*.cpp' '*.hpp' | xargs clang-format -i

@@ -209,6 +209,7 @@ int bench(const std::vector<std::string>& args) {
   std::cout << "narrate bench: " << tasks.size() << " tasks x " << runs << " runs, backend " << llm
             << (objective_only ? " (objective only)" : "") << ", " << jobs << " at a time\n"
             << std::flush;
+  const std::string commit = git_commit();  // what the episodes run, not what HEAD is at the end
   const auto wall0 = std::chrono::steady_clock::now();
   std::vector<Child> running;
   std::size_t next = 0, done = 0;
@@ -318,7 +319,6 @@ int bench(const std::vector<std::string>& args) {
     per_episode.push_back(row);
   }
 
-  const std::string commit = git_commit();
   char date[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
