@@ -168,8 +168,12 @@ TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
   const pid_t language = spawn_node(with("language"), dir + "_language.log");
   const pid_t mpc = spawn_node(with("mpc"), dir + "_mpc.log");
   const pid_t tracker = spawn_node(with("tracker"), dir + "_tracker.log");
-  // Let the episode get going, then the MPC dies without a word.
-  std::this_thread::sleep_for(std::chrono::seconds(4));
+  // Let the episode get going (the simulator prints the second sub-task), then the MPC dies
+  // without a word.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+  while (read_file(dir + "_sim.log").find("step 2/") == std::string::npos &&
+         std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_EQ(waitpid(mpc, nullptr, WNOHANG), 0)
       << "the MPC ended early: " << read_file(dir + "_mpc.log.err");
   kill(mpc, SIGKILL);

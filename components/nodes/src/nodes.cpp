@@ -9,6 +9,7 @@
 #include <cmath>
 #include <csignal>
 #include <iostream>
+#include <set>
 #include <thread>
 
 #include "convert.hpp"
@@ -38,6 +39,7 @@ constexpr const char* kClock = "/clock";
 constexpr const char* kDecision = "/episode/decision";
 constexpr const char* kStatus = "/episode/status";    // the language participant's progress
 constexpr const char* kVerdict = "/episode/verdict";  // the simulator's end of the episode
+constexpr const char* kReady = "/episode/ready";      // a participant's readers and writers matched
 constexpr const char* kTrajectory = "/mpc/trajectory";
 constexpr const char* kCommand = "/tracker/command";
 constexpr const char* kFeedback = "/language/feedback";
@@ -100,6 +102,18 @@ void wait_until(const std::function<bool()>& ready, double timeout_s, const std:
   }
 }
 
+using ReadyWriter = dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
+
+// Tells the simulator that this participant's readers see their writers and its writers their
+// readers. Discovery is not symmetric: a writer may see a reader before that reader sees the
+// writer, and a volatile sample sent in between is lost to it. The simulator starts tick 0 only
+// when every participant said so.
+void announce_ready(ReadyWriter& ready, const std::string& who) {
+  msg::EpisodeStatus r;
+  r.source(who);
+  ready.write(r);
+}
+
 // True once the simulator said the episode is over (drains what the reader queued).
 bool sim_over(StatusReader& statuses) {
   bool over = false;
@@ -147,18 +161,31 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
                                                                        TopicKind::Events);
   CommandReader commands(bus, kCommand, TopicKind::Lockstep);
   StatusReader statuses(bus, kStatus, TopicKind::Events);
+  StatusReader ready(bus, kReady, TopicKind::Events);
   const auto say = [&](const std::string& l) {
     if (options.progress) options.progress(l);
   };
   spdlog::info("sim: task {} seed {}, domain {} partition {}", options.task, options.seed,
                node.domain, node.partition);
   // Everyone must be there before tick 0: volatile samples written earlier would be lost.
-  wait_until(
-      [&] {
-        return states.matched() >= 2 && scenes.matched() >= 1 && commands.writers() >= 1 &&
-               statuses.writers() >= 1;
-      },
-      node.join_timeout_s, "language and tracker participants");
+  try {
+    wait_until(
+        [&] {
+          return states.matched() >= 2 && scenes.matched() >= 1 && commands.writers() >= 1 &&
+                 statuses.writers() >= 1;
+        },
+        node.join_timeout_s, "language and tracker participants");
+    std::set<std::string> seen;
+    wait_until(
+        [&] {
+          while (auto r = ready.poll()) seen.insert(r->source());
+          return seen.count("language") && seen.count("mpc") && seen.count("tracker");
+        },
+        node.join_timeout_s, "ready language, MPC and tracker participants");
+  } catch (const PeerLost& e) {
+    std::cerr << "narrate: the episode did not start: " << e.what() << "\n";
+    return kNodeVanished;
+  }
 
   const double timeout = node.wait_timeout_s;
   const auto keep_going = [] { return !g_stop.load(); };
@@ -309,11 +336,17 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
                                                                          TopicKind::Latched);
   dds::Writer<msg::UserMessage, msg::UserMessagePubSubType> instructions(bus, kInstruction,
                                                                          TopicKind::Latched);
+  ReadyWriter ready(bus, kReady, TopicKind::Events);
   StopWatch go{statuses};
   const double timeout = node.wait_timeout_s;
   try {
-    wait_until([&] { return decisions.matched() >= 2 && trajectories.writers() >= 1; },
-               node.join_timeout_s, "MPC and tracker participants");
+    wait_until(
+        [&] {
+          return decisions.matched() >= 2 && trajectories.writers() >= 1 && states.writers() >= 1 &&
+                 scenes.writers() >= 1 && status.matched() >= 1;
+        },
+        node.join_timeout_s, "simulator, MPC and tracker participants");
+    announce_ready(ready, "language");
     const std::string query = options.query.empty() ? s.scene.query : options.query;
     std::optional<mpc::MpcSolution> last;
     int last_id = 0;
@@ -432,10 +465,12 @@ int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
   StatusReader statuses(bus, kVerdict, TopicKind::Events);
   dds::Writer<msg::Trajectory, msg::TrajectoryPubSubType> trajectories(bus, kTrajectory,
                                                                        TopicKind::Lockstep);
+  ReadyWriter ready(bus, kReady, TopicKind::Events);
   StopWatch go{statuses};
   try {
-    wait_until([&] { return trajectories.matched() >= 2; }, node.join_timeout_s,
-               "tracker and language participants");
+    wait_until([&] { return trajectories.matched() >= 2 && decisions.writers() >= 1; },
+               node.join_timeout_s, "tracker and language participants");
+    announce_ready(ready, "mpc");
     for (;;) {
       const auto m = decisions.wait_for([](const msg::Decision&) { return true; }, {},
                                         "the language participant", node.wait_timeout_s, go);
@@ -475,12 +510,19 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
   StatusReader statuses(bus, kVerdict, TopicKind::Events);
   dds::Writer<msg::JointCommands, msg::JointCommandsPubSubType> commands(bus, kCommand,
                                                                          TopicKind::Lockstep);
+  ReadyWriter ready(bus, kReady, TopicKind::Events);
   StopWatch go{statuses};
   const double timeout = node.wait_timeout_s;
   std::string fault;
   bool finished = false;
   try {
-    wait_until([&] { return commands.matched() >= 1; }, node.join_timeout_s, "simulator");
+    wait_until(
+        [&] {
+          return commands.matched() >= 1 && states.writers() >= 1 && decisions.writers() >= 1 &&
+                 trajectories.writers() >= 1;
+        },
+        node.join_timeout_s, "simulator, language and MPC participants");
+    announce_ready(ready, "tracker");
     for (unsigned long long k = 0;; ++k) {
       const auto st =
           states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
