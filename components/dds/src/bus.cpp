@@ -62,7 +62,7 @@ template <class Qos>
 void watch_liveliness(Qos& q, double lease) {
   q.liveliness().kind = AUTOMATIC_LIVELINESS_QOS;
   q.liveliness().lease_duration = Duration_t(lease);
-  q.liveliness().announcement_period = Duration_t(lease / 3.0);
+  q.liveliness().announcement_period = Duration_t(lease / 4.0);  // a few misses before "lost"
 }
 
 template <class Qos>

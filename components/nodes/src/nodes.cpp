@@ -220,6 +220,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
         for (const auto& e : lang.events()) say(e);
         solve_times.insert(solve_times.end(), lang.solve_times_ms().begin(),
                            lang.solve_times_ms().end());
+        if (!lang.fault().empty() && fault.empty()) fault = lang.fault();
         if (!lang.error().empty()) {
           bad_input = lang.error();
           break;
@@ -354,6 +355,7 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
     long long prev = -1;
     std::size_t solves_sent = 0, plan_sent = 0;
     bool planned = false;
+    std::string mpc_fault;  // the MPC vanished: every decision from then on holds
     for (unsigned long long k = 0;; k += static_cast<unsigned long long>(s.every)) {
       const auto st =
           states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
@@ -387,15 +389,21 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
         instruction.text(query);
         instructions.write(instruction);
       }
-      if (expect) {
-        const auto tr = trajectories.wait_for(
-            at_tick<msg::Trajectory>(static_cast<unsigned long long>(prev)),
-            before_tick<msg::Trajectory>(static_cast<unsigned long long>(prev)),
-            "the MPC participant", timeout, go);
-        if (!tr) break;
-        last = from_msg(*tr);
-      } else {
-        last.reset();
+      last.reset();
+      if (expect && mpc_fault.empty()) {
+        try {
+          const auto tr = trajectories.wait_for(
+              at_tick<msg::Trajectory>(static_cast<unsigned long long>(prev)),
+              before_tick<msg::Trajectory>(static_cast<unsigned long long>(prev)),
+              "the MPC participant", timeout, go);
+          if (!tr) break;
+          last = from_msg(*tr);
+        } catch (const PeerLost& e) {
+          // Without the MPC nothing may move: keep the lockstep going with holding decisions and
+          // say why, so the simulator names the participant that vanished.
+          mpc_fault = e.what();
+          spdlog::error("language: {}; the arms hold", mpc_fault);
+        }
       }
       // Scripted feedback due since the last MPC tick, at the tick it is due (as in one process).
       for (long long j = prev + 1; j <= static_cast<long long>(k); ++j)
@@ -423,7 +431,6 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
       out.mpc_holds(static_cast<uint32_t>(stats.holds));
       for (; solves_sent < stats.solve_times.size(); ++solves_sent)
         out.solve_times_ms().push_back(stats.solve_times[solves_sent] * 1e3);
-      status.write(out);
       if (plan.plan().size() != plan_sent) {
         msg::Plan p;
         p.instruction(query);
@@ -444,7 +451,17 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
         f.scalar_inequalities(static_cast<uint32_t>(compiled.scalar_inequalities()));
         formulations.write(f);
       }
-      auto dm = to_msg(k, t, d, decision.scene());
+      episode::Decision sent = d;
+      if (!mpc_fault.empty()) {
+        sent.formulation.reset();
+        sent.solve = false;
+        sent.finished = true;
+        for (auto& a : sent.arms) a.hold = true, a.reason = mpc_fault, a.gripper.reset();
+        expect = false;
+      }
+      out.fault(mpc_fault);
+      status.write(out);
+      auto dm = to_msg(k, t, sent, decision.scene());
       decisions.write(dm);
     }
   } catch (const PeerLost& e) {

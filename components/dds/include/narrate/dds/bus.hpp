@@ -40,7 +40,7 @@ struct BusOptions {
   std::string partition = "narrate";
   std::string name = "narrate";  ///< participant name (shown by discovery tools)
   /// A writer that stops asserting liveliness for this long is taken as gone.
-  double liveliness_lease_s = 0.3;
+  double liveliness_lease_s = 0.45;  // within the 0.5 s a vanished peer must be noticed in
 };
 
 /// Lost contact with the writers of a topic, or a wait that timed out.

@@ -19,7 +19,7 @@ struct NodeOptions {
   int domain = 0;
   std::string partition = "narrate";
   /// A wait for a peer's sample gives up after this long even when the peer looks alive (a
-  /// hang guard; a vanished peer is noticed through liveliness within ~0.3 s).
+  /// hang guard; a vanished peer is noticed through liveliness within 0.45 s).
   double wait_timeout_s = 600.0;
   /// How long the simulator waits for every participant to join before the first tick.
   double join_timeout_s = 30.0;
