@@ -100,9 +100,11 @@ void register_node_commands(Registry& registry);  // narrate node
 /// The language flags `narrate run` and `narrate node language` share (--plan, --llm, ...).
 struct LanguageFlags {
   std::string plan, llm = "offline", model, base_url, key_env, cassette, record;
+  int attempts = 2;
+  std::vector<std::string> feedback;
   void add(ArgParser& p);
-  /// Loads the plan file into `o`, or makes the backend and points `o.llm` at it (the backend
-  /// must outlive the run).
+  /// Checks --attempts and --feedback into `o`, then loads the plan file into `o`, or makes the
+  /// backend and points `o.llm` at it (the backend must outlive the run).
   std::unique_ptr<language::LlmBackend> apply(runner::RunOptions& o) const;
 };
 void register_launch_commands(Registry& registry);  // launch_commands.cpp

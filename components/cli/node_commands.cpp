@@ -33,8 +33,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   runner::RunOptions o;
   nodes::NodeOptions n;
   LanguageFlags lang;
-  std::vector<std::string> feedback;
-  int seed = 1, attempts = 2, domain = -1;
+  int seed = 1, domain = -1;
   bool as_json = false, objective_only = false, quiet = false, real_time = false;
   double time_limit = 0.0;
   ArgParser p(
@@ -53,10 +52,6 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   p.option("--query", "TEXT", "the instruction (default: the paper's query for the task)",
            &o.query);
   lang.add(p);  // the language participant's; the others ignore them
-  p.option("--attempts", "N", "language: answers per request the parsers may reject (default 2)",
-           &attempts);
-  p.repeated("--feedback", "AT:tp|od:TEXT", "language: a person's message at sim time AT",
-             &feedback);
   p.option("--video", "FILE.mp4", "sim: record the viewer camera", &o.video_path);
   p.option("--time-limit", "S", "sim: sim seconds (default: the task's)", &time_limit);
   p.flag("--objective-only", "mpc: drop the OD constraints (NARRATE† ablation)", &objective_only);
@@ -76,15 +71,12 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
     throw UsageError{"--partition must be a plain name"};
   if (seed < 0) throw UsageError{"--seed must be >= 0"};
   if (time_limit < 0.0) throw UsageError{"--time-limit must be >= 0"};
-  if (attempts < 1 || attempts > 10) throw UsageError{"--attempts must be 1 .. 10"};
   if (!(n.wait_timeout_s > 0.0)) throw UsageError{"--wait-timeout must be > 0"};
   o.seed = static_cast<unsigned>(seed);
   o.time_limit = time_limit;
   o.real_time = real_time;
   o.mpc.objective_only = objective_only;
-  o.design_attempts = attempts;
   runner::task_arms(o.task);  // an unknown task is bad input before anything starts
-  for (const auto& f : feedback) o.feedback.push_back(runner::parse_feedback(f));
 
   if (kind == "sim") {
     if (!quiet) o.progress = [](const std::string& l) { std::cout << l << "\n" << std::flush; };

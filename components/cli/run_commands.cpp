@@ -65,8 +65,7 @@ class TerminalFeedback {
 int run(const std::vector<std::string>& args) {
   runner::RunOptions o;
   LanguageFlags lang;
-  std::vector<std::string> feedback;
-  int seed = 1, attempts = 2;
+  int seed = 1;
   bool as_json = false, objective_only = false, quiet = false, interactive = false;
   double time_limit = 0.0;
   ArgParser p("run",
@@ -81,11 +80,6 @@ int run(const std::vector<std::string>& args) {
   p.option("--query", "TEXT", "the instruction (default: the paper's query for the task)",
            &o.query);
   lang.add(p);
-  p.option("--attempts", "N", "answers per TP/OD request the parsers may reject (default 2)",
-           &attempts);
-  p.repeated("--feedback", "AT:tp|od:TEXT",
-             "a person's message at sim time AT to the Task Planner or the Optimization Designer",
-             &feedback);
   p.flag("--interactive",
          "read feedback from the terminal while the episode runs at real time (\"tp: ...\" or "
          "\"od: ...\")",
@@ -99,12 +93,9 @@ int run(const std::vector<std::string>& args) {
   if (!p.parse(args)) return kExitOk;
   if (seed < 0) throw UsageError{"--seed must be >= 0"};
   if (time_limit < 0.0) throw UsageError{"--time-limit must be >= 0"};
-  if (attempts < 1 || attempts > 10) throw UsageError{"--attempts must be 1 .. 10"};
   o.seed = static_cast<unsigned>(seed);
   o.time_limit = time_limit;
   o.mpc.objective_only = objective_only;
-  o.design_attempts = attempts;
-  for (const auto& f : feedback) o.feedback.push_back(runner::parse_feedback(f));
   if (!quiet) o.progress = [](const std::string& l) { std::cout << l << "\n" << std::flush; };
 
   const std::unique_ptr<language::LlmBackend> backend = lang.apply(o);
@@ -153,9 +144,17 @@ void LanguageFlags::add(ArgParser& p) {
   p.option("--cassette", "FILE", "replay: the recording to answer from", &cassette);
   p.option("--record-llm", "FILE", "record every request and answer (JSON lines) for --llm replay",
            &record);
+  p.option("--attempts", "N", "answers per TP/OD request the parsers may reject (default 2)",
+           &attempts);
+  p.repeated("--feedback", "AT:tp|od:TEXT",
+             "a person's message at sim time AT to the Task Planner or the Optimization Designer",
+             &feedback);
 }
 
 std::unique_ptr<language::LlmBackend> LanguageFlags::apply(runner::RunOptions& o) const {
+  if (attempts < 1 || attempts > 10) throw UsageError{"--attempts must be 1 .. 10"};
+  o.design_attempts = attempts;
+  for (const auto& f : feedback) o.feedback.push_back(runner::parse_feedback(f));
   if (!plan.empty()) {
     o.plan = episode::parse_plan_file(read_text_file(plan), runner::task_arms(o.task), plan);
     return nullptr;

@@ -219,7 +219,9 @@ msg::Formulation to_msg(double t, const episode::FormulationChange& f,
   m.equality_constraints(f.answer.equality_constraints);
   m.inequality_constraints(f.answer.inequality_constraints);
   m.arms(arms);
-  m.valid(true);  // the executive sends only answers that compiled (scalar counts: the caller's)
+  m.scalar_equalities(static_cast<uint32_t>(f.scalar_equalities));
+  m.scalar_inequalities(static_cast<uint32_t>(f.scalar_inequalities));
+  m.valid(true);  // the executive sends only answers that compiled
   return m;
 }
 

@@ -442,13 +442,6 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
       if (d.formulation) {
         // For observers and late joiners (narrate topic echo, a recorder): the current one.
         auto f = to_msg(t, *d.formulation, s.names);
-        SceneState at = decision.scene();
-        for (std::size_t i = 0; i < at.arms.size() && i < d.formulation->x0.size(); ++i)
-          at.arms[i].x0 = d.formulation->x0[i];
-        const auto compiled =
-            dialect::compile(d.formulation->answer, dialect::Environment::from_scene(at));
-        f.scalar_equalities(static_cast<uint32_t>(compiled.scalar_equalities()));
-        f.scalar_inequalities(static_cast<uint32_t>(compiled.scalar_inequalities()));
         formulations.write(f);
       }
       episode::Decision sent = d;

@@ -132,12 +132,15 @@ bool Executive::formulate(double t, const SceneState& scene, const dialect::OdAn
   for (std::size_t i = 0; i < s.arms.size() && i < x0_.size(); ++i) s.arms[i].x0 = x0_[i];
   try {
     // Compiled here only to check it: the MPC compiles the same answer against the same scene.
-    (void)dialect::compile(answer, dialect::Environment::from_scene(s));
+    const dialect::Formulation compiled =
+        dialect::compile(answer, dialect::Environment::from_scene(s));
     FormulationChange change;
     change.id = ++formulation_id_;
     change.task = steps_[step_].task.text;
     change.answer = answer;
     change.x0 = x0_;
+    change.scalar_equalities = compiled.scalar_equalities();
+    change.scalar_inequalities = compiled.scalar_inequalities();
     d.formulation = std::move(change);
     steps_[step_].od = answer;
     motion_ = true;

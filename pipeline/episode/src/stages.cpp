@@ -145,8 +145,6 @@ void TrackingStage::apply(double t, const Decision& d, const SceneState& scene,
   }
 }
 
-std::size_t TrackingStage::arms() const { return arms_.size(); }
-
 void TrackingStage::hold_all(const std::string& reason) {
   moving_ = false;
   for (auto& a : arms_) a.controller.hold(reason);

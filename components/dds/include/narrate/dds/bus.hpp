@@ -171,11 +171,7 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
       reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0.02));
     }
   }
-  /// True once a writer matched and then vanished (liveliness lost or unmatched).
-  bool lost() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return lost_;
-  }
+  /// Writers matched so far.
   int writers() const {
     std::lock_guard<std::mutex> lock(mutex_);
     return writers_;

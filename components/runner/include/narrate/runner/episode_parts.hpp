@@ -50,7 +50,6 @@ class SimulatedEpisode {
   void step();
   /// The plan is done (or failed): the episode ends after the settle time.
   void mark_finished();
-  bool finished_marked() const { return finished_at_ >= 0.0; }
   /// True when the episode is over: time limit, or settled after the plan.
   bool over() const;
   /// The verdict and the simulator's figures; the caller adds the plan's and the loop's.

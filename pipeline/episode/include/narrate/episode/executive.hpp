@@ -89,6 +89,7 @@ struct FormulationChange {
   std::string task;          ///< the sub-task it formulates
   dialect::OdAnswer answer;  ///< checked: it compiles against the scene of this tick
   std::vector<Vec3> x0;      ///< per arm: where it was when the formulation was applied
+  std::size_t scalar_equalities = 0, scalar_inequalities = 0;  ///< rows after splitting vectors
 };
 
 /// One arm's part of a decision.

@@ -80,7 +80,6 @@ class DecisionStage {
                          int solved_with);
   /// The scene of the last MPC tick (arms as observed, objects).
   const SceneState& scene() const { return scene_; }
-  const Decision& decision() const { return decision_; }
   Executive& executive() { return executive_; }
   const Executive& executive() const { return executive_; }
 
@@ -125,7 +124,6 @@ class TrackingStage {
   void hold_all(const std::string& reason);
   /// Tracking figures over the motion steps so far (mpc left empty).
   const Statistics& statistics() const { return stats_; }
-  std::size_t arms() const;
 
  private:
   struct Arm;
