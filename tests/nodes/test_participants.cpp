@@ -183,7 +183,11 @@ TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
   const json v = last_line(read_file(dir + "_sim.log"));
   EXPECT_FALSE(v["success"]);
   EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("MPC participant vanished"));
-  EXPECT_THAT(read_file(dir + "_tracker.log.err"), HasSubstr("holding the arms"));
+  // Whoever noticed first holds the arms: the tracker (waiting for a plan) or the language
+  // participant (waiting for a solve; it then sends holding decisions).
+  const std::string held =
+      read_file(dir + "_tracker.log.err") + read_file(dir + "_language.log.err");
+  EXPECT_THAT(held, ::testing::AnyOf(HasSubstr("holding the arms"), HasSubstr("the arms hold")));
   for (pid_t p : {language, tracker}) EXPECT_GE(wait_exit(p, 30.0), 0);
 }
 
