@@ -103,6 +103,10 @@ target_compile_definitions(test_launch_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:na
                                                    NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_launch_cli narrate)
 
+# The DDS layer: ask-again on best-effort streams, Subscription handlers, writers leaving.
+narrate_test(test_bus dds/test_bus.cpp)
+target_link_libraries(test_bus PRIVATE narrate_dds)
+
 # DDS participants: multi-process = in-process to 1e-9, partitions keep runs apart, a vanished
 # participant is noticed and named.
 narrate_test(test_participants nodes/test_participants.cpp)

@@ -1,13 +1,16 @@
 // Participant figures: the round trip of a state -> command exchange between two DDS
 // participants in two processes on this host (the lockstep tracker loop's cost per tick), and
 // the real-time factor of the multi-process Stack demo against the in-process run, same seed.
-//   narrate_bench_dds [--round-trips N] [--seed S]
+// The machine is shared, so the two compositions alternate `--repeats` times and the medians are
+// compared.
+//   narrate_bench_dds [--round-trips N] [--seed S] [--repeats R]
 
 #include <narrate_msgs/EpisodePubSubTypes.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -31,25 +34,25 @@ narrate::dds::BusOptions bus(const std::string& name, const std::string& partiti
   return b;
 }
 
-// The tracker's side: answers every state with a command of the same tick.
+// The tracker's side, as the tracker participant answers: in the middleware's thread, every
+// state with a command of the same tick (and a repeated state with the same command again).
 int echo(const std::string& partition, long n) {
   narrate::dds::Bus b(bus("bench_echo", partition));
-  narrate::dds::Reader<States, msg::RobotStatesPubSubType> in(b, "/robot/state",
-                                                              narrate::dds::TopicKind::Lockstep);
-  narrate::dds::Writer<Commands, msg::JointCommandsPubSubType> out(
-      b, "/tracker/command", narrate::dds::TopicKind::Lockstep);
+  narrate::dds::Writer<Commands, msg::JointCommandsPubSubType> out(b, "/tracker/command",
+                                                                   narrate::dds::TopicKind::Stream);
   Commands c;
   c.arm_count(1);
   c.joint_count()[0] = 7;
   c.torques()[0].fill(0.1);
-  for (long k = 0; k < n; ++k) {
-    const auto s =
-        in.wait_for([k](const States& m) { return m.tick() == static_cast<unsigned long long>(k); },
-                    {}, "bench", 30.0);
-    c.tick(s->tick());
-    out.write(c);
-  }
-  out.flush(2.0);
+  std::atomic<long> answered{0};
+  narrate::dds::Subscription<States, msg::RobotStatesPubSubType> in(
+      b, "/robot/state", narrate::dds::TopicKind::Stream, [&](const States& s) {
+        c.tick(s.tick());
+        out.write(c);
+        if (static_cast<long>(s.tick()) + 1 > answered) answered = static_cast<long>(s.tick()) + 1;
+      });
+  while (answered < n) usleep(1000);
+  usleep(100000);  // the last answer's way back
   return 0;
 }
 
@@ -76,10 +79,11 @@ double rtf_of(const std::string& out) {
 
 int main(int argc, char** argv) {
   long n = 5000;
-  int seed = 1;
+  int seed = 1, repeats = 3;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--round-trips")) n = std::atol(argv[i + 1]);
     if (!std::strcmp(argv[i], "--seed")) seed = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--repeats")) repeats = std::max(1, std::atoi(argv[i + 1]));
   }
   const std::string partition = "bench-" + std::to_string(getpid());
   const long warm = 200;
@@ -89,9 +93,9 @@ int main(int argc, char** argv) {
   {
     narrate::dds::Bus b(bus("bench_sim", partition));
     narrate::dds::Writer<States, msg::RobotStatesPubSubType> out(b, "/robot/state",
-                                                                 narrate::dds::TopicKind::Lockstep);
+                                                                 narrate::dds::TopicKind::Stream);
     narrate::dds::Reader<Commands, msg::JointCommandsPubSubType> in(
-        b, "/tracker/command", narrate::dds::TopicKind::Lockstep);
+        b, "/tracker/command", narrate::dds::TopicKind::Stream);
     while (out.matched() < 1 || in.writers() < 1) usleep(1000);
     States s;
     s.arm_count(1);
@@ -101,8 +105,19 @@ int main(int argc, char** argv) {
       s.tick(static_cast<unsigned long long>(k));
       const auto t0 = std::chrono::steady_clock::now();
       out.write(s);
-      in.wait_for([k](const Commands& m) { return m.tick() == static_cast<unsigned long long>(k); },
-                  {}, "bench", 30.0);
+      // Discovery is not symmetric: the first states may go out before the echo's reader sees
+      // this writer; such a tick is sent again (only ever before the measured ones).
+      for (int attempt = 0;; ++attempt) {
+        try {
+          in.wait_for(
+              [k](const Commands& m) { return m.tick() == static_cast<unsigned long long>(k); }, {},
+              "bench", 1.0);
+          break;
+        } catch (const narrate::dds::PeerLost&) {
+          if (k >= warm || attempt >= 30) throw;
+          out.write(s);
+        }
+      }
       const auto t1 = std::chrono::steady_clock::now();
       if (k >= warm) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
@@ -116,13 +131,21 @@ int main(int argc, char** argv) {
 
   const std::string bin = NARRATE_BIN,
                     launch = std::string(NARRATE_SOURCE_DIR) + "/components/launch/stack.yaml";
-  const double single =
-      rtf_of(run(bin + " run --task stack --seed " + std::to_string(seed) + " --json --quiet"));
-  const double multi = rtf_of(run(bin + " launch " + launch + " --seed " + std::to_string(seed) +
-                                  " --json --partition " + partition + "-demo 2>/dev/null"));
+  std::vector<double> single, multi;
+  for (int r = 0; r < repeats; ++r) {
+    single.push_back(
+        rtf_of(run(bin + " run --task stack --seed " + std::to_string(seed) + " --json --quiet")));
+    multi.push_back(rtf_of(run(bin + " launch " + launch + " --seed " + std::to_string(seed) +
+                               " --json --partition " + partition + "-demo 2>/dev/null")));
+  }
+  const auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  const double in = median(single), out = median(multi);
   std::printf(
-      "Stack seed %d real-time factor: in-process %.2fx, multi-process %.2fx, ratio %.2f (target "
-      ">= 0.5)\n",
-      seed, single, multi, multi / single);
+      "Stack seed %d real-time factor, median of %d alternating runs: in-process %.2fx, "
+      "multi-process %.2fx, ratio %.2f (target >= 0.5)\n",
+      seed, repeats, in, out, out / in);
   return 0;
 }

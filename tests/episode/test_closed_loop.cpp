@@ -10,9 +10,11 @@
 #include <cmath>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "narrate/core/error.hpp"
 #include "narrate/episode/step.hpp"
+#include "narrate/runner/episode_parts.hpp"
 #include "narrate/runner/in_process.hpp"
 #include "narrate/sim/world.hpp"
 #include "narrate/tracker/trajectory_tracker.hpp"
@@ -206,6 +208,19 @@ runner::RunOptions plan_run(const std::string& task, const std::string& plan, un
   o.seed = seed;
   o.plan = episode::parse_plan_file(read_file(plan_path(plan)), runner::task_arms(task), plan);
   return o;
+}
+
+TEST(SimulatedEpisode, TheWallClockStartsAtTickZeroNotWhileSettingUp) {
+  // The real-time factor and --real-time pacing count from tick 0: a simulator participant
+  // that waited for its DDS peers must neither report that wait nor rush to catch up after it.
+  runner::RunOptions o;
+  o.task = "stack";
+  runner::SimulatedEpisode sim(o);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the peers being discovered
+  sim.start_clock();
+  sim.hold_arms();
+  for (int i = 0; i < 100; ++i) sim.step();  // 0.1 s of sim time, a few ms of wall time
+  EXPECT_GT(sim.result(false, false).real_time_factor, 1.0);  // 0.1 / 0.3 with the wait counted
 }
 
 TEST(ClosedLoop, GraspsLiftsAndPlacesACube) {

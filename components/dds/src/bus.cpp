@@ -68,6 +68,13 @@ void watch_liveliness(Qos& q, double lease) {
 template <class Qos>
 void configure(Qos& q, TopicKind kind, double lease) {
   switch (kind) {
+    case TopicKind::Stream:
+      q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
+      q.durability().kind = VOLATILE_DURABILITY_QOS;
+      q.history().kind = KEEP_LAST_HISTORY_QOS;
+      q.history().depth = 64;
+      watch_liveliness(q, lease);
+      break;
     case TopicKind::Lockstep:
       q.reliability().kind = RELIABLE_RELIABILITY_QOS;
       q.durability().kind = VOLATILE_DURABILITY_QOS;
@@ -102,7 +109,7 @@ void configure(Qos& q, TopicKind kind, double lease) {
 DataWriterQos Bus::writer_qos(TopicKind kind) const {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;
   configure(q, kind, options_.liveliness_lease_s);
-  if (kind != TopicKind::Sampled) {
+  if (kind != TopicKind::Sampled && kind != TopicKind::Stream) {
     // Lockstep: a lost sample is repaired at once, not after the default 3 s heartbeat.
     q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0.02);
     q.reliable_writer_qos().times.nackResponseDelay = Duration_t(0.0);

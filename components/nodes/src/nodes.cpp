@@ -7,8 +7,10 @@
 
 #include <atomic>
 #include <cmath>
+#include <condition_variable>
 #include <csignal>
 #include <iostream>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -33,7 +35,8 @@ using StatusReader = dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubTyp
 using FeedbackReader = dds::Reader<msg::UserMessage, msg::UserMessagePubSubType>;
 
 // Topic names (DESIGN §3, ROS 2 habits).
-constexpr const char* kStates = "/robot/state";
+constexpr const char* kStates = "/robot/state";              // every tick, for the tracker
+constexpr const char* kStatesMpc = "/robot/state/mpc_tick";  // MPC ticks, for the planning side
 constexpr const char* kScene = "/scene/ground_truth";
 constexpr const char* kClock = "/clock";
 constexpr const char* kDecision = "/episode/decision";
@@ -152,14 +155,15 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   runner::SimulatedEpisode sim(options);
   const Setup s = setup_of(options);
   dds::Bus bus(bus_options(node, "sim"));
-  dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states(bus, kStates,
-                                                                   TopicKind::Lockstep);
+  dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states(bus, kStates, TopicKind::Stream);
+  dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states_mpc(bus, kStatesMpc,
+                                                                       TopicKind::Lockstep);
   dds::Writer<msg::SceneSample, msg::SceneSamplePubSubType> scenes(bus, kScene,
                                                                    TopicKind::Lockstep);
   dds::Writer<msg::Clock, msg::ClockPubSubType> clock(bus, kClock, TopicKind::Sampled);
   dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> status(bus, kVerdict,
                                                                        TopicKind::Events);
-  CommandReader commands(bus, kCommand, TopicKind::Lockstep);
+  CommandReader commands(bus, kCommand, TopicKind::Stream);
   StatusReader statuses(bus, kStatus, TopicKind::Events);
   StatusReader ready(bus, kReady, TopicKind::Events);
   const auto say = [&](const std::string& l) {
@@ -171,8 +175,8 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   try {
     wait_until(
         [&] {
-          return states.matched() >= 2 && scenes.matched() >= 1 && commands.writers() >= 1 &&
-                 statuses.writers() >= 1;
+          return states.matched() >= 1 && states_mpc.matched() >= 1 && scenes.matched() >= 1 &&
+                 commands.writers() >= 1 && statuses.writers() >= 1;
         },
         node.join_timeout_s, "language and tracker participants");
     std::set<std::string> seen;
@@ -187,6 +191,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     return kNodeVanished;
   }
 
+  sim.start_clock();  // tick 0 (joining the domain took a while; it is not the episode's time)
   const double timeout = node.wait_timeout_s;
   const auto keep_going = [] { return !g_stop.load(); };
   msg::EpisodeStatus lang;  // the language participant's last report
@@ -209,6 +214,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     }
     auto st = to_msg(k, t, s.names, sim.inputs());
     states.write(st);
+    if (mpc_tick) states_mpc.write(st);
     if (mpc_tick && language_alive) {
       try {
         const auto got = statuses.wait_for(
@@ -232,9 +238,11 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     }
     if (tracker_alive) {
       try {
-        const auto cmd =
-            commands.wait_for(at_tick<msg::JointCommands>(k), before_tick<msg::JointCommands>(k),
-                              "the tracker participant", timeout, keep_going);
+        // A best-effort stream: when the command is late the state is sent again (the tracker
+        // answers a repeated state with the command it already computed).
+        const auto cmd = commands.wait_for(
+            at_tick<msg::JointCommands>(k), before_tick<msg::JointCommands>(k),
+            "the tracker participant", timeout, keep_going, [&] { states.write(st); });
         if (!cmd) break;
         last_cmd = *cmd;
         sim.apply(from_msg(*cmd, s.dofs));
@@ -323,7 +331,7 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
   runner::EpisodePlan plan(o, s.names);
 
   dds::Bus bus(bus_options(node, "language"));
-  StatesReader states(bus, kStates, TopicKind::Lockstep);
+  StatesReader states(bus, kStatesMpc, TopicKind::Lockstep);
   ScenesReader scenes(bus, kScene, TopicKind::Lockstep);
   TrajectoryReader trajectories(bus, kTrajectory, TopicKind::Lockstep);
   StatusReader statuses(bus, kVerdict, TopicKind::Events);
@@ -512,19 +520,59 @@ int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
 int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node) {
   install_stop_handlers();
   const Setup s = setup_of(options);
+  const auto every = static_cast<unsigned long long>(s.every);
   episode::TrackingStage tracking(s.arms);
   dds::Bus bus(bus_options(node, "tracker"));
-  StatesReader states(bus, kStates, TopicKind::Lockstep);
   DecisionReader decisions(bus, kDecision, TopicKind::Lockstep);
   TrajectoryReader trajectories(bus, kTrajectory, TopicKind::Lockstep);
   StatusReader statuses(bus, kVerdict, TopicKind::Events);
   dds::Writer<msg::JointCommands, msg::JointCommandsPubSubType> commands(bus, kCommand,
-                                                                         TopicKind::Lockstep);
+                                                                         TopicKind::Stream);
   ReadyWriter ready(bus, kReady, TopicKind::Events);
+
+  // Every tick's state is answered in the middleware's thread as it arrives (one wake-up less
+  // per tick); an MPC tick's state goes to this thread, which waits for the decision and the
+  // plan first. The mutex keeps the two apart.
+  std::mutex mutex;
+  std::condition_variable wake;
+  unsigned long long k = 0;                   // the tick to answer next
+  std::optional<msg::RobotStates> mpc_state;  // an MPC tick's state, waiting for this thread
+  msg::JointCommands out;                     // the last answer
+  bool answered = false, finished = false;
+  std::string fault, error;
+  const auto answer = [&](const msg::RobotStates& st) {  // with the mutex held
+    out = to_msg(k, s.names, tracking.update(st.t(), from_msg(st, s.names, s.dofs)));
+    out.finished(finished);
+    const auto& stats = tracking.statistics();
+    out.tracking_sq(stats.tracking_sq);
+    out.tracking_samples(static_cast<uint32_t>(stats.tracking_samples));
+    out.tracking_max(stats.tracking_max);
+    set_fault(out, fault);
+    commands.write(out);
+    answered = true;
+    ++k;
+  };
+  dds::Subscription<msg::RobotStates, msg::RobotStatesPubSubType> states(
+      bus, kStates, TopicKind::Stream, [&](const msg::RobotStates& st) {
+        std::lock_guard<std::mutex> lock(mutex);
+        try {
+          if (answered && st.tick() + 1 == k) {
+            commands.write(out);  // the simulator asks again: its command was lost
+          } else if (st.tick() == k && !mpc_state && error.empty()) {
+            if (k % every == 0 && fault.empty()) {
+              mpc_state = st;
+              wake.notify_one();
+            } else {
+              answer(st);
+            }
+          }
+        } catch (const std::exception& e) {  // a state that does not fit the arms, a DDS error
+          error = e.what();
+          wake.notify_one();
+        }
+      });
   StopWatch go{statuses};
   const double timeout = node.wait_timeout_s;
-  std::string fault;
-  bool finished = false;
   try {
     wait_until(
         [&] {
@@ -533,44 +581,58 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
         },
         node.join_timeout_s, "simulator, language and MPC participants");
     announce_ready(ready, "tracker");
-    for (unsigned long long k = 0;; ++k) {
-      const auto st =
-          states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
-                          "the simulator", timeout, go);
-      if (!st) break;
-      const double t = st->t();
-      const auto inputs = from_msg(*st, s.names, s.dofs);
-      if (k % static_cast<unsigned long long>(s.every) == 0 && fault.empty()) {
-        try {
-          const auto dm =
-              decisions.wait_for(at_tick<msg::Decision>(k), before_tick<msg::Decision>(k),
-                                 "the language participant", timeout, go);
-          if (!dm) break;
-          const episode::Decision d = decision_from_msg(*dm);
-          std::optional<mpc::MpcSolution> sol;
-          if (d.solve) {
-            const auto tm =
-                trajectories.wait_for(at_tick<msg::Trajectory>(k), before_tick<msg::Trajectory>(k),
-                                      "the MPC participant", timeout, go);
-            if (!tm) break;
-            sol = from_msg(*tm);
-          }
-          tracking.apply(t, d, scene_from_msg(*dm), sol ? &*sol : nullptr, s.mpc.dt);
-          finished = d.finished;
-        } catch (const PeerLost& e) {
-          fault = e.what();
-          tracking.hold_all(fault);
-          spdlog::error("tracker: {}; holding the arms", fault);
-        }
+    auto progress_at = std::chrono::steady_clock::now();
+    unsigned long long progress_k = 0;
+    for (;;) {
+      std::unique_lock<std::mutex> lock(mutex);
+      if (!wake.wait_for(lock, std::chrono::milliseconds(20),
+                         [&] { return mpc_state || !error.empty(); })) {
+        if (k != progress_k) progress_k = k, progress_at = std::chrono::steady_clock::now();
+        lock.unlock();
+        if (!go()) break;
+        if (const std::string why = states.lost(); !why.empty())
+          throw PeerLost("the simulator vanished (" + std::string(kStates) + ": " + why + ")");
+        if (std::chrono::steady_clock::now() - progress_at > std::chrono::duration<double>(timeout))
+          throw PeerLost("the simulator sent nothing on " + std::string(kStates) + " for " +
+                         std::to_string(timeout) + " s");
+        continue;
       }
-      auto out = to_msg(k, s.names, tracking.update(t, inputs));
-      out.finished(finished);
-      const auto& stats = tracking.statistics();
-      out.tracking_sq(stats.tracking_sq);
-      out.tracking_samples(static_cast<uint32_t>(stats.tracking_samples));
-      out.tracking_max(stats.tracking_max);
-      set_fault(out, fault);
-      commands.write(out);
+      if (!error.empty()) throw InputError(error);
+      const msg::RobotStates st = *mpc_state;
+      const unsigned long long tick = k;
+      lock.unlock();
+      std::optional<episode::Decision> d;
+      std::optional<SceneState> scene;
+      std::optional<mpc::MpcSolution> sol;
+      std::string lost;
+      try {
+        const auto dm =
+            decisions.wait_for(at_tick<msg::Decision>(tick), before_tick<msg::Decision>(tick),
+                               "the language participant", timeout, go);
+        if (!dm) break;
+        d = decision_from_msg(*dm);
+        scene = scene_from_msg(*dm);
+        if (d->solve) {
+          const auto tm = trajectories.wait_for(at_tick<msg::Trajectory>(tick),
+                                                before_tick<msg::Trajectory>(tick),
+                                                "the MPC participant", timeout, go);
+          if (!tm) break;
+          sol = from_msg(*tm);
+        }
+      } catch (const PeerLost& e) {
+        lost = e.what();
+      }
+      lock.lock();
+      if (lost.empty()) {
+        tracking.apply(st.t(), *d, *scene, sol ? &*sol : nullptr, s.mpc.dt);
+        finished = d->finished;
+      } else {
+        fault = lost;
+        tracking.hold_all(fault);
+        spdlog::error("tracker: {}; holding the arms", fault);
+      }
+      mpc_state.reset();
+      answer(st);
     }
   } catch (const PeerLost& e) {
     spdlog::error("tracker: {}", e.what());

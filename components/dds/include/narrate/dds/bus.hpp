@@ -28,6 +28,11 @@ namespace narrate::dds {
 
 /// How a topic's samples travel (DESIGN §3: state streams vs. plans and formulations).
 enum class TopicKind {
+  /// best effort, volatile, keep last 64, liveliness watched: the 1 kHz state and command
+  /// streams. Reliability's acknowledgements cost as much as the sample itself on every tick, so
+  /// the waiting side asks again instead (Reader::wait_for's `ask_again`) in the rare case a
+  /// tick's sample does not come.
+  Stream,
   Lockstep,  ///< reliable, volatile, keep last 64, liveliness watched: a tick's data must arrive
   Latched,   ///< reliable, transient local, keep last 1: a late joiner gets the current value
   Events,    ///< reliable, transient local, keep last 64, liveliness watched (progress, verdict)
@@ -110,19 +115,97 @@ class Writer {
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 
+/// Watches the writers of one reader: how many are matched, and whether they vanished.
+class PeerWatch : public eprosima::fastdds::dds::DataReaderListener {
+ public:
+  /// Writers matched so far.
+  int writers() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return writers_;
+  }
+  /// Empty while the writers are there; otherwise why they are taken as gone.
+  std::string lost() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return lost_ ? lost_reason_ : std::string();
+  }
+
+ protected:
+  static eprosima::fastdds::dds::StatusMask watched() {
+    using eprosima::fastdds::dds::StatusMask;
+    return StatusMask::subscription_matched() << StatusMask::liveliness_changed();
+  }
+
+ private:
+  void on_subscription_matched(
+      eprosima::fastdds::dds::DataReader*,
+      const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    writers_ = s.current_count;
+    if (s.current_count_change < 0 && s.current_count == 0)
+      lost_ = true, lost_reason_ = "left the domain";
+  }
+  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
+                             const eprosima::fastdds::dds::LivelinessChangedStatus& s) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (s.not_alive_count_change > 0) lost_ = true, lost_reason_ = "liveliness lost";
+  }
+
+  mutable std::mutex mutex_;
+  int writers_ = 0;
+  bool lost_ = false;
+  std::string lost_reason_;
+};
+
+/// A typed reader whose samples are handed to a handler as they arrive, in the middleware's
+/// thread (in the writer's when both are in one process): no wake-up of a second thread on the
+/// way (the tracker's answer to every physics tick is one such hop). The handler must not block,
+/// and must not throw.
+template <class T, class PubSub>
+class Subscription : public PeerWatch {
+ public:
+  Subscription(Bus& bus, const std::string& topic, TopicKind kind,
+               std::function<void(const T&)> on_sample)
+      : bus_(bus), on_sample_(std::move(on_sample)) {
+    auto& t =
+        bus.topic(topic, eprosima::fastdds::dds::TypeSupport(std::make_unique<PubSub>().release()));
+    reader_ = bus.subscriber().create_datareader(
+        &t, bus.reader_qos(kind), this,
+        watched() << eprosima::fastdds::dds::StatusMask::data_available());
+    if (!reader_) throw std::runtime_error("DDS: cannot create a reader for " + topic);
+  }
+  ~Subscription() override {
+    if (reader_) {
+      reader_->set_listener(nullptr);
+      bus_.subscriber().delete_datareader(reader_);
+    }
+  }
+  Subscription(const Subscription&) = delete;
+  Subscription& operator=(const Subscription&) = delete;
+
+ private:
+  void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
+    eprosima::fastdds::dds::SampleInfo info;
+    while (r->take_next_sample(&sample_, &info) ==
+           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+      if (info.valid_data) on_sample_(sample_);
+  }
+
+  Bus& bus_;
+  std::function<void(const T&)> on_sample_;
+  T sample_;  // only the middleware's thread touches it
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+};
+
 /// A typed reader; waits notice writers that vanish. Samples are taken in the waiting thread
 /// (no hand-over from the middleware's thread: one wake-up less per lockstep hop); only the
 /// matched and liveliness statuses come through the listener.
 template <class T, class PubSub>
-class Reader : private eprosima::fastdds::dds::DataReaderListener {
+class Reader : public PeerWatch {
  public:
   Reader(Bus& bus, const std::string& topic, TopicKind kind) : bus_(bus), name_(topic) {
     auto& t =
         bus.topic(topic, eprosima::fastdds::dds::TypeSupport(std::make_unique<PubSub>().release()));
-    using eprosima::fastdds::dds::StatusMask;
-    reader_ = bus.subscriber().create_datareader(&t, bus.reader_qos(kind), this,
-                                                 StatusMask::subscription_matched()
-                                                     << StatusMask::liveliness_changed());
+    reader_ = bus.subscriber().create_datareader(&t, bus.reader_qos(kind), this, watched());
     if (!reader_) throw std::runtime_error("DDS: cannot create a reader for " + topic);
   }
   ~Reader() override {
@@ -144,12 +227,18 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
   }
   /// Waits for the first sample that `accept` takes (older ones that `stale` says are past are
   /// dropped). Throws PeerLost when the writers vanish (`who` names them) or after `timeout_s`
-  /// without it; `keep_going` is asked between slices (false: stop waiting, nullopt).
+  /// without it; `keep_going` is asked between slices (false: stop waiting, nullopt). On a
+  /// best-effort stream `ask_again` is called after each `ask_after_s` without the sample (it
+  /// sends the request again: a lost sample costs a delay, never the episode).
   std::optional<T> wait_for(const std::function<bool(const T&)>& accept,
                             const std::function<bool(const T&)>& stale, const std::string& who,
-                            double timeout_s, const std::function<bool()>& keep_going = {}) {
-    const auto deadline =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+                            double timeout_s, const std::function<bool()>& keep_going = {},
+                            const std::function<void()>& ask_again = {}, double ask_after_s = 0.1) {
+    using Clock = std::chrono::steady_clock;
+    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
+    const auto ask_every =
+        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ask_after_s));
+    auto next_ask = Clock::now() + ask_every;
     for (;;) {
       drain();
       while (!queue_.empty() && stale && stale(queue_.front()) && !accept(queue_.front()))
@@ -160,21 +249,18 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
           queue_.erase(it);
           return v;
         }
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        if (lost_) throw PeerLost(who + " vanished (" + name_ + ": " + lost_reason_ + ")");
-      }
+      if (const std::string why = lost(); !why.empty())
+        throw PeerLost(who + " vanished (" + name_ + ": " + why + ")");
       if (std::chrono::steady_clock::now() >= deadline)
         throw PeerLost(who + " sent nothing on " + name_ + " for " + std::to_string(timeout_s) +
                        " s");
       if (keep_going && !keep_going()) return std::nullopt;
-      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0.02));
+      if (ask_again && Clock::now() >= next_ask) {
+        ask_again();
+        next_ask = Clock::now() + ask_every;
+      }
+      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(ask_again ? 0.01 : 0.02));
     }
-  }
-  /// Writers matched so far.
-  int writers() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return writers_;
   }
 
  private:
@@ -185,28 +271,10 @@ class Reader : private eprosima::fastdds::dds::DataReaderListener {
            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
       if (info.valid_data) queue_.push_back(sample);
   }
-  void on_subscription_matched(
-      eprosima::fastdds::dds::DataReader*,
-      const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    writers_ = s.current_count;
-    if (s.current_count_change < 0 && s.current_count == 0)
-      lost_ = true, lost_reason_ = "left the domain";
-  }
-  void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
-                             const eprosima::fastdds::dds::LivelinessChangedStatus& s) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (s.not_alive_count_change > 0) lost_ = true, lost_reason_ = "liveliness lost";
-  }
-
   Bus& bus_;
   std::string name_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
   std::deque<T> queue_;  // only the owning thread touches it
-  mutable std::mutex mutex_;
-  int writers_ = 0;
-  bool lost_ = false;
-  std::string lost_reason_;
 };
 
 }  // namespace narrate::dds

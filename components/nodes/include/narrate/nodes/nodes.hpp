@@ -3,10 +3,12 @@
 // with its own DomainParticipant, in lockstep on the simulator's ticks (DESIGN §3), on the
 // same libraries and in the same order as the in-process run, so both give the same motion.
 //
-// Per physics tick k the simulator publishes /robot/state (and at MPC ticks /scene/ground_truth
-// and /clock); at MPC ticks the language participant decides (/episode/status, then
-// /episode/decision), the MPC participant plans (/mpc/trajectory); the tracker participant
-// answers every tick with /tracker/command, and only then does the simulator step.
+// Per physics tick k the simulator publishes /robot/state (and at MPC ticks /robot/state/mpc_tick,
+// /scene/ground_truth and /clock); at MPC ticks the language participant decides
+// (/episode/status, then /episode/decision), the MPC participant plans (/mpc/trajectory); the
+// tracker participant answers every tick with /tracker/command, and only then does the
+// simulator step. The two 1 kHz streams are best effort: a late command makes the simulator send
+// the state again, and the tracker answers a repeated state with the command it already computed.
 
 #include <string>
 

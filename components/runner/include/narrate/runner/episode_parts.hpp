@@ -44,6 +44,9 @@ class SimulatedEpisode {
   std::vector<ObjectState> objects() const;
   /// Torques and gripper commands for the next step.
   void apply(const std::vector<episode::ArmOutput>& out);
+  /// Starts the episode's wall clock (real-time factor, `--real-time` pacing) now: just before
+  /// tick 0, so setting up — building the world, waiting for DDS peers — is not counted.
+  void start_clock() { wall0_ = std::chrono::steady_clock::now(); }
   /// Holds every arm in the simulator (no controller runs).
   void hold_arms();
   /// One physics step; the judge, the path length, the video and the pacing follow it.
