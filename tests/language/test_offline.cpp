@@ -217,5 +217,43 @@ TEST_F(Offline, TwoArmSubTasksNameEachRobot) {
   EXPECT_THROW(od.design("lift the pan", f), LlmError);
 }
 
+TEST_F(Offline, TheSteakIsTakenWithTheWristFacingForward) {
+  // The steak leaves the fingers 2.5 mm a side: the wrist must turn to it, and to the one of its
+  // two yaws that the Panda's last joint reaches (after the pan the nearer one lay past the
+  // limit and the fingers landed on the steak).
+  SceneState two;
+  for (const char* n : {"left", "right"}) {
+    ArmState a;
+    a.name = n;
+    a.position = {0.1, n[0] == 'l' ? 0.3 : -0.3, 0.15};
+    a.x0 = a.position;
+    a.psi = 2.7;  // turned far round by the pan's handle
+    two.arms.push_back(a);
+  }
+  ObjectState steak;
+  steak.name = "steak";
+  steak.position = {0.06, -0.36, 0.011};
+  steak.size = 0.12;
+  steak.psi = 0.1;
+  two.objects = {steak};
+  SceneFacts f{&two, {"open", "open"}};
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
+  const std::string task =
+      "left robot: do nothing. right robot: move the gripper 10 cm above the steak";
+  EXPECT_THAT(od.design(task, f).answer.objective,
+              HasSubstr("(1 - ca.cos(psi_right - steak.psi))"));
+  two.objects[0].psi = 3.0;  // the same steak turned half round: the other yaw faces forward
+  const std::string turned = od.design(task, f).answer.objective;
+  EXPECT_THAT(turned, HasSubstr("ca.cos(psi_right - (steak.psi + -3.14"));
+  // A cube keeps either pair of faces.
+  two.objects[0].name = "red_cube";
+  two.objects[0].size = 0.04;
+  EXPECT_THAT(od.design("left robot: do nothing. right robot: move the gripper 10 cm above the "
+                        "red cube",
+                        f)
+                  .answer.objective,
+              HasSubstr("ca.sin(2 * (psi_right - red_cube.psi))"));
+}
+
 }  // namespace
 }  // namespace narrate::language

@@ -169,8 +169,22 @@ std::string yaw_term(const std::string& psi, const Place& p) {
   return "0.01 * ca.sin(" + psi + " - (" + p.yaw + "))**2";
 }
 
-std::string grasp_yaw(const std::string& psi, const std::string& obj) {
+// The wrist's yaw for a grasp. A cube can be taken across either pair of faces, most things
+// across either side (sin^2: the nearest of two yaws half a turn apart). The steak leaves the
+// open fingers 2.5 mm a side, and after the pan the nearest of its two yaws may lie past the
+// Panda's last joint limit (the wrist stopped 0.3 rad short and the fingers landed on the steak,
+// 6 runs in 50): its yaw is the one facing forward (|yaw| <= pi/2, mid-range for an arm facing
+// the table), with a single minimum and a pull that still turns the wrist from the far side.
+std::string grasp_yaw(const std::string& psi, const std::string& obj, const SceneText& scene) {
+  constexpr double kPi = 3.14159265358979323846;
   if (is_cube(obj)) return "0.01 * ca.sin(2 * (" + psi + " - " + obj + ".psi))**2";
+  const TextObject* o = scene.find(obj);
+  if (obj == "steak" && o) {
+    const double turns = -std::round(o->psi / kPi);  // half turns that bring it within pi/2
+    const std::string target =
+        turns == 0.0 ? obj + ".psi" : "(" + obj + ".psi + " + num(turns * kPi) + ")";
+    return "0.1 * (1 - ca.cos(" + psi + " - " + target + "))";
+  }
   return "0.01 * ca.sin(" + psi + " - " + obj + ".psi)**2";
 }
 
@@ -593,7 +607,7 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
       if (!has_d) d = 0.10;
       t.objective.push_back("ca.norm_2(" + x + " - (" + obj + ".position + " + z_offset(d) +
                             "))**2");
-      t.objective.push_back(grasp_yaw(psi, obj));
+      t.objective.push_back(grasp_yaw(psi, obj, scene));
       finish({obj});
       return t;
     }
@@ -602,7 +616,7 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
       const std::string obj = resolve_object(r.substr(std::string(lead).size()), scene);
       t.objective.push_back("ca.norm_2(" + x + " - " + obj + ".position)**2");
       t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - " + obj + ".position[:2])");
-      t.objective.push_back(grasp_yaw(psi, obj));
+      t.objective.push_back(grasp_yaw(psi, obj, scene));
       finish({obj});
       return t;
     }
