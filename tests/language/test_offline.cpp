@@ -255,5 +255,46 @@ TEST_F(Offline, TheSteakIsTakenWithTheWristFacingForward) {
               HasSubstr("ca.sin(2 * (psi_right - red_cube.psi))"));
 }
 
+TEST_F(Offline, TheSpongeGoesIntoTheSinkOnlyWhenTheHandIsClearOfThePanRim) {
+  // Going down into the sink next to the pan the hand above the sponge reaches below the rim:
+  // the sponge keeps above the rim until the hand (21 cm across the fingers) is clear, not only
+  // the sponge (7 runs in 50 brushed the rim).
+  SceneState two;
+  for (const char* n : {"left", "right"}) {
+    ArmState a;
+    a.name = n;
+    two.arms.push_back(a);
+  }
+  auto object = [&](const char* name, Vec3 p, double size, double psi) {
+    ObjectState o;
+    o.name = name;
+    o.position = p;
+    o.size = size;
+    o.psi = psi;
+    two.objects.push_back(o);
+  };
+  object("pan", {0.17, 0.0, 0.09}, 0.24, 0.0);
+  object("pan_handle", {0.17, -0.2, 0.13}, 0.03, 0.0);
+  // Carried above the pan, over the sink, off the pan's centre across the sponge's width (the
+  // hand's long axis).
+  object("sponge", {0.17, 0.04, 0.175}, 0.09, 0.0);
+  object("sink", {0.2, 0.0, 0.0}, 0.3, 0.0);
+  two.arms[0].position = two.arms[0].x0 = {0.17, 0.04, 0.175};  // the left hand holds the sponge
+  two.arms[1].position = two.arms[1].x0 = {0.17, -0.2, 0.13};   // the right one the pan's handle
+  SceneFacts f{&two, {"holding sponge", "holding pan_handle"}};
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
+  const Design d = od.design(
+      "left robot: lower the sponge into the sink clear of the pan. right robot: move the pan "
+      "away from the sponge",
+      f);
+  ASSERT_EQ(d.answer.inequality_constraints.size(), 1u);
+  const std::string& c = d.answer.inequality_constraints[0];
+  const auto close = c.rfind(')');
+  const auto minus = c.rfind(" - ", close);
+  ASSERT_NE(minus, std::string::npos) << c;
+  const double clear_from_centre = std::stod(c.substr(minus + 3, close - minus - 3));
+  EXPECT_GT(clear_from_centre, 0.12 + 0.1) << c;  // the pan's radius and the hand's half-length
+}
+
 }  // namespace
 }  // namespace narrate::language

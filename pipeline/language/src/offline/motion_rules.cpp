@@ -324,6 +324,14 @@ double half_extent(const TextObject& sponge, const Vec3& u) {
          kSpongeHalfW * std::abs(-u.x() * s + u.y() * c);
 }
 
+// The same for the Panda hand above the sponge: about 21 cm along the fingers' closing axis (the
+// sponge's width axis) and 6 cm across it. Going down into the sink next to the pan, the hand
+// reaches below the rim, so the rim must be clear of it too (7 runs in 50 brushed it).
+double hand_half_extent(const TextObject& sponge, const Vec3& u) {
+  const double c = std::cos(sponge.psi), s = std::sin(sponge.psi);
+  return 0.03 * std::abs(u.x() * c + u.y() * s) + 0.105 * std::abs(-u.x() * s + u.y() * c);
+}
+
 // Unit xy vector from the pan's centre to the sponge's, from the scene at the sub-task's start.
 Vec3 pan_to_sponge(const SceneText& scene) {
   const TextObject *p = scene.find("pan"), *sp = scene.find("sponge");
@@ -347,8 +355,9 @@ void add_rim_clearance(Terms& t, const std::string& x, const Vec3& hold, const P
   const double s_now = u.dot(sp->position - p->position);
   const double deficit = p->position.z() + above - sp->position.z();
   // A pan set down closer than planned: the bound starts just inside the sponge's position, or
-  // the sub-task would start infeasible.
-  s_touch = std::min(s_touch, s_now - 0.005);
+  // the sub-task would start infeasible. A sponge already above the rim keeps the full clearance
+  // (with the bound starting at its position it went down at once and the hand hit the rim).
+  if (deficit > 0) s_touch = std::min(s_touch, s_now - 0.005);
   double k = 4.0;
   if (deficit > 0) k = std::max(k, 1.3 * deficit / (s_now - s_touch));
   t.ineq.push_back("(" + b + "[2] + " + num(c.z() + above) + ") - " + x + "[2] - " + num(k) +
@@ -443,7 +452,7 @@ bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& sce
   // Pan arm: "move the pan away from the sponge": straight back from under it, at its height.
   if (s == "move the pan away from the sponge") {
     const Vec3 u = pan_to_sponge(scene);
-    t.objective.push_back("ca.norm_2(" + x + " - (" + x0 + " + " + vec3(-u * 0.12) + "))**2");
+    t.objective.push_back("ca.norm_2(" + x + " - (" + x0 + " + " + vec3(-u * 0.2) + "))**2");
     hold_yaw(t, a.suffix, scene);
     return true;
   }
@@ -458,8 +467,8 @@ bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& sce
     Vec3 goal = sp->position + u * 0.05 + hold;
     goal.z() = sink->position.z() - 0.08 + hold.z();
     t.objective.push_back("ca.norm_2(" + x + " - " + vec3(goal) + ")**2");
-    add_rim_clearance(t, x, hold, pan, u, r + half_extent(*sp, u) + 0.004, kCarryAbove - 0.006,
-                      scene);
+    const double clear = std::max(half_extent(*sp, u), hand_half_extent(*sp, u));
+    add_rim_clearance(t, x, hold, pan, u, r + clear + 0.004, kCarryAbove - 0.006, scene);
     return true;
   }
   return false;
