@@ -12,8 +12,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
 #include <cstring>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -89,37 +91,52 @@ int main(int argc, char** argv) {
   const long warm = 200;
   const pid_t child = fork();
   if (child == 0) _exit(echo(partition, n + warm));
+  // The simulator's side, as the simulator participant runs plain ticks: the next state is
+  // written from the middleware's thread as the command comes in.
   std::vector<double> us;
   {
     narrate::dds::Bus b(bus("bench_sim", partition));
     narrate::dds::Writer<States, msg::RobotStatesPubSubType> out(b, "/robot/state",
                                                                  narrate::dds::TopicKind::Stream);
-    narrate::dds::Reader<Commands, msg::JointCommandsPubSubType> in(
-        b, "/tracker/command", narrate::dds::TopicKind::Stream);
-    while (out.matched() < 1 || in.writers() < 1) usleep(1000);
+    std::mutex m;
+    std::condition_variable finished;
+    long k = 0;
     States s;
     s.arm_count(1);
     s.joint_count()[0] = 7;
     s.joint_positions()[0].fill(0.2);
-    for (long k = 0; k < n + warm; ++k) {
+    auto t0 = std::chrono::steady_clock::now();
+    const auto send = [&] {
       s.tick(static_cast<unsigned long long>(k));
-      const auto t0 = std::chrono::steady_clock::now();
+      t0 = std::chrono::steady_clock::now();
       out.write(s);
-      // Discovery is not symmetric: the first states may go out before the echo's reader sees
-      // this writer; such a tick is sent again (only ever before the measured ones).
-      for (int attempt = 0;; ++attempt) {
-        try {
-          in.wait_for(
-              [k](const Commands& m) { return m.tick() == static_cast<unsigned long long>(k); }, {},
-              "bench", 1.0);
-          break;
-        } catch (const narrate::dds::PeerLost&) {
-          if (k >= warm || attempt >= 30) throw;
-          out.write(s);
+    };
+    narrate::dds::Subscription<Commands, msg::JointCommandsPubSubType> in(
+        b, "/tracker/command", narrate::dds::TopicKind::Stream, [&](const Commands& c) {
+          std::lock_guard<std::mutex> lock(m);
+          if (static_cast<long>(c.tick()) != k) return;
+          const auto t1 = std::chrono::steady_clock::now();
+          if (k >= warm) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
+          if (++k < n + warm)
+            send();
+          else
+            finished.notify_one();
+        });
+    while (out.matched() < 1 || in.writers() < 1) usleep(1000);
+    std::unique_lock<std::mutex> lock(m);
+    send();
+    // Discovery is not symmetric: the first states may go out before the echo's reader sees
+    // this writer; such a tick is sent again (only ever before the measured ones).
+    for (int attempt = 0; k < n + warm;) {
+      const long before = k;
+      finished.wait_for(lock, std::chrono::seconds(1));
+      if (k == before && k < n + warm) {
+        if (k >= warm || ++attempt > 30) {
+          std::fprintf(stderr, "narrate_bench_dds: the echo stopped answering at tick %ld\n", k);
+          return 1;
         }
+        send();
       }
-      const auto t1 = std::chrono::steady_clock::now();
-      if (k >= warm) us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     }
   }
   waitpid(child, nullptr, 0);

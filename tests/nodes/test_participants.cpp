@@ -191,6 +191,40 @@ TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
   for (pid_t p : {language, tracker}) EXPECT_GE(wait_exit(p, 30.0), 0);
 }
 
+TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
+  // The tracker answers most ticks from the middleware's thread of the simulator; when it dies
+  // mid-motion the simulator notices within the lease, holds the arms itself and names it.
+  const std::string dir =
+      ::testing::TempDir() + "narrate_vanish_tracker_" + std::to_string(getpid());
+  const std::vector<std::string> common = {
+      "--task", "stack", "--seed", "1", "--partition", unique_partition("vanish-tracker")};
+  auto with = [&](std::string kind, std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = {kind};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  const pid_t sim = spawn_node(with("sim", {"--json"}), dir + "_sim.log");
+  const pid_t language = spawn_node(with("language"), dir + "_language.log");
+  const pid_t mpc = spawn_node(with("mpc"), dir + "_mpc.log");
+  const pid_t tracker = spawn_node(with("tracker"), dir + "_tracker.log");
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+  while (read_file(dir + "_sim.log").find("step 2/") == std::string::npos &&
+         std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  ASSERT_EQ(waitpid(tracker, nullptr, WNOHANG), 0)
+      << "the tracker ended early: " << read_file(dir + "_tracker.log.err");
+  kill(tracker, SIGKILL);
+  waitpid(tracker, nullptr, 0);
+  const int sim_exit = wait_exit(sim, 60.0);
+  EXPECT_EQ(sim_exit, 3) << read_file(dir + "_sim.log.err");
+  const json v = last_line(read_file(dir + "_sim.log"));
+  EXPECT_FALSE(v["success"]);
+  EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("tracker participant vanished"));
+  EXPECT_THAT(read_file(dir + "_sim.log.err"), HasSubstr("the arms hold"));
+  for (pid_t p : {language, mpc}) EXPECT_GE(wait_exit(p, 30.0), 0);
+}
+
 TEST(Participants, BadNodeFlagsAreExitTwo) {
   CliRun r = testing::run_narrate("node sim --task stak");
   EXPECT_EQ(r.code, 2);

@@ -154,6 +154,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   install_stop_handlers();
   runner::SimulatedEpisode sim(options);
   const Setup s = setup_of(options);
+  const auto every = static_cast<unsigned long long>(s.every);
   dds::Bus bus(bus_options(node, "sim"));
   dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states(bus, kStates, TopicKind::Stream);
   dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states_mpc(bus, kStatesMpc,
@@ -163,12 +164,79 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   dds::Writer<msg::Clock, msg::ClockPubSubType> clock(bus, kClock, TopicKind::Sampled);
   dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> status(bus, kVerdict,
                                                                        TopicKind::Events);
-  CommandReader commands(bus, kCommand, TopicKind::Stream);
   StatusReader statuses(bus, kStatus, TopicKind::Events);
   StatusReader ready(bus, kReady, TopicKind::Events);
   const auto say = [&](const std::string& l) {
     if (options.progress) options.progress(l);
   };
+
+  // The episode's state. The tracker's command of a plain tick (no MPC tick next, nothing wrong)
+  // is applied, stepped and answered with the next state in the middleware's thread as it
+  // arrives (one wake-up less per tick); everything else is this thread's. The mutex keeps the
+  // two apart; `fast` says that the middleware's thread may finish the current tick.
+  std::mutex mutex;
+  std::condition_variable wake;
+  unsigned long long k = 0;
+  msg::RobotStates st;  // the current tick's state, sent again when its command is late
+  std::optional<msg::JointCommands> pending;  // a command that came while this thread had the tick
+  bool fast = false, handed = false, done = false, end_now = false;
+  std::string bad_command;
+  msg::JointCommands last_cmd;
+  bool tracker_alive = true, plan_done = false;
+  std::string fault;
+  double fault_at = -1.0;
+  const bool fast_allowed = options.video_path.empty();  // rendering stays in one thread
+  // The rest of tick k once its command is in (none: the arms are held); false: end the episode.
+  const auto finish = [&](const msg::JointCommands* cmd,
+                          const std::vector<episode::ArmOutput>* out) {
+    if (cmd) {
+      last_cmd = *cmd;
+      sim.apply(*out);
+      plan_done = plan_done || cmd->finished();
+      if (const std::string f = fault_of(*cmd); !f.empty() && fault.empty()) fault = f;
+    }
+    sim.step();
+    ++k;
+    if (plan_done) sim.mark_finished();
+    if (!fault.empty()) {
+      if (fault_at < 0.0) {
+        fault_at = sim.time();
+        spdlog::error("sim: {}; the arms hold", fault);
+        say(runner::progress_line(sim.time(), fault + "; the arms hold"));
+      }
+      if (sim.time() - fault_at >= 0.5) return false;  // hold a moment, then end the episode
+    }
+    return true;
+  };
+  const auto send_state = [&] {
+    st = to_msg(k, sim.time(), s.names, sim.inputs());
+    states.write(st);
+  };
+  dds::Subscription<msg::JointCommands, msg::JointCommandsPubSubType> commands(
+      bus, kCommand, TopicKind::Stream, [&](const msg::JointCommands& c) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (done || c.tick() != k) return;  // a repeat, or one this thread already took
+        if (!fast) {
+          pending = c;
+          wake.notify_one();
+          return;
+        }
+        try {
+          const auto out = from_msg(c, s.dofs);
+          if (!finish(&c, &out)) {
+            end_now = true;
+          } else if (fault.empty() && !sim.over() && !g_stop.load() && k % every != 0) {
+            send_state();
+            return;  // the next plain tick is under way
+          }
+        } catch (const std::exception& e) {  // a command that does not fit the arms
+          bad_command = e.what();
+        }
+        fast = false;
+        handed = true;
+        wake.notify_one();
+      });
+
   spdlog::info("sim: task {} seed {}, domain {} partition {}", options.task, options.seed,
                node.domain, node.partition);
   // Everyone must be there before tick 0: volatile samples written earlier would be lost.
@@ -196,14 +264,12 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   const auto keep_going = [] { return !g_stop.load(); };
   msg::EpisodeStatus lang;  // the language participant's last report
   std::vector<double> solve_times;
-  msg::JointCommands last_cmd;
-  bool language_alive = true, tracker_alive = true, plan_done = false;
-  std::string fault, bad_input;
-  double fault_at = -1.0;
-  unsigned long long k = 0;
+  bool language_alive = true;
+  std::string bad_input;
+  std::unique_lock<std::mutex> lock(mutex);
   while (!sim.over() && !g_stop.load()) {
     const double t = sim.time();
-    const bool mpc_tick = k % static_cast<unsigned long long>(s.every) == 0;
+    const bool mpc_tick = k % every == 0;
     if (mpc_tick) {
       auto sc = to_msg(k, sim.objects());
       scenes.write(sc);
@@ -212,15 +278,21 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
       c.t(t);
       clock.write(c);
     }
-    auto st = to_msg(k, t, s.names, sim.inputs());
-    states.write(st);
+    send_state();
     if (mpc_tick) states_mpc.write(st);
     if (mpc_tick && language_alive) {
+      lock.unlock();  // a command that comes meanwhile waits in `pending`
       try {
+        const unsigned long long now_k = k;
         const auto got = statuses.wait_for(
-            [k](const msg::EpisodeStatus& m) { return m.source() == "language" && m.tick() == k; },
-            [k](const msg::EpisodeStatus& m) { return m.source() != "language" || m.tick() < k; },
+            [now_k](const msg::EpisodeStatus& m) {
+              return m.source() == "language" && m.tick() == now_k;
+            },
+            [now_k](const msg::EpisodeStatus& m) {
+              return m.source() != "language" || m.tick() < now_k;
+            },
             "the language participant", timeout, keep_going);
+        lock.lock();
         if (!got) break;
         lang = *got;
         for (const auto& e : lang.events()) say(e);
@@ -232,44 +304,83 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
           break;
         }
       } catch (const PeerLost& e) {
+        if (!lock.owns_lock()) lock.lock();
         language_alive = false;
         if (fault.empty()) fault = e.what();
       }
     }
-    if (tracker_alive) {
+    if (!tracker_alive) {
+      if (!finish(nullptr, nullptr)) break;
+      continue;
+    }
+    // Wait for the command of tick k: here, or (plain ticks) finished in the middleware's thread,
+    // which may go on through the plain ticks after it. The stream is best effort: when a
+    // command is late the state is sent again (the tracker answers a repeated state with the
+    // command it already computed).
+    std::string lost;
+    bool stopped = false, ended = false;
+    if (pending && pending->tick() == k) {
+      const msg::JointCommands c = *pending;
+      pending.reset();
       try {
-        // A best-effort stream: when the command is late the state is sent again (the tracker
-        // answers a repeated state with the command it already computed).
-        const auto cmd = commands.wait_for(
-            at_tick<msg::JointCommands>(k), before_tick<msg::JointCommands>(k),
-            "the tracker participant", timeout, keep_going, [&] { states.write(st); });
-        if (!cmd) break;
-        last_cmd = *cmd;
-        sim.apply(from_msg(*cmd, s.dofs));
-        plan_done = plan_done || cmd->finished();
-        if (const std::string f = fault_of(*cmd); !f.empty() && fault.empty()) fault = f;
-      } catch (const PeerLost& e) {
-        tracker_alive = false;
-        if (fault.empty()) fault = e.what();
-        sim.hold_arms();  // no controller any more: the simulator's own hold
+        const auto out = from_msg(c, s.dofs);
+        ended = !finish(&c, &out);
       } catch (const InputError& e) {
-        tracker_alive = false;
-        if (fault.empty()) fault = std::string("bad command: ") + e.what();
-        sim.hold_arms();
+        bad_command = e.what();
+      }
+    } else {
+      pending.reset();
+      fast = fast_allowed && fault.empty();
+      handed = false;
+      auto progress_at = std::chrono::steady_clock::now(), asked_at = progress_at;
+      unsigned long long progress_k = k;
+      while (!handed && !(pending && pending->tick() == k) && bad_command.empty()) {
+        wake.wait_for(lock, std::chrono::milliseconds(10));
+        const auto now = std::chrono::steady_clock::now();
+        if (k != progress_k) progress_k = k, progress_at = asked_at = now;
+        if (handed || (pending && pending->tick() == k) || !bad_command.empty()) break;
+        if (g_stop.load()) {
+          stopped = true;
+          break;
+        }
+        if (const std::string why = commands.lost(); !why.empty()) {
+          lost = "the tracker participant vanished (" + std::string(kCommand) + ": " + why + ")";
+          break;
+        }
+        if (now - progress_at > std::chrono::duration<double>(timeout)) {
+          lost = "the tracker participant sent nothing on " + std::string(kCommand) + " for " +
+                 std::to_string(timeout) + " s";
+          break;
+        }
+        if (now - asked_at > std::chrono::milliseconds(100)) {
+          states.write(st);
+          asked_at = now;
+        }
+      }
+      fast = false;
+      if (stopped || end_now) break;
+      if (handed && bad_command.empty() && lost.empty()) continue;  // the next tick is this one's
+      if (lost.empty() && bad_command.empty() && pending && pending->tick() == k) {
+        const msg::JointCommands c = *pending;
+        pending.reset();
+        try {
+          const auto out = from_msg(c, s.dofs);
+          ended = !finish(&c, &out);
+        } catch (const InputError& e) {
+          bad_command = e.what();
+        }
       }
     }
-    sim.step();
-    ++k;
-    if (plan_done) sim.mark_finished();
-    if (!fault.empty()) {
-      if (fault_at < 0.0) {
-        fault_at = sim.time();
-        spdlog::error("sim: {}; the arms hold", fault);
-        say(runner::progress_line(sim.time(), fault + "; the arms hold"));
-      }
-      if (sim.time() - fault_at >= 0.5) break;  // hold a moment, then end the episode
+    if (ended) break;
+    if (!lost.empty() || !bad_command.empty()) {
+      tracker_alive = false;
+      if (fault.empty()) fault = lost.empty() ? "bad command: " + bad_command : lost;
+      sim.hold_arms();  // no controller any more: the simulator's own hold
+      if (!finish(nullptr, nullptr)) break;
     }
   }
+  done = true;
+  lock.unlock();
 
   runner::RunResult r = sim.result(lang.code_failure(), plan_done);
   if (!plan_done && !r.reasons.empty())
