@@ -294,6 +294,18 @@ TEST_F(Offline, TheSpongeGoesIntoTheSinkOnlyWhenTheHandIsClearOfThePanRim) {
   ASSERT_NE(minus, std::string::npos) << c;
   const double clear_from_centre = std::stod(c.substr(minus + 3, close - minus - 3));
   EXPECT_GT(clear_from_centre, 0.12 + 0.1) << c;  // the pan's radius and the hand's half-length
+  // Carried a little lower than planned: it keeps that height until clear, instead of the bound
+  // starting at its position (it went down at once and the hand hit the rim).
+  two.objects[2].position.z() = two.arms[0].position.z() = two.arms[0].x0.z() = 0.15;
+  const std::string lower =
+      od.design(
+            "left robot: lower the sponge into the sink clear of the pan. right robot: move the "
+            "pan away from the sponge",
+            f)
+          .answer.inequality_constraints.at(0);
+  const auto close2 = lower.rfind(')');
+  const auto minus2 = lower.rfind(" - ", close2);
+  EXPECT_GT(std::stod(lower.substr(minus2 + 3, close2 - minus2 - 3)), 0.12 + 0.1) << lower;
 }
 
 }  // namespace

@@ -346,7 +346,8 @@ Vec3 pan_to_sponge(const SceneText& scene) {
 // bound relaxes steeply outside s_touch (slope k, chosen so the state the sub-task starts from
 // satisfies it): no disjunction, and no norm, so the MPC evaluates it at the tool centre only.
 void add_rim_clearance(Terms& t, const std::string& x, const Vec3& hold, const PanRef& pan,
-                       const Vec3& u, double s_touch, double above, const SceneText& scene) {
+                       const Vec3& u, double s_touch, double above, const SceneText& scene,
+                       bool keep_height = false) {
   const TextObject *p = scene.find("pan"), *sp = scene.find("sponge");
   const Vec3 c = hold - pan.minus;  // x - base - c = sponge centre - pan centre
   const std::string& b = pan.base;
@@ -354,12 +355,18 @@ void add_rim_clearance(Terms& t, const std::string& x, const Vec3& hold, const P
                         num(u.y()) + " * (" + x + "[1] - " + b + "[1] - " + num(c.y()) + ")";
   const double s_now = u.dot(sp->position - p->position);
   const double deficit = p->position.z() + above - sp->position.z();
-  // A pan set down closer than planned: the bound starts just inside the sponge's position, or
-  // the sub-task would start infeasible. A sponge already above the rim keeps the full clearance
-  // (with the bound starting at its position it went down at once and the hand hit the rim).
-  if (deficit > 0) s_touch = std::min(s_touch, s_now - 0.005);
+  // A sponge lower than the bound at the start would make the sub-task start infeasible. Going
+  // away from the pan (`keep_height`) it keeps the height it has until it is clear; otherwise
+  // (a pan set down closer than planned) the bound starts just inside the sponge's position.
+  // (With the bound starting at its position on the way out, it went down at once and the hand
+  // hit the rim.)
   double k = 4.0;
-  if (deficit > 0) k = std::max(k, 1.3 * deficit / (s_now - s_touch));
+  if (deficit > 0 && keep_height) {
+    above -= deficit + 0.002;
+  } else if (deficit > 0) {
+    s_touch = std::min(s_touch, s_now - 0.005);
+    k = std::max(k, 1.3 * deficit / (s_now - s_touch));
+  }
   t.ineq.push_back("(" + b + "[2] + " + num(c.z() + above) + ") - " + x + "[2] - " + num(k) +
                    " * ca.fmax(0, " + s + " - " + num(s_touch) + ")");
 }
@@ -468,7 +475,7 @@ bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& sce
     goal.z() = sink->position.z() - 0.08 + hold.z();
     t.objective.push_back("ca.norm_2(" + x + " - " + vec3(goal) + ")**2");
     const double clear = std::max(half_extent(*sp, u), hand_half_extent(*sp, u));
-    add_rim_clearance(t, x, hold, pan, u, r + clear + 0.004, kCarryAbove - 0.006, scene);
+    add_rim_clearance(t, x, hold, pan, u, r + clear + 0.004, kCarryAbove - 0.006, scene, true);
     return true;
   }
   return false;
