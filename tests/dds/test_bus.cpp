@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -63,9 +64,16 @@ TEST(Bus, AStreamSampleThatIsLostIsAskedForAgain) {
   s.tick(5);
   out.write(s);
   int asked = 0;
-  const auto got = in.wait_for([](const Commands& c) { return c.tick() == 5; },
-                               [](const Commands& c) { return c.tick() < 5; }, "the tracker", 10.0,
-                               {}, [&] { ++asked, out.write(s); }, 0.05);
+  std::optional<Commands> got;
+  while (!got && asked < 200) {  // what the simulator does: ask again when the answer is late
+    try {
+      got = in.wait_for([](const Commands& c) { return c.tick() == 5; },
+                        [](const Commands& c) { return c.tick() < 5; }, "the tracker", 0.05);
+    } catch (const PeerLost&) {
+      ++asked;
+      out.write(s);
+    }
+  }
   ASSERT_TRUE(got.has_value());
   EXPECT_EQ(got->tick(), 5u);
   EXPECT_GE(asked, 1);

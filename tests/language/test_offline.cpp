@@ -37,6 +37,28 @@ SceneState four_cubes() {
   return s;
 }
 
+// Two arms ("left" on +y, "right" on -y) with their grippers at `position` mirrored in y.
+SceneState two_arms(Vec3 position = {0.4, 0.3, 0.3}) {
+  SceneState s;
+  for (const char* n : {"left", "right"}) {
+    ArmState a;
+    a.name = n;
+    a.position = {position.x(), n[0] == 'l' ? position.y() : -position.y(), position.z()};
+    a.x0 = a.position;
+    s.arms.push_back(a);
+  }
+  return s;
+}
+
+ObjectState object(const char* name, Vec3 position, double size, double psi = 0.0) {
+  ObjectState o;
+  o.name = name;
+  o.position = position;
+  o.size = size;
+  o.psi = psi;
+  return o;
+}
+
 struct Offline : ::testing::Test {
   OfflineBackend backend;
   SceneState scene = four_cubes();
@@ -188,22 +210,9 @@ TEST_F(Offline, TheTaskPlannerReplansFromFeedback) {
 }
 
 TEST_F(Offline, TwoArmSubTasksNameEachRobot) {
-  SceneState two;
-  for (const char* n : {"left", "right"}) {
-    ArmState a;
-    a.name = n;
-    a.position = {0.4, n[0] == 'l' ? 0.3 : -0.3, 0.3};
-    a.x0 = a.position;
-    two.arms.push_back(a);
-  }
-  ObjectState h;
-  h.name = "pan_handle_left";
-  h.position = {0.45, 0.2, 0.06};
-  h.size = 0.03;
-  ObjectState g = h;
-  g.name = "pan_handle_right";
-  g.position = {0.45, -0.2, 0.06};
-  two.objects = {h, g};
+  SceneState two = two_arms();
+  two.objects = {object("pan_handle_left", {0.45, 0.2, 0.06}, 0.03),
+                 object("pan_handle_right", {0.45, -0.2, 0.06}, 0.03)};
   SceneFacts f{&two, {"holding pan_handle_left", "holding pan_handle_right"}};
   OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
   const Design d = od.design(
@@ -221,21 +230,9 @@ TEST_F(Offline, TheSteakIsTakenWithTheWristFacingForward) {
   // The steak leaves the fingers 2.5 mm a side: the wrist must turn to it, and to the one of its
   // two yaws that the Panda's last joint reaches (after the pan the nearer one lay past the
   // limit and the fingers landed on the steak).
-  SceneState two;
-  for (const char* n : {"left", "right"}) {
-    ArmState a;
-    a.name = n;
-    a.position = {0.1, n[0] == 'l' ? 0.3 : -0.3, 0.15};
-    a.x0 = a.position;
-    a.psi = 2.7;  // turned far round by the pan's handle
-    two.arms.push_back(a);
-  }
-  ObjectState steak;
-  steak.name = "steak";
-  steak.position = {0.06, -0.36, 0.011};
-  steak.size = 0.12;
-  steak.psi = 0.1;
-  two.objects = {steak};
+  SceneState two = two_arms({0.1, 0.3, 0.15});
+  for (auto& a : two.arms) a.psi = 2.7;  // turned far round by the pan's handle
+  two.objects = {object("steak", {0.06, -0.36, 0.011}, 0.12, 0.1)};
   SceneFacts f{&two, {"open", "open"}};
   OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
   const std::string task =
@@ -259,53 +256,37 @@ TEST_F(Offline, TheSpongeGoesIntoTheSinkOnlyWhenTheHandIsClearOfThePanRim) {
   // Going down into the sink next to the pan the hand above the sponge reaches below the rim:
   // the sponge keeps above the rim until the hand (21 cm across the fingers) is clear, not only
   // the sponge (7 runs in 50 brushed the rim).
-  SceneState two;
-  for (const char* n : {"left", "right"}) {
-    ArmState a;
-    a.name = n;
-    two.arms.push_back(a);
-  }
-  auto object = [&](const char* name, Vec3 p, double size, double psi) {
-    ObjectState o;
-    o.name = name;
-    o.position = p;
-    o.size = size;
-    o.psi = psi;
-    two.objects.push_back(o);
-  };
-  object("pan", {0.17, 0.0, 0.09}, 0.24, 0.0);
-  object("pan_handle", {0.17, -0.2, 0.13}, 0.03, 0.0);
-  // Carried above the pan, over the sink, off the pan's centre across the sponge's width (the
-  // hand's long axis).
-  object("sponge", {0.17, 0.04, 0.175}, 0.09, 0.0);
-  object("sink", {0.2, 0.0, 0.0}, 0.3, 0.0);
+  SceneState two = two_arms();
+  two.objects = {object("pan", {0.17, 0.0, 0.09}, 0.24),
+                 object("pan_handle", {0.17, -0.2, 0.13}, 0.03),
+                 // Carried above the pan, over the sink, off the pan's centre across the
+                 // sponge's width (the hand's long axis).
+                 object("sponge", {0.17, 0.04, 0.175}, 0.09), object("sink", {0.2, 0.0, 0.0}, 0.3)};
   two.arms[0].position = two.arms[0].x0 = {0.17, 0.04, 0.175};  // the left hand holds the sponge
   two.arms[1].position = two.arms[1].x0 = {0.17, -0.2, 0.13};   // the right one the pan's handle
   SceneFacts f{&two, {"holding sponge", "holding pan_handle"}};
   OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
-  const Design d = od.design(
-      "left robot: lower the sponge into the sink clear of the pan. right robot: move the pan "
-      "away from the sponge",
-      f);
-  ASSERT_EQ(d.answer.inequality_constraints.size(), 1u);
-  const std::string& c = d.answer.inequality_constraints[0];
-  const auto close = c.rfind(')');
-  const auto minus = c.rfind(" - ", close);
-  ASSERT_NE(minus, std::string::npos) << c;
-  const double clear_from_centre = std::stod(c.substr(minus + 3, close - minus - 3));
+  // The separation from the pan's centre beyond which the sponge may go down: the number the
+  // rim clearance's fmax term subtracts last.
+  const auto clearance = [&] {
+    const Design d = od.design(
+        "left robot: lower the sponge into the sink clear of the pan. right robot: move the pan "
+        "away from the sponge",
+        f);
+    EXPECT_EQ(d.answer.inequality_constraints.size(), 1u);
+    const std::string c = d.answer.inequality_constraints.at(0);
+    const auto close = c.rfind(')');
+    const auto minus = c.rfind(" - ", close);
+    EXPECT_NE(minus, std::string::npos) << c;
+    return std::make_pair(std::stod(c.substr(minus + 3, close - minus - 3)), c);
+  };
+  const auto [clear_from_centre, c] = clearance();
   EXPECT_GT(clear_from_centre, 0.12 + 0.1) << c;  // the pan's radius and the hand's half-length
   // Carried a little lower than planned: it keeps that height until clear, instead of the bound
   // starting at its position (it went down at once and the hand hit the rim).
   two.objects[2].position.z() = two.arms[0].position.z() = two.arms[0].x0.z() = 0.15;
-  const std::string lower =
-      od.design(
-            "left robot: lower the sponge into the sink clear of the pan. right robot: move the "
-            "pan away from the sponge",
-            f)
-          .answer.inequality_constraints.at(0);
-  const auto close2 = lower.rfind(')');
-  const auto minus2 = lower.rfind(" - ", close2);
-  EXPECT_GT(std::stod(lower.substr(minus2 + 3, close2 - minus2 - 3)), 0.12 + 0.1) << lower;
+  const auto [lower_clear, lower] = clearance();
+  EXPECT_GT(lower_clear, 0.12 + 0.1) << lower;
 }
 
 }  // namespace

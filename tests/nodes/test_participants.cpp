@@ -154,31 +154,44 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
-  const std::string dir = ::testing::TempDir() + "narrate_vanish_" + std::to_string(getpid());
+// The four participants of a Stack episode as separate processes, logging to `dir`_KIND.log;
+// returns once the episode is under way (the simulator printed the second sub-task).
+struct Episode {
+  std::string dir;
+  pid_t sim, language, mpc, tracker;
+};
+
+Episode start_episode(const std::string& what) {
+  Episode e;
+  e.dir = ::testing::TempDir() + "narrate_" + what + "_" + std::to_string(getpid());
   const std::vector<std::string> common = {"--task", "stack",       "--seed",
-                                           "1",      "--partition", unique_partition("vanish")};
+                                           "1",      "--partition", unique_partition(what)};
   auto with = [&](std::string kind, std::vector<std::string> extra = {}) {
     std::vector<std::string> a = {kind};
     a.insert(a.end(), common.begin(), common.end());
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  const pid_t sim = spawn_node(with("sim", {"--json"}), dir + "_sim.log");
-  const pid_t language = spawn_node(with("language"), dir + "_language.log");
-  const pid_t mpc = spawn_node(with("mpc"), dir + "_mpc.log");
-  const pid_t tracker = spawn_node(with("tracker"), dir + "_tracker.log");
-  // Let the episode get going (the simulator prints the second sub-task), then the MPC dies
-  // without a word.
+  e.sim = spawn_node(with("sim", {"--json"}), e.dir + "_sim.log");
+  e.language = spawn_node(with("language"), e.dir + "_language.log");
+  e.mpc = spawn_node(with("mpc"), e.dir + "_mpc.log");
+  e.tracker = spawn_node(with("tracker"), e.dir + "_tracker.log");
   const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(90);
-  while (read_file(dir + "_sim.log").find("step 2/") == std::string::npos &&
+  while (read_file(e.dir + "_sim.log").find("step 2/") == std::string::npos &&
          std::chrono::steady_clock::now() < until)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  ASSERT_EQ(waitpid(mpc, nullptr, WNOHANG), 0)
+  return e;
+}
+
+TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
+  // Once the episode is under way the MPC dies without a word.
+  const Episode e = start_episode("vanish");
+  const std::string dir = e.dir;
+  ASSERT_EQ(waitpid(e.mpc, nullptr, WNOHANG), 0)
       << "the MPC ended early: " << read_file(dir + "_mpc.log.err");
-  kill(mpc, SIGKILL);
-  waitpid(mpc, nullptr, 0);
-  const int sim_exit = wait_exit(sim, 60.0);
+  kill(e.mpc, SIGKILL);
+  waitpid(e.mpc, nullptr, 0);
+  const int sim_exit = wait_exit(e.sim, 60.0);
   EXPECT_EQ(sim_exit, 3) << read_file(dir + "_sim.log.err");
   const json v = last_line(read_file(dir + "_sim.log"));
   EXPECT_FALSE(v["success"]);
@@ -188,41 +201,25 @@ TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
   const std::string held =
       read_file(dir + "_tracker.log.err") + read_file(dir + "_language.log.err");
   EXPECT_THAT(held, ::testing::AnyOf(HasSubstr("holding the arms"), HasSubstr("the arms hold")));
-  for (pid_t p : {language, tracker}) EXPECT_GE(wait_exit(p, 30.0), 0);
+  for (pid_t p : {e.language, e.tracker}) EXPECT_GE(wait_exit(p, 30.0), 0);
 }
 
 TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
   // The tracker answers most ticks from the middleware's thread of the simulator; when it dies
   // mid-motion the simulator notices within the lease, holds the arms itself and names it.
-  const std::string dir =
-      ::testing::TempDir() + "narrate_vanish_tracker_" + std::to_string(getpid());
-  const std::vector<std::string> common = {
-      "--task", "stack", "--seed", "1", "--partition", unique_partition("vanish-tracker")};
-  auto with = [&](std::string kind, std::vector<std::string> extra = {}) {
-    std::vector<std::string> a = {kind};
-    a.insert(a.end(), common.begin(), common.end());
-    a.insert(a.end(), extra.begin(), extra.end());
-    return a;
-  };
-  const pid_t sim = spawn_node(with("sim", {"--json"}), dir + "_sim.log");
-  const pid_t language = spawn_node(with("language"), dir + "_language.log");
-  const pid_t mpc = spawn_node(with("mpc"), dir + "_mpc.log");
-  const pid_t tracker = spawn_node(with("tracker"), dir + "_tracker.log");
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(90);
-  while (read_file(dir + "_sim.log").find("step 2/") == std::string::npos &&
-         std::chrono::steady_clock::now() < until)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  ASSERT_EQ(waitpid(tracker, nullptr, WNOHANG), 0)
+  const Episode e = start_episode("vanish-tracker");
+  const std::string dir = e.dir;
+  ASSERT_EQ(waitpid(e.tracker, nullptr, WNOHANG), 0)
       << "the tracker ended early: " << read_file(dir + "_tracker.log.err");
-  kill(tracker, SIGKILL);
-  waitpid(tracker, nullptr, 0);
-  const int sim_exit = wait_exit(sim, 60.0);
+  kill(e.tracker, SIGKILL);
+  waitpid(e.tracker, nullptr, 0);
+  const int sim_exit = wait_exit(e.sim, 60.0);
   EXPECT_EQ(sim_exit, 3) << read_file(dir + "_sim.log.err");
   const json v = last_line(read_file(dir + "_sim.log"));
   EXPECT_FALSE(v["success"]);
   EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("tracker participant vanished"));
   EXPECT_THAT(read_file(dir + "_sim.log.err"), HasSubstr("the arms hold"));
-  for (pid_t p : {language, mpc}) EXPECT_GE(wait_exit(p, 30.0), 0);
+  for (pid_t p : {e.language, e.mpc}) EXPECT_GE(wait_exit(p, 30.0), 0);
 }
 
 TEST(Participants, BadNodeFlagsAreExitTwo) {

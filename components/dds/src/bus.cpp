@@ -65,43 +65,38 @@ void watch_liveliness(Qos& q, double lease) {
   q.liveliness().announcement_period = Duration_t(lease / 4.0);  // a few misses before "lost"
 }
 
-template <class Qos>
-void configure(Qos& q, TopicKind kind, double lease) {
+// How each kind of topic travels (bus.hpp): every kind keeps the last `depth` samples.
+struct Policy {
+  ReliabilityQosPolicyKind reliability;
+  DurabilityQosPolicyKind durability;
+  int depth;
+  bool watched;  ///< liveliness: a writer that goes silent is taken as gone
+};
+
+Policy policy_of(TopicKind kind) {
   switch (kind) {
     case TopicKind::Stream:
-      q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
-      q.durability().kind = VOLATILE_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 64;
-      watch_liveliness(q, lease);
-      break;
+      return {BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 64, true};
     case TopicKind::Lockstep:
-      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-      q.durability().kind = VOLATILE_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 64;
-      watch_liveliness(q, lease);
-      break;
+      return {RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 64, true};
     case TopicKind::Latched:
-      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 1;
-      break;
-    case TopicKind::Events:
-      q.reliability().kind = RELIABLE_RELIABILITY_QOS;
-      q.durability().kind = TRANSIENT_LOCAL_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 64;
-      watch_liveliness(q, lease);  // the simulator waits on the language participant's status
-      break;
+      return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 1, false};
+    case TopicKind::Events:  // the simulator waits on the language participant's status
+      return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 64, true};
     case TopicKind::Sampled:
-      q.reliability().kind = BEST_EFFORT_RELIABILITY_QOS;
-      q.durability().kind = VOLATILE_DURABILITY_QOS;
-      q.history().kind = KEEP_LAST_HISTORY_QOS;
-      q.history().depth = 1;
       break;
   }
+  return {BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1, false};
+}
+
+template <class Qos>
+void configure(Qos& q, TopicKind kind, double lease) {
+  const Policy p = policy_of(kind);
+  q.reliability().kind = p.reliability;
+  q.durability().kind = p.durability;
+  q.history().kind = KEEP_LAST_HISTORY_QOS;
+  q.history().depth = p.depth;
+  if (p.watched) watch_liveliness(q, lease);
 }
 
 }  // namespace

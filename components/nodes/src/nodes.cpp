@@ -319,26 +319,18 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     // command it already computed).
     std::string lost;
     bool stopped = false, ended = false;
-    if (pending && pending->tick() == k) {
-      const msg::JointCommands c = *pending;
-      pending.reset();
-      try {
-        const auto out = from_msg(c, s.dofs);
-        ended = !finish(&c, &out);
-      } catch (const InputError& e) {
-        bad_command = e.what();
-      }
-    } else {
+    const auto have_command = [&] { return pending && pending->tick() == k; };
+    if (!have_command()) {
       pending.reset();
       fast = fast_allowed && fault.empty();
       handed = false;
       auto progress_at = std::chrono::steady_clock::now(), asked_at = progress_at;
       unsigned long long progress_k = k;
-      while (!handed && !(pending && pending->tick() == k) && bad_command.empty()) {
+      for (;;) {
         wake.wait_for(lock, std::chrono::milliseconds(10));
+        if (handed || have_command() || !bad_command.empty()) break;
         const auto now = std::chrono::steady_clock::now();
         if (k != progress_k) progress_k = k, progress_at = asked_at = now;
-        if (handed || (pending && pending->tick() == k) || !bad_command.empty()) break;
         if (g_stop.load()) {
           stopped = true;
           break;
@@ -360,15 +352,15 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
       fast = false;
       if (stopped || end_now) break;
       if (handed && bad_command.empty() && lost.empty()) continue;  // the next tick is this one's
-      if (lost.empty() && bad_command.empty() && pending && pending->tick() == k) {
-        const msg::JointCommands c = *pending;
-        pending.reset();
-        try {
-          const auto out = from_msg(c, s.dofs);
-          ended = !finish(&c, &out);
-        } catch (const InputError& e) {
-          bad_command = e.what();
-        }
+    }
+    if (lost.empty() && bad_command.empty() && have_command()) {
+      const msg::JointCommands c = *pending;
+      pending.reset();
+      try {
+        const auto out = from_msg(c, s.dofs);
+        ended = !finish(&c, &out);
+      } catch (const InputError& e) {
+        bad_command = e.what();
       }
     }
     if (ended) break;

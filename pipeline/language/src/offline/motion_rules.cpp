@@ -317,20 +317,18 @@ PanRef pan_ref(const ArmSentence& a, const SceneText& scene) {
   return p;
 }
 
-// Half the sponge's extent along unit direction u (xy).
-double half_extent(const TextObject& sponge, const Vec3& u) {
+// Half the extent along unit direction u (xy) of a box with half-sides `along` (the sponge's
+// length axis) and `across` (its width axis, where the fingers close) at the sponge's yaw.
+double half_extent(const TextObject& sponge, const Vec3& u, double along = kSpongeHalfL,
+                   double across = kSpongeHalfW) {
   const double c = std::cos(sponge.psi), s = std::sin(sponge.psi);
-  return kSpongeHalfL * std::abs(u.x() * c + u.y() * s) +
-         kSpongeHalfW * std::abs(-u.x() * s + u.y() * c);
+  return along * std::abs(u.x() * c + u.y() * s) + across * std::abs(-u.x() * s + u.y() * c);
 }
 
-// The same for the Panda hand above the sponge: about 21 cm along the fingers' closing axis (the
-// sponge's width axis) and 6 cm across it. Going down into the sink next to the pan, the hand
-// reaches below the rim, so the rim must be clear of it too (7 runs in 50 brushed it).
-double hand_half_extent(const TextObject& sponge, const Vec3& u) {
-  const double c = std::cos(sponge.psi), s = std::sin(sponge.psi);
-  return 0.03 * std::abs(u.x() * c + u.y() * s) + 0.105 * std::abs(-u.x() * s + u.y() * c);
-}
+// The Panda hand above the sponge: about 6 cm along the sponge and 21 cm across it (along the
+// fingers' closing axis). Going down into the sink next to the pan, the hand reaches below the
+// rim, so the rim must be clear of it too (7 runs in 50 brushed it).
+constexpr double kHandHalfAlong = 0.03, kHandHalfAcross = 0.105;
 
 // Unit xy vector from the pan's centre to the sponge's, from the scene at the sub-task's start.
 Vec3 pan_to_sponge(const SceneText& scene) {
@@ -474,7 +472,8 @@ bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& sce
     Vec3 goal = sp->position + u * 0.05 + hold;
     goal.z() = sink->position.z() - 0.08 + hold.z();
     t.objective.push_back("ca.norm_2(" + x + " - " + vec3(goal) + ")**2");
-    const double clear = std::max(half_extent(*sp, u), hand_half_extent(*sp, u));
+    const double clear =
+        std::max(half_extent(*sp, u), half_extent(*sp, u, kHandHalfAlong, kHandHalfAcross));
     add_rim_clearance(t, x, hold, pan, u, r + clear + 0.004, kCarryAbove - 0.006, scene, true);
     return true;
   }

@@ -30,7 +30,7 @@ namespace narrate::dds {
 enum class TopicKind {
   /// best effort, volatile, keep last 64, liveliness watched: the 1 kHz state and command
   /// streams. Reliability's acknowledgements cost as much as the sample itself on every tick, so
-  /// the waiting side asks again instead (Reader::wait_for's `ask_again`) in the rare case a
+  /// the waiting side asks again instead (it sends its request again) in the rare case a
   /// tick's sample does not come.
   Stream,
   Lockstep,  ///< reliable, volatile, keep last 64, liveliness watched: a tick's data must arrive
@@ -227,18 +227,12 @@ class Reader : public PeerWatch {
   }
   /// Waits for the first sample that `accept` takes (older ones that `stale` says are past are
   /// dropped). Throws PeerLost when the writers vanish (`who` names them) or after `timeout_s`
-  /// without it; `keep_going` is asked between slices (false: stop waiting, nullopt). On a
-  /// best-effort stream `ask_again` is called after each `ask_after_s` without the sample (it
-  /// sends the request again: a lost sample costs a delay, never the episode).
+  /// without it; `keep_going` is asked between slices (false: stop waiting, nullopt).
   std::optional<T> wait_for(const std::function<bool(const T&)>& accept,
                             const std::function<bool(const T&)>& stale, const std::string& who,
-                            double timeout_s, const std::function<bool()>& keep_going = {},
-                            const std::function<void()>& ask_again = {}, double ask_after_s = 0.1) {
-    using Clock = std::chrono::steady_clock;
-    const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
-    const auto ask_every =
-        std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(ask_after_s));
-    auto next_ask = Clock::now() + ask_every;
+                            double timeout_s, const std::function<bool()>& keep_going = {}) {
+    const auto deadline =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     for (;;) {
       drain();
       while (!queue_.empty() && stale && stale(queue_.front()) && !accept(queue_.front()))
@@ -255,11 +249,7 @@ class Reader : public PeerWatch {
         throw PeerLost(who + " sent nothing on " + name_ + " for " + std::to_string(timeout_s) +
                        " s");
       if (keep_going && !keep_going()) return std::nullopt;
-      if (ask_again && Clock::now() >= next_ask) {
-        ask_again();
-        next_ask = Clock::now() + ask_every;
-      }
-      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(ask_again ? 0.01 : 0.02));
+      reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0.02));
     }
   }
 
