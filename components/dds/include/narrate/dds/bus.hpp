@@ -96,8 +96,16 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
   void write(T& sample) {
-    if (!writer_->write(&sample))
-      throw std::runtime_error("DDS: write failed on " + writer_->get_topic()->get_name());
+    bool ok = false;
+    try {
+      ok = writer_->write(&sample);
+    } catch (const std::exception&) {
+      // A reader that died holding a lock of its shared memory (boost::interprocess: "owner
+      // died"): its sample is lost; the others got theirs, and the peers notice the dead one
+      // through liveliness.
+      return;
+    }
+    if (!ok) throw std::runtime_error("DDS: write failed on " + writer_->get_topic()->get_name());
   }
   /// Waits until every sample written so far was acknowledged by the matched readers.
   void flush(double timeout_s) {
@@ -130,6 +138,12 @@ class PeerWatch : public eprosima::fastdds::dds::DataReaderListener {
   }
 
  protected:
+  /// A writer that died holding a lock of the shared memory the samples come through makes
+  /// taking them throw (boost::interprocess: "owner died"): that writer is gone.
+  void mark_lost(const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!lost_) lost_ = true, lost_reason_ = why;
+  }
   static eprosima::fastdds::dds::StatusMask watched() {
     using eprosima::fastdds::dds::StatusMask;
     return StatusMask::subscription_matched() << StatusMask::liveliness_changed();
@@ -185,9 +199,13 @@ class Subscription : public PeerWatch {
  private:
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
     eprosima::fastdds::dds::SampleInfo info;
-    while (r->take_next_sample(&sample_, &info) ==
-           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
-      if (info.valid_data) on_sample_(sample_);
+    try {
+      while (r->take_next_sample(&sample_, &info) ==
+             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+        if (info.valid_data) on_sample_(sample_);
+    } catch (const std::exception& e) {  // thrown here it would end the process
+      mark_lost(std::string("its shared memory failed: ") + e.what());
+    }
   }
 
   Bus& bus_;
@@ -257,9 +275,13 @@ class Reader : public PeerWatch {
   void drain() {
     T sample;
     eprosima::fastdds::dds::SampleInfo info;
-    while (reader_->take_next_sample(&sample, &info) ==
-           eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
-      if (info.valid_data) queue_.push_back(sample);
+    try {
+      while (reader_->take_next_sample(&sample, &info) ==
+             eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+        if (info.valid_data) queue_.push_back(sample);
+    } catch (const std::exception& e) {
+      mark_lost(std::string("its shared memory failed: ") + e.what());
+    }
   }
   Bus& bus_;
   std::string name_;
