@@ -136,6 +136,11 @@ class PeerWatch : public eprosima::fastdds::dds::DataReaderListener {
     std::lock_guard<std::mutex> lock(mutex_);
     return lost_ ? lost_reason_ : std::string();
   }
+  /// True when the writers left the domain cleanly (at the end of an episode, most often).
+  bool left() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return left_;
+  }
 
  protected:
   /// A writer that died holding a lock of the shared memory the samples come through makes
@@ -155,8 +160,10 @@ class PeerWatch : public eprosima::fastdds::dds::DataReaderListener {
       const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
     std::lock_guard<std::mutex> lock(mutex_);
     writers_ = s.current_count;
-    if (s.current_count_change < 0 && s.current_count == 0)
-      lost_ = true, lost_reason_ = "left the domain";
+    if (s.current_count_change < 0 && s.current_count == 0) {
+      left_ = true;
+      if (!lost_) lost_ = true, lost_reason_ = "left the domain";
+    }
   }
   void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
                              const eprosima::fastdds::dds::LivelinessChangedStatus& s) override {
@@ -166,7 +173,7 @@ class PeerWatch : public eprosima::fastdds::dds::DataReaderListener {
 
   mutable std::mutex mutex_;
   int writers_ = 0;
-  bool lost_ = false;
+  bool lost_ = false, left_ = false;
   std::string lost_reason_;
 };
 
@@ -261,8 +268,17 @@ class Reader : public PeerWatch {
           queue_.erase(it);
           return v;
         }
-      if (const std::string why = lost(); !why.empty())
+      if (const std::string why = lost(); !why.empty()) {
+        // A peer that left cleanly most often saw the episode end: `keep_going` may learn so a
+        // moment later (the news comes by another writer).
+        const auto grace = std::chrono::steady_clock::now() + std::chrono::milliseconds(250);
+        while (keep_going && left() && std::chrono::steady_clock::now() < grace) {
+          if (!keep_going()) return std::nullopt;
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        }
+        if (keep_going && !keep_going()) return std::nullopt;
         throw PeerLost(who + " vanished (" + name_ + ": " + why + ")");
+      }
       if (std::chrono::steady_clock::now() >= deadline)
         throw PeerLost(who + " sent nothing on " + name_ + " for " + std::to_string(timeout_s) +
                        " s");
