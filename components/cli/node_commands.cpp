@@ -72,6 +72,8 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   if (seed < 0) throw UsageError{"--seed must be >= 0"};
   if (time_limit < 0.0) throw UsageError{"--time-limit must be >= 0"};
   if (!(n.wait_timeout_s > 0.0)) throw UsageError{"--wait-timeout must be > 0"};
+  n.drop_stream_every = env_int("NARRATE_DDS_DROP_EVERY", 0);
+  if (n.drop_stream_every < 0) throw UsageError{"NARRATE_DDS_DROP_EVERY must be >= 0"};
   o.seed = static_cast<unsigned>(seed);
   o.time_limit = time_limit;
   o.real_time = real_time;

@@ -273,8 +273,15 @@ TEST_F(Offline, TheSpongeGoesIntoTheSinkOnlyWhenTheHandIsClearOfThePanRim) {
         "left robot: lower the sponge into the sink clear of the pan. right robot: move the pan "
         "away from the sponge",
         f);
-    EXPECT_EQ(d.answer.inequality_constraints.size(), 1u);
-    const std::string c = d.answer.inequality_constraints.at(0);
+    // The sponge's bound over the rim, and the pan never lower than it was: the bound loosens
+    // as the pan goes down, and the solver traded the pan's height for the sponge's depth until
+    // a finger hit the table.
+    EXPECT_THAT(d.answer.inequality_constraints,
+                ::testing::UnorderedElementsAre(HasSubstr("ca.fmax"),
+                                                "x0_right[2] - 0.003 - x_right[2]"));
+    std::string c;
+    for (const auto& g : d.answer.inequality_constraints)
+      if (g.find("ca.fmax") != std::string::npos) c = g;
     const auto close = c.rfind(')');
     const auto minus = c.rfind(" - ", close);
     EXPECT_NE(minus, std::string::npos) << c;

@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <fstream>
 #include <future>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -76,6 +77,33 @@ TEST(Participants, AMultiProcessRunIsTheInProcessRunAndConcurrentRunsStayApart) 
   expect_same_episode(last_line(ra.out), last_line(sa.out));
   expect_same_episode(last_line(rb.out), last_line(sb.out));
   EXPECT_TRUE(last_line(ra.out)["success"]);
+}
+
+TEST(Participants, AStreamThatLosesSamplesAsksAgainAndTheRunStaysTheInProcessRun) {
+  // The 1 kHz streams are best effort: here every writer of /robot/state and /tracker/command
+  // loses every 251st sample (and every 251st resend). The simulator's step takes the answer to
+  // the previous tick's state, so a lost state or a lost command can each stall it; asking again
+  // must recover every one, in the same order, without a tick lost or taken twice (a stall ends
+  // the run after 20 s without progress).
+  const std::string file = ::testing::TempDir() + "lossy_" + std::to_string(getpid()) + ".yaml";
+  {
+    std::ofstream f(file);
+    f << "nodes:\n"
+         "  - {name: sim, node: sim, episode: true,\n"
+         "     args: [--task, stack, --time-limit, '3', --wait-timeout, '20']}\n"
+         "  - {name: language, node: language, args: [--task, stack]}\n"
+         "  - {name: mpc, node: mpc, args: [--task, stack]}\n"
+         "  - {name: tracker, node: tracker, args: [--task, stack]}\n";
+  }
+  setenv("NARRATE_DDS_DROP_EVERY", "251", 1);
+  const CliRun m = testing::run_narrate("launch " + file + " --seed 2 --json --partition " +
+                                        unique_partition("lossy"));
+  unsetenv("NARRATE_DDS_DROP_EVERY");
+  std::remove(file.c_str());
+  ASSERT_EQ(m.code, 1) << m.err;  // 3 s are too short for the whole stack
+  const CliRun s = testing::run_narrate("run --task stack --seed 2 --time-limit 3 --json --quiet");
+  expect_same_episode(last_line(m.out), last_line(s.out));
+  EXPECT_GT(last_line(m.out)["mpc"]["solves"].get<int>(), 20);
 }
 
 TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {

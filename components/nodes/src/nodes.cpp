@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <csignal>
 #include <iostream>
+#include <map>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -90,6 +91,7 @@ dds::BusOptions bus_options(const NodeOptions& n, const std::string& name) {
   b.domain = n.domain;
   b.partition = n.partition;
   b.name = "narrate_" + name;
+  b.drop_stream_every = n.drop_stream_every;
   return b;
 }
 
@@ -170,33 +172,44 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     if (options.progress) options.progress(l);
   };
 
-  // The episode's state. The tracker's command of a plain tick (no MPC tick next, nothing wrong)
-  // is applied, stepped and answered with the next state in the middleware's thread as it
-  // arrives (one wake-up less per tick); everything else is this thread's. The mutex keeps the
-  // two apart; `fast` says that the middleware's thread may finish the current tick.
+  // The episode's state. Step k takes the answer to the state of tick k - 1
+  // (runner::command_tick_of_step): the simulator sends the state of tick k, and while the
+  // tracker answers it, steps with the command it already has. On a plain tick (no MPC work at
+  // it, nothing wrong) the command that comes is applied, stepped and followed by the next state
+  // in the middleware's thread (one wake-up less per tick); everything else is this thread's. The
+  // mutex keeps the two apart; `fast` says that the middleware's thread may finish the tick.
   std::mutex mutex;
   std::condition_variable wake;
-  unsigned long long k = 0;
-  msg::RobotStates st;  // the current tick's state, sent again when its command is late
-  std::optional<msg::JointCommands> pending;  // a command that came while this thread had the tick
+  unsigned long long k = 0;   // the tick to step next
+  long long applied = -1;     // the tick whose answer the arms were last given
+  msg::RobotStates st, prev;  // the states of ticks k and k - 1, sent again when a command is late
+  // Commands that came while this thread had the tick, or before the one the step needs was in
+  // (that one was lost): by tick.
+  std::map<unsigned long long, msg::JointCommands> pending;
   bool fast = false, handed = false, done = false, end_now = false;
   std::string bad_command;
   msg::JointCommands last_cmd;
+  std::vector<episode::ArmOutput> last_out;
   bool tracker_alive = true, plan_done = false;
   std::string fault;
   double fault_at = -1.0;
   const bool fast_allowed = options.video_path.empty();  // rendering stays in one thread
-  // The rest of tick k once its command is in (none: the arms are held); false: end the episode.
+  const auto due = [&] { return runner::command_tick_of_step(k); };  // whose answer step k takes
+  // Tick k needs nothing but its command: no MPC tick at it, no language status for the answer.
+  const auto plain = [&] { return k % every != 0 && due() % every != 0; };
+  // The rest of tick k with the command `cmd` (none: the arms are held); false: end the episode.
   const auto finish = [&](const msg::JointCommands* cmd,
                           const std::vector<episode::ArmOutput>* out) {
     if (cmd) {
-      last_cmd = *cmd;
       sim.apply(*out);
+      if (cmd != &last_cmd) last_cmd = *cmd, last_out = *out;
+      applied = static_cast<long long>(cmd->tick());
       plan_done = plan_done || cmd->finished();
       if (const std::string f = fault_of(*cmd); !f.empty() && fault.empty()) fault = f;
     }
     sim.step();
     ++k;
+    pending.erase(pending.begin(), pending.lower_bound(due()));
     if (plan_done) sim.mark_finished();
     if (!fault.empty()) {
       if (fault_at < 0.0) {
@@ -209,15 +222,17 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     return true;
   };
   const auto send_state = [&] {
+    prev = st;
     st = to_msg(k, sim.time(), s.names, sim.inputs());
     states.write(st);
   };
   dds::Subscription<msg::JointCommands, msg::JointCommandsPubSubType> commands(
       bus, kCommand, TopicKind::Stream, [&](const msg::JointCommands& c) {
         std::lock_guard<std::mutex> lock(mutex);
-        if (done || c.tick() != k) return;  // a repeat, or one this thread already took
-        if (!fast) {
-          pending = c;
+        // A repeat: one already applied, or older than the one the step needs.
+        if (done || c.tick() < due() || static_cast<long long>(c.tick()) <= applied) return;
+        if (!fast || c.tick() != due()) {
+          pending.emplace(c.tick(), c);
           wake.notify_one();
           return;
         }
@@ -225,7 +240,8 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
           const auto out = from_msg(c, s.dofs);
           if (!finish(&c, &out)) {
             end_now = true;
-          } else if (fault.empty() && !sim.over() && !g_stop.load() && k % every != 0) {
+          } else if (fault.empty() && !sim.over() && !g_stop.load() && plain() &&
+                     !pending.count(due())) {
             send_state();
             return;  // the next plain tick is under way
           }
@@ -267,10 +283,10 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   bool language_alive = true;
   std::string bad_input;
   std::unique_lock<std::mutex> lock(mutex);
+  long long heard = -1;  // the last MPC tick whose language status was taken
   while (!sim.over() && !g_stop.load()) {
     const double t = sim.time();
-    const bool mpc_tick = k % every == 0;
-    if (mpc_tick) {
+    if (k % every == 0) {
       auto sc = to_msg(k, sim.objects());
       scenes.write(sc);
       msg::Clock c;
@@ -279,18 +295,17 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
       clock.write(c);
     }
     send_state();
-    if (mpc_tick) states_mpc.write(st);
-    if (mpc_tick && language_alive) {
+    if (k % every == 0) states_mpc.write(st);
+    // The answer to an MPC tick's state comes after the language participant's status of that
+    // tick (its events, faults and statistics), taken here in tick order.
+    if (const unsigned long long m = due();
+        m % every == 0 && static_cast<long long>(m) > heard && language_alive) {
+      heard = static_cast<long long>(m);
       lock.unlock();  // a command that comes meanwhile waits in `pending`
       try {
-        const unsigned long long now_k = k;
         const auto got = statuses.wait_for(
-            [now_k](const msg::EpisodeStatus& m) {
-              return m.source() == "language" && m.tick() == now_k;
-            },
-            [now_k](const msg::EpisodeStatus& m) {
-              return m.source() != "language" || m.tick() < now_k;
-            },
+            [m](const msg::EpisodeStatus& e) { return e.source() == "language" && e.tick() == m; },
+            [m](const msg::EpisodeStatus& e) { return e.source() != "language" || e.tick() < m; },
             "the language participant", timeout, keep_going);
         lock.lock();
         if (!got) break;
@@ -313,15 +328,18 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
       if (!finish(nullptr, nullptr)) break;
       continue;
     }
-    // Wait for the command of tick k: here, or (plain ticks) finished in the middleware's thread,
-    // which may go on through the plain ticks after it. The stream is best effort: when a
-    // command is late the state is sent again (the tracker answers a repeated state with the
-    // command it already computed).
+    if (applied == static_cast<long long>(due())) {  // tick 1: tick 0's answer again
+      if (!finish(&last_cmd, &last_out)) break;
+      continue;
+    }
+    // Wait for the command step k takes: here, or (plain ticks) finished in the middleware's
+    // thread, which may go on through the plain ticks after it. The stream is best effort: when
+    // a command is late the states it may answer are sent again (the tracker answers a repeated
+    // state with the command it already computed).
     std::string lost;
     bool stopped = false, ended = false;
-    const auto have_command = [&] { return pending && pending->tick() == k; };
+    const auto have_command = [&] { return pending.count(due()) > 0; };
     if (!have_command()) {
-      pending.reset();
       fast = fast_allowed && fault.empty();
       handed = false;
       auto progress_at = std::chrono::steady_clock::now(), asked_at = progress_at;
@@ -345,6 +363,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
           break;
         }
         if (now - asked_at > std::chrono::milliseconds(100)) {
+          if (k > 0) states.write(prev);
           states.write(st);
           asked_at = now;
         }
@@ -354,8 +373,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
       if (handed && bad_command.empty() && lost.empty()) continue;  // the next tick is this one's
     }
     if (lost.empty() && bad_command.empty() && have_command()) {
-      const msg::JointCommands c = *pending;
-      pending.reset();
+      const msg::JointCommands c = pending.at(due());
       try {
         const auto out = from_msg(c, s.dofs);
         ended = !finish(&c, &out);
@@ -635,16 +653,18 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
 
   // Every tick's state is answered in the middleware's thread as it arrives (one wake-up less
   // per tick); an MPC tick's state goes to this thread, which waits for the decision and the
-  // plan first. The mutex keeps the two apart.
+  // plan first. The simulator sends the next state before it has this answer (its step takes the
+  // previous one), so a state may come early: it waits its turn. The mutex keeps the threads apart.
   std::mutex mutex;
   std::condition_variable wake;
-  unsigned long long k = 0;                   // the tick to answer next
-  std::optional<msg::RobotStates> mpc_state;  // an MPC tick's state, waiting for this thread
-  msg::JointCommands out;                     // the last answer
-  bool answered = false, finished = false;
+  unsigned long long k = 0;                                  // the tick to answer next
+  std::map<unsigned long long, msg::RobotStates> early;      // states that came before their turn
+  std::optional<msg::RobotStates> mpc_state;                 // an MPC tick's state, for this thread
+  std::map<unsigned long long, msg::JointCommands> answers;  // the last two, sent again if asked
+  bool finished = false;
   std::string fault, error;
   const auto answer = [&](const msg::RobotStates& st) {  // with the mutex held
-    out = to_msg(k, s.names, tracking.update(st.t(), from_msg(st, s.names, s.dofs)));
+    auto out = to_msg(k, s.names, tracking.update(st.t(), from_msg(st, s.names, s.dofs)));
     out.finished(finished);
     const auto& stats = tracking.statistics();
     out.tracking_sq(stats.tracking_sq);
@@ -652,22 +672,34 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
     out.tracking_max(stats.tracking_max);
     set_fault(out, fault);
     commands.write(out);
-    answered = true;
+    answers[k] = std::move(out);
+    if (answers.size() > 2) answers.erase(answers.begin());
     ++k;
+  };
+  // Answers the states whose turn it is, up to an MPC tick's (with the mutex held).
+  const auto answer_ready = [&] {
+    for (auto it = early.find(k); it != early.end() && !mpc_state && error.empty();
+         it = early.find(k)) {
+      const msg::RobotStates st = std::move(it->second);
+      early.erase(it);
+      if (k % every == 0 && fault.empty()) {
+        mpc_state = st;
+        wake.notify_one();
+      } else {
+        answer(st);
+      }
+    }
   };
   dds::Subscription<msg::RobotStates, msg::RobotStatesPubSubType> states(
       bus, kStates, TopicKind::Stream, [&](const msg::RobotStates& st) {
         std::lock_guard<std::mutex> lock(mutex);
         try {
-          if (answered && st.tick() + 1 == k) {
-            commands.write(out);  // the simulator asks again: its command was lost
-          } else if (st.tick() == k && !mpc_state && error.empty()) {
-            if (k % every == 0 && fault.empty()) {
-              mpc_state = st;
-              wake.notify_one();
-            } else {
-              answer(st);
-            }
+          if (st.tick() < k) {  // the simulator asks again: its command was lost
+            if (const auto a = answers.find(st.tick()); a != answers.end())
+              commands.write(a->second);
+          } else if (st.tick() <= k + 1) {
+            early.emplace(st.tick(), st);
+            answer_ready();
           }
         } catch (const std::exception& e) {  // a state that does not fit the arms, a DDS error
           error = e.what();
@@ -735,7 +767,12 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
         spdlog::error("tracker: {}; holding the arms", fault);
       }
       mpc_state.reset();
-      answer(st);
+      try {
+        answer(st);
+        answer_ready();  // the next state came while the plan was awaited
+      } catch (const std::exception& e) {
+        error = e.what();
+      }
     }
   } catch (const PeerLost& e) {
     spdlog::error("tracker: {}", e.what());

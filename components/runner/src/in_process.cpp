@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <thread>
+#include <utility>
 
 #include "narrate/runner/episode_parts.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -59,16 +61,24 @@ RunResult run_episode(const RunOptions& options) {
     while (sim.time() < std::min(sim.limit(), options.settle_time)) sim.step();
   }
   long ticks = 0;
+  // The answer to the previous tick's state, which drives this tick's step, and whether the
+  // plan was finished when it was made (command_tick_of_step).
+  std::optional<std::pair<std::vector<episode::ArmOutput>, bool>> due;
   while (planned && !sim.over()) {
     const double t = sim.time();
     plan.deliver_due(t, ticks % ep.mpc_every() == 0, ep.scene(), ep.executive());
     ++ticks;
-    sim.apply(ep.tick(t, sim.inputs(), [&sim] { return sim.objects(); }));
+    std::pair<std::vector<episode::ArmOutput>, bool> answer;
+    answer.first = ep.tick(t, sim.inputs(), [&sim] { return sim.objects(); });
+    answer.second = ep.finished();
     for (const episode::Event& e : ep.take_events())
       if (options.progress)
         options.progress(progress_line(e.t, episode::describe(e, ep.executive().steps_total())));
+    if (!due) due = answer;  // tick 0
+    sim.apply(due->first);
     sim.step();
-    if (ep.finished()) sim.mark_finished();
+    if (due->second) sim.mark_finished();
+    due = std::move(answer);
   }
   RunResult r = sim.result(ep.code_failure() || !planned, !planned || ep.finished());
   if (!planned) r.reasons.insert(r.reasons.begin(), plan.error());

@@ -454,10 +454,13 @@ bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& sce
     }
     return true;
   }
-  // Pan arm: "move the pan away from the sponge": straight back from under it, at its height.
+  // Pan arm: "move the pan away from the sponge": straight back from under it, at its height —
+  // never lower: the sponge's bound over the rim loosens as the pan goes down, and the solver
+  // traded the pan's height for the sponge's depth until a finger hit the table.
   if (s == "move the pan away from the sponge") {
     const Vec3 u = pan_to_sponge(scene);
     t.objective.push_back("ca.norm_2(" + x + " - (" + x0 + " + " + vec3(-u * 0.2) + "))**2");
+    t.ineq.push_back(x0 + "[2] - 0.003 - " + x + "[2]");
     hold_yaw(t, a.suffix, scene);
     return true;
   }

@@ -46,6 +46,9 @@ struct BusOptions {
   std::string name = "narrate";  ///< participant name (shown by discovery tools)
   /// A writer that stops asserting liveliness for this long is taken as gone.
   double liveliness_lease_s = 0.45;  // within the 0.5 s a vanished peer must be noticed in
+  /// Fault injection (tests): every writer of a Stream topic drops every Nth sample, as a lossy
+  /// link would; 0: none.
+  int drop_stream_every = 0;
 };
 
 /// Lost contact with the writers of a topic, or a wait that timed out.
@@ -84,7 +87,8 @@ class Bus {
 template <class T, class PubSub>
 class Writer {
  public:
-  Writer(Bus& bus, const std::string& topic, TopicKind kind) : bus_(bus) {
+  Writer(Bus& bus, const std::string& topic, TopicKind kind)
+      : bus_(bus), drop_every_(kind == TopicKind::Stream ? bus.options().drop_stream_every : 0) {
     auto& t =
         bus.topic(topic, eprosima::fastdds::dds::TypeSupport(std::make_unique<PubSub>().release()));
     writer_ = bus.publisher().create_datawriter(&t, bus.writer_qos(kind));
@@ -96,6 +100,7 @@ class Writer {
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
   void write(T& sample) {
+    if (drop_every_ > 0 && ++written_ % drop_every_ == 0) return;  // lost on the way
     bool ok = false;
     try {
       ok = writer_->write(&sample);
@@ -120,6 +125,8 @@ class Writer {
 
  private:
   Bus& bus_;
+  int drop_every_;
+  long long written_ = 0;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 

@@ -6,9 +6,11 @@
 // Per physics tick k the simulator publishes /robot/state (and at MPC ticks /robot/state/mpc_tick,
 // /scene/ground_truth and /clock); at MPC ticks the language participant decides
 // (/episode/status, then /episode/decision), the MPC participant plans (/mpc/trajectory); the
-// tracker participant answers every tick with /tracker/command, and only then does the
-// simulator step. The two 1 kHz streams are best effort: a late command makes the simulator send
-// the state again, and the tracker answers a repeated state with the command it already computed.
+// tracker participant answers every tick with /tracker/command. Step k takes the answer to the
+// state of tick k - 1 (runner::command_tick_of_step), so the simulator steps while the tracker
+// answers, and does not step past a tick until that answer has come. The two 1 kHz streams are
+// best effort: a late command makes the simulator send the states it may answer again, and the
+// tracker answers a repeated state with the command it already computed.
 
 #include <string>
 
@@ -25,6 +27,8 @@ struct NodeOptions {
   double wait_timeout_s = 600.0;
   /// How long the simulator waits for every participant to join before the first tick.
   double join_timeout_s = 30.0;
+  /// Fault injection (tests, NARRATE_DDS_DROP_EVERY): the 1 kHz streams lose every Nth sample.
+  int drop_stream_every = 0;
 };
 
 /// Exit codes of the participants (the simulator's is the episode's).

@@ -21,6 +21,14 @@
 
 namespace narrate::runner {
 
+/// The simulated robot interface's actuation delay: the command that answers the state of tick k
+/// drives the physics step of tick k + 1 (tick 0's drives steps 0 and 1). A robot behind a
+/// network behaves so; here it lets the exchange with a tracker in another process overlap the
+/// physics step instead of adding to it. Every composition steps by this rule, so they agree.
+constexpr unsigned long long command_tick_of_step(unsigned long long k) {
+  return k == 0 ? 0 : k - 1;
+}
+
 /// The arms of a task scene as the loop drives them: dialect names, models from the URDF the
 /// simulator loads, controller and gripper settings. Every participant builds the same ones.
 std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene);
