@@ -3,6 +3,7 @@ add_subdirectory(runner)
 add_subdirectory(dds)    # Fast DDS for the participants
 add_subdirectory(nodes)  # narrate node sim|language|mpc|tracker
 add_subdirectory(launch)  # narrate launch: launch files and the process Supervisor
+add_subdirectory(introspect)  # narrate topic list|echo
 add_executable(narrate cli/main.cpp cli/args.cpp cli/general_commands.cpp cli/od_commands.cpp
                        cli/mpc_commands.cpp cli/sim_commands.cpp cli/run_commands.cpp
                        cli/bench_commands.cpp)
@@ -17,3 +18,6 @@ target_link_libraries(narrate PRIVATE narrate_launch)
 # narrate node (components/nodes):
 target_sources(narrate PRIVATE cli/node_commands.cpp)
 target_link_libraries(narrate PRIVATE narrate_nodes)
+# narrate topic (components/introspect):
+target_sources(narrate PRIVATE cli/topic_commands.cpp)
+target_link_libraries(narrate PRIVATE narrate_introspect)

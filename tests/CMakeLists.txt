@@ -114,6 +114,12 @@ target_link_libraries(test_participants PRIVATE narrate_dds nlohmann_json::nlohm
 target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_participants narrate)
+
+# narrate topic list|echo: discovery and JSON echo of run topics, seen from outside.
+narrate_test(test_topics introspect/test_topics.cpp)
+target_link_libraries(test_topics PRIVATE narrate_introspect narrate_dds nlohmann_json::nlohmann_json)
+target_compile_definitions(test_topics PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+add_dependencies(test_topics narrate)
 # Participant figures: state -> command round trip, multi-process vs in-process real-time factor.
 add_executable(narrate_bench_dds bench/bench_dds.cpp)
 target_link_libraries(narrate_bench_dds PRIVATE narrate_dds nlohmann_json::nlohmann_json narrate_warnings)

@@ -139,4 +139,18 @@ std::string json_number(double v) {
   return s.str();
 }
 
+int env_int(const char* name, int fallback) {
+  const char* v = std::getenv(name);
+  if (!v || !*v) return fallback;
+  char* end = nullptr;
+  const long n = std::strtol(v, &end, 10);
+  if (*end != '\0') throw UsageError{std::string(name) + "=\"" + v + "\" is not an integer"};
+  return static_cast<int>(n);
+}
+
+std::string env_string(const char* name, const std::string& fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::string(v) : fallback;
+}
+
 }  // namespace narrate::cli

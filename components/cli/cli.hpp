@@ -112,4 +112,11 @@ void register_launch_commands(Registry& registry);  // launch_commands.cpp
 /// Prints JSON-ready numbers: non-finite values become null.
 std::string json_number(double v);
 
+/// An integer from the environment (`fallback` when unset or empty); UsageError when not one.
+int env_int(const char* name, int fallback);
+/// A string from the environment (`fallback` when unset or empty).
+std::string env_string(const char* name, const std::string& fallback);
+
+void register_topic_commands(Registry& registry);  // narrate topic list|echo
+
 }  // namespace narrate::cli

@@ -15,20 +15,6 @@
 namespace narrate::cli {
 namespace {
 
-int env_int(const char* name, int fallback) {
-  const char* v = std::getenv(name);
-  if (!v || !*v) return fallback;
-  char* end = nullptr;
-  const long n = std::strtol(v, &end, 10);
-  if (*end != '\0') throw UsageError{std::string(name) + "=\"" + v + "\" is not an integer"};
-  return static_cast<int>(n);
-}
-
-std::string env_string(const char* name, const std::string& fallback) {
-  const char* v = std::getenv(name);
-  return v && *v ? std::string(v) : fallback;
-}
-
 int node(const std::string& kind, const std::vector<std::string>& args) {
   runner::RunOptions o;
   nodes::NodeOptions n;

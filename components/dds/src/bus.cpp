@@ -26,7 +26,8 @@ Bus::Bus(BusOptions options) : options_(std::move(options)) {
     pq.transport().user_transports.push_back(
         std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
   }
-  participant_ = DomainParticipantFactory::get_instance()->create_participant(options_.domain, pq);
+  participant_ = DomainParticipantFactory::get_instance()->create_participant(
+      options_.domain, pq, options_.discovery, StatusMask::none());
   if (!participant_)
     throw std::runtime_error("DDS: cannot create a participant in domain " +
                              std::to_string(options_.domain));

@@ -18,6 +18,7 @@
 #include "convert.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/dds/bus.hpp"
+#include "narrate/nodes/topics.hpp"
 #include "narrate/runner/episode_parts.hpp"
 #include "narrate/runner/verdict.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -35,21 +36,7 @@ using CommandReader = dds::Reader<msg::JointCommands, msg::JointCommandsPubSubTy
 using StatusReader = dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
 using FeedbackReader = dds::Reader<msg::UserMessage, msg::UserMessagePubSubType>;
 
-// Topic names (DESIGN §3, ROS 2 habits).
-constexpr const char* kStates = "/robot/state";              // every tick, for the tracker
-constexpr const char* kStatesMpc = "/robot/state/mpc_tick";  // MPC ticks, for the planning side
-constexpr const char* kScene = "/scene/ground_truth";
-constexpr const char* kClock = "/clock";
-constexpr const char* kDecision = "/episode/decision";
-constexpr const char* kStatus = "/episode/status";    // the language participant's progress
-constexpr const char* kVerdict = "/episode/verdict";  // the simulator's end of the episode
-constexpr const char* kReady = "/episode/ready";      // a participant's readers and writers matched
-constexpr const char* kTrajectory = "/mpc/trajectory";
-constexpr const char* kCommand = "/tracker/command";
-constexpr const char* kFeedback = "/language/feedback";
-constexpr const char* kPlan = "/language/plan";
-constexpr const char* kFormulation = "/language/formulation";
-constexpr const char* kInstruction = "/language/instruction";
+using namespace topic;  // the names of the run's topics (topics.hpp)
 
 // Ctrl-C / SIGTERM (the launcher stops participants with SIGINT): the one global a signal
 // handler needs.

@@ -5,6 +5,7 @@
 // liveliness. Included only by participant sources (it pulls in Fast DDS).
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
@@ -24,20 +25,9 @@
 #include <string>
 #include <thread>
 
-namespace narrate::dds {
+#include "narrate/dds/topic_kind.hpp"
 
-/// How a topic's samples travel (DESIGN §3: state streams vs. plans and formulations).
-enum class TopicKind {
-  /// best effort, volatile, keep last 64, liveliness watched: the 1 kHz state and command
-  /// streams. Reliability's acknowledgements cost as much as the sample itself on every tick, so
-  /// the waiting side asks again instead (it sends its request again) in the rare case a
-  /// tick's sample does not come.
-  Stream,
-  Lockstep,  ///< reliable, volatile, keep last 64, liveliness watched: a tick's data must arrive
-  Latched,   ///< reliable, transient local, keep last 1: a late joiner gets the current value
-  Events,    ///< reliable, transient local, keep last 64, liveliness watched (progress, verdict)
-  Sampled,   ///< best effort, keep last 1 (clock, for observers)
-};
+namespace narrate::dds {
 
 /// Where a run lives: domain id and partition keep concurrent runs apart.
 struct BusOptions {
@@ -49,6 +39,9 @@ struct BusOptions {
   /// Fault injection (tests): every writer of a Stream topic drops every Nth sample, as a lossy
   /// link would; 0: none.
   int drop_stream_every = 0;
+  /// Told of every participant, writer and reader discovered in the domain (narrate topic
+  /// list); must outlive the Bus.
+  eprosima::fastdds::dds::DomainParticipantListener* discovery = nullptr;
 };
 
 /// Lost contact with the writers of a topic, or a wait that timed out.

@@ -1,0 +1,20 @@
+#pragma once
+// How a topic's samples travel, as a plain enum: headers that only name topics need not pull in
+// Fast DDS (bus.hpp maps each kind to its QoS).
+
+namespace narrate::dds {
+
+/// How a topic's samples travel (DESIGN §3: state streams vs. plans and formulations).
+enum class TopicKind {
+  /// best effort, volatile, keep last 64, liveliness watched: the 1 kHz state and command
+  /// streams. Reliability's acknowledgements cost as much as the sample itself on every tick, so
+  /// the waiting side asks again instead (it sends its request again) in the rare case a
+  /// tick's sample does not come.
+  Stream,
+  Lockstep,  ///< reliable, volatile, keep last 64, liveliness watched: a tick's data must arrive
+  Latched,   ///< reliable, transient local, keep last 1: a late joiner gets the current value
+  Events,    ///< reliable, transient local, keep last 64, liveliness watched (progress, verdict)
+  Sampled,   ///< best effort, keep last 1 (clock, for observers)
+};
+
+}  // namespace narrate::dds

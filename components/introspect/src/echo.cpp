@@ -1,0 +1,114 @@
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <memory>
+#include <mutex>
+
+#include "narrate/core/error.hpp"
+#include "narrate/dds/bus.hpp"
+#include "narrate/introspect/introspect.hpp"
+#include "narrate/nodes/topics.hpp"
+#include "to_json.hpp"
+
+namespace narrate::introspect {
+namespace {
+
+// JSON lines handed over from the middleware's thread.
+struct Lines {
+  std::mutex mutex;
+  std::condition_variable arrived;
+  std::deque<std::string> queue;
+  void push(std::string line) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      queue.push_back(std::move(line));
+    }
+    arrived.notify_one();
+  }
+};
+
+// How echo reads a topic: latched and event topics as their readers do (a late joiner gets the
+// current value, every event); lockstep data best effort, so an observer never holds a writer
+// back.
+dds::TopicKind reading_kind(dds::TopicKind k) {
+  return k == dds::TopicKind::Lockstep ? dds::TopicKind::Stream : k;
+}
+
+template <class T, class PubSub>
+std::shared_ptr<void> subscribe(dds::Bus& bus, const nodes::TopicSpec& t, Lines& lines) {
+  return std::make_shared<dds::Subscription<T, PubSub>>(
+      bus, t.name, reading_kind(t.kind), [&lines](const T& m) {
+        try {
+          lines.push(to_json(m).dump());
+        } catch (const std::exception& e) {  // not valid UTF-8 text, say
+          lines.push(nlohmann::json{{"unprintable", e.what()}}.dump());
+        }
+      });
+}
+
+std::shared_ptr<void> subscribe(dds::Bus& bus, const nodes::TopicSpec& t, Lines& lines) {
+  const std::string& ty = t.type;
+  if (ty == "narrate::msg::Clock")
+    return subscribe<msg::Clock, msg::ClockPubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::RobotStates")
+    return subscribe<msg::RobotStates, msg::RobotStatesPubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::JointCommands")
+    return subscribe<msg::JointCommands, msg::JointCommandsPubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::SceneSample")
+    return subscribe<msg::SceneSample, msg::SceneSamplePubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::Decision")
+    return subscribe<msg::Decision, msg::DecisionPubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::Trajectory")
+    return subscribe<msg::Trajectory, msg::TrajectoryPubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::EpisodeStatus")
+    return subscribe<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::UserMessage")
+    return subscribe<msg::UserMessage, msg::UserMessagePubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::Plan") return subscribe<msg::Plan, msg::PlanPubSubType>(bus, t, lines);
+  if (ty == "narrate::msg::Formulation")
+    return subscribe<msg::Formulation, msg::FormulationPubSubType>(bus, t, lines);
+  throw std::logic_error("echo: no reader for type " + ty);  // the topic table names a new type
+}
+
+}  // namespace
+
+long echo_topic(const Where& where, const std::string& topic, long count, double timeout_s,
+                const std::function<void(const std::string&)>& out,
+                const std::function<bool()>& stop) {
+  const nodes::TopicSpec* t = nodes::find_topic(topic);
+  if (!t) {
+    std::string known;
+    for (const auto& s : nodes::run_topics()) known += "\n  " + s.name + "  (" + s.type + ")";
+    throw InputError("topic echo: \"" + topic + "\" is not a topic of a run; they are:" + known);
+  }
+  dds::BusOptions b;
+  b.domain = where.domain;
+  b.partition = where.partition;
+  b.name = "narrate_topic_echo";
+  dds::Bus bus(b);
+  Lines lines;
+  const std::shared_ptr<void> reader = subscribe(bus, *t, lines);
+  long printed = 0;
+  auto last = std::chrono::steady_clock::now();
+  std::unique_lock<std::mutex> lock(lines.mutex);
+  while (count <= 0 || printed < count) {
+    lines.arrived.wait_for(lock, std::chrono::milliseconds(50),
+                           [&] { return !lines.queue.empty(); });
+    while (!lines.queue.empty() && (count <= 0 || printed < count)) {
+      const std::string line = std::move(lines.queue.front());
+      lines.queue.pop_front();
+      lock.unlock();
+      out(line);
+      ++printed;
+      last = std::chrono::steady_clock::now();
+      lock.lock();
+    }
+    if (stop && stop()) break;
+    if (timeout_s > 0 &&
+        std::chrono::steady_clock::now() - last > std::chrono::duration<double>(timeout_s))
+      break;
+  }
+  return printed;
+}
+
+}  // namespace narrate::introspect

@@ -1,0 +1,197 @@
+#include "to_json.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace narrate::introspect {
+namespace {
+
+using nlohmann::json;
+
+json vec3(const msg::Vector3& v) { return json::array({v.x(), v.y(), v.z()}); }
+json quat(const msg::Quaternion& q) { return json::array({q.x(), q.y(), q.z(), q.w()}); }
+double stamp(const msg::FrameHeader& h) { return h.stamp().sec() + h.stamp().nanosec() * 1e-9; }
+
+template <class Seq>
+json list(const Seq& s) {
+  return json(std::vector<typename Seq::value_type>(s.begin(), s.end()));
+}
+
+// Per arm: the first `n` of a fixed row (the rest is padding).
+template <class Row>
+json row(const Row& r, std::size_t n) {
+  return json(std::vector<double>(r.begin(), r.begin() + static_cast<long>(std::min(n, r.size()))));
+}
+
+json object(const msg::ObjectState& o) {
+  return {{"name", o.name()},
+          {"position", vec3(o.position())},
+          {"orientation", quat(o.orientation())},
+          {"size", o.size()},
+          {"yaw", o.yaw()},
+          {"linear_velocity", vec3(o.linear_velocity())}};
+}
+
+json objects(const std::vector<msg::ObjectState>& v) {
+  json a = json::array();
+  for (const auto& o : v) a.push_back(object(o));
+  return a;
+}
+
+}  // namespace
+
+json to_json(const msg::Clock& m) { return {{"tick", m.tick()}, {"t", m.t()}}; }
+
+json to_json(const msg::RobotStates& m) {
+  json arms = json::array();
+  for (std::size_t i = 0; i < std::min<std::size_t>(m.arm_count(), 2); ++i) {
+    const std::size_t n = m.joint_count()[i];
+    arms.push_back({{"joint_positions", row(m.joint_positions()[i], n)},
+                    {"joint_velocities", row(m.joint_velocities()[i], n)},
+                    {"gripper_width", m.gripper_width()[i]}});
+  }
+  return {{"tick", m.tick()}, {"t", m.t()}, {"arms", arms}};
+}
+
+json to_json(const msg::JointCommands& m) {
+  json arms = json::array();
+  for (std::size_t i = 0; i < std::min<std::size_t>(m.arm_count(), 2); ++i) {
+    json a = {{"torques", row(m.torques()[i], m.joint_count()[i])}};
+    if (m.gripper_set()[i])
+      a["gripper"] = {{"width", m.gripper_width()[i]}, {"force", m.gripper_force()[i]}};
+    arms.push_back(a);
+  }
+  const auto& f = m.fault();
+  const std::string fault(f.data(), strnlen(f.data(), f.size()));
+  return {{"tick", m.tick()},
+          {"arms", arms},
+          {"finished", m.finished()},
+          {"tracking_sq", m.tracking_sq()},
+          {"tracking_samples", m.tracking_samples()},
+          {"tracking_max", m.tracking_max()},
+          {"fault", fault}};
+}
+
+json to_json(const msg::SceneSample& m) {
+  return {{"stamp", stamp(m.header())},
+          {"tick", m.tick()},
+          {"source", m.source() == msg::SOURCE_GROUND_TRUTH ? "ground_truth" : "estimated"},
+          {"objects", objects(m.objects())}};
+}
+
+json to_json(const msg::Decision& m) {
+  json arms = json::array();
+  for (const auto& a : m.arms()) {
+    json j = {{"arm", a.arm()}, {"hold", a.hold()}, {"reason", a.reason()}};
+    if (a.gripper_set())
+      j["gripper"] = {{"width", a.gripper_width()}, {"force", a.gripper_force()}};
+    arms.push_back(j);
+  }
+  json observed = json::array();
+  for (const auto& o : m.observed())
+    observed.push_back({{"arm", o.arm()},
+                        {"position", vec3(o.position())},
+                        {"psi", o.psi()},
+                        {"velocity", vec3(o.velocity())},
+                        {"gripper_width", o.gripper_width()}});
+  json x0 = json::array();
+  for (const auto& v : m.x0()) x0.push_back(vec3(v));
+  json j = {{"tick", m.tick()},     {"t", m.t()},
+            {"solve", m.solve()},   {"formulation_id", m.formulation_id()},
+            {"arms", arms},         {"finished", m.finished()},
+            {"observed", observed}, {"objects", objects(m.objects())}};
+  if (m.formulation_set())
+    j["new_formulation"] = {{"id", m.new_formulation_id()},
+                            {"task_text", m.task_text()},
+                            {"od_json", m.od_json()},
+                            {"x0", x0}};
+  return j;
+}
+
+json to_json(const msg::Trajectory& m) {
+  static const char* kStatus[] = {"optimal", "acceptable", "max_iterations", "infeasible",
+                                  "failed"};
+  json arms = json::array();
+  for (const auto& a : m.arms()) {
+    json positions = json::array(), velocities = json::array();
+    for (const auto& p : a.positions()) positions.push_back(vec3(p));
+    for (const auto& v : a.velocities()) velocities.push_back(vec3(v));
+    arms.push_back({{"arm", a.arm()},
+                    {"positions", positions},
+                    {"yaws", list(a.yaws())},
+                    {"velocities", velocities},
+                    {"yaw_rates", list(a.yaw_rates())}});
+  }
+  const auto s = static_cast<std::size_t>(m.status());
+  return {{"tick", m.tick()},
+          {"formulation_id", m.formulation_id()},
+          {"dt", m.dt()},
+          {"arms", arms},
+          {"objective", m.objective()},
+          {"objective_delta", m.objective_delta()},
+          {"status", s < 5 ? kStatus[s] : "unknown"},
+          {"iterations", m.iterations()},
+          {"solve_time_s", m.solve_time_s()},
+          {"hold", m.hold()},
+          {"stage_objective", m.stage_objective()},
+          {"max_violation", m.max_violation()},
+          {"message", m.message()}};
+}
+
+json to_json(const msg::EpisodeStatus& m) {
+  json j = {{"source", m.source()},
+            {"tick", m.tick()},
+            {"t", m.t()},
+            {"events", list(m.events())},
+            {"steps_done", m.steps_done()},
+            {"steps_total", m.steps_total()},
+            {"plan_finished", m.plan_finished()},
+            {"code_failure", m.code_failure()},
+            {"error", m.error()},
+            {"fault", m.fault()},
+            {"designer", m.designer()},
+            {"query", m.query()},
+            {"plan", list(m.plan())},
+            {"mpc_solves", m.mpc_solves()},
+            {"mpc_holds", m.mpc_holds()},
+            {"solve_times_ms", list(m.solve_times_ms())},
+            {"over", m.over()}};
+  if (!m.verdict_json().empty()) {
+    try {
+      j["verdict"] = json::parse(m.verdict_json());
+    } catch (const json::exception&) {
+      j["verdict"] = m.verdict_json();  // shown as it came
+    }
+  }
+  return j;
+}
+
+json to_json(const msg::UserMessage& m) {
+  return {{"stamp", stamp(m.header())},
+          {"to", m.to_task_planner() ? "task_planner" : "optimization_designer"},
+          {"text", m.text()}};
+}
+
+json to_json(const msg::Plan& m) {
+  return {{"stamp", stamp(m.header())},
+          {"instruction", m.instruction()},
+          {"designer", m.designer()},
+          {"tasks", list(m.tasks())}};
+}
+
+json to_json(const msg::Formulation& m) {
+  return {{"stamp", stamp(m.header())},
+          {"formulation_id", m.formulation_id()},
+          {"task_text", m.task_text()},
+          {"od_json", m.od_json()},
+          {"objective", m.objective()},
+          {"equality_constraints", list(m.equality_constraints())},
+          {"inequality_constraints", list(m.inequality_constraints())},
+          {"arms", list(m.arms())},
+          {"scalar_equalities", m.scalar_equalities()},
+          {"scalar_inequalities", m.scalar_inequalities()},
+          {"valid", m.valid()},
+          {"error", m.error()}};
+}
+
+}  // namespace narrate::introspect

@@ -1,0 +1,24 @@
+#pragma once
+// The run topics' IDL types as JSON (narrate topic echo): every field, by its IDL name; fixed
+// arrays cut to their counts; times in seconds.
+
+#include <narrate_msgs/EpisodePubSubTypes.h>
+#include <narrate_msgs/FormulationPubSubTypes.h>
+#include <narrate_msgs/TrajectoryPubSubTypes.h>
+
+#include <nlohmann/json.hpp>
+
+namespace narrate::introspect {
+
+nlohmann::json to_json(const msg::Clock& m);
+nlohmann::json to_json(const msg::RobotStates& m);
+nlohmann::json to_json(const msg::JointCommands& m);
+nlohmann::json to_json(const msg::SceneSample& m);
+nlohmann::json to_json(const msg::Decision& m);
+nlohmann::json to_json(const msg::Trajectory& m);
+nlohmann::json to_json(const msg::EpisodeStatus& m);
+nlohmann::json to_json(const msg::UserMessage& m);
+nlohmann::json to_json(const msg::Plan& m);
+nlohmann::json to_json(const msg::Formulation& m);
+
+}  // namespace narrate::introspect

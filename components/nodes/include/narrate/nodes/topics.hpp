@@ -1,0 +1,44 @@
+#pragma once
+// The topics of a run (DESIGN §3, ROS 2 habits): their names, IDL types, how they travel and who
+// writes them. The participants use the names; `narrate topic` uses the table.
+
+#include <string>
+#include <vector>
+
+#include "narrate/dds/topic_kind.hpp"
+
+namespace narrate::nodes {
+
+namespace topic {
+constexpr const char* kStates = "/robot/state";              // every tick, for the tracker
+constexpr const char* kStatesMpc = "/robot/state/mpc_tick";  // MPC ticks, for the planning side
+constexpr const char* kScene = "/scene/ground_truth";
+constexpr const char* kClock = "/clock";
+constexpr const char* kDecision = "/episode/decision";
+constexpr const char* kStatus = "/episode/status";    // the language participant's progress
+constexpr const char* kVerdict = "/episode/verdict";  // the simulator's end of the episode
+constexpr const char* kReady = "/episode/ready";      // a participant's readers and writers matched
+constexpr const char* kTrajectory = "/mpc/trajectory";
+constexpr const char* kCommand = "/tracker/command";
+constexpr const char* kFeedback = "/language/feedback";
+constexpr const char* kPlan = "/language/plan";
+constexpr const char* kFormulation = "/language/formulation";
+constexpr const char* kInstruction = "/language/instruction";
+}  // namespace topic
+
+/// One topic of a run.
+struct TopicSpec {
+  std::string name;
+  std::string type;  ///< the IDL type, as Fast DDS registers it ("narrate::msg::Plan")
+  dds::TopicKind kind;
+  std::string writers;  ///< the participants that write it
+  std::string about;    ///< what a sample is
+};
+
+/// Every topic of a run, in pipeline order.
+const std::vector<TopicSpec>& run_topics();
+
+/// The run topic called `name`, or nullptr.
+const TopicSpec* find_topic(const std::string& name);
+
+}  // namespace narrate::nodes
