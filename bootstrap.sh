@@ -19,6 +19,8 @@ packages=(
   libspdlog-dev nlohmann-json3-dev
   # launcher: launch files and docker/compose.yaml are YAML (yaml-cpp keeps line numbers)
   libyaml-cpp-dev
+  # recorder: bags are SQLite files
+  libsqlite3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # simulator: Bullet (double precision), tinyxml2 (URDF line numbers), OpenCV + contrib aruco

@@ -18,6 +18,6 @@ target_link_libraries(narrate PRIVATE narrate_launch)
 # narrate node (components/nodes):
 target_sources(narrate PRIVATE cli/node_commands.cpp)
 target_link_libraries(narrate PRIVATE narrate_nodes)
-# narrate topic (components/introspect):
-target_sources(narrate PRIVATE cli/topic_commands.cpp)
+# narrate topic, narrate bag (components/introspect):
+target_sources(narrate PRIVATE cli/topic_commands.cpp cli/bag_commands.cpp)
 target_link_libraries(narrate PRIVATE narrate_introspect)

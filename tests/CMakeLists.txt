@@ -115,8 +115,8 @@ target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_participants narrate)
 
-# narrate topic list|echo: discovery and JSON echo of run topics, seen from outside.
-narrate_test(test_topics introspect/test_topics.cpp)
+# narrate topic list|echo, narrate bag: discovery, JSON echo, record and play of run topics.
+narrate_test(test_topics introspect/test_topics.cpp introspect/test_bag.cpp)
 target_link_libraries(test_topics PRIVATE narrate_introspect narrate_dds nlohmann_json::nlohmann_json)
 target_compile_definitions(test_topics PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
 add_dependencies(test_topics narrate)

@@ -1,4 +1,6 @@
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
@@ -152,5 +154,18 @@ std::string env_string(const char* name, const std::string& fallback) {
   const char* v = std::getenv(name);
   return v && *v ? std::string(v) : fallback;
 }
+
+namespace {
+std::atomic<bool> g_interrupted{false};  // the one global a signal handler needs
+void on_interrupt(int) { g_interrupted.store(true); }
+}  // namespace
+
+void stop_on_signals() {
+  g_interrupted.store(false);
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+}
+
+bool interrupted() { return g_interrupted.load(); }
 
 }  // namespace narrate::cli

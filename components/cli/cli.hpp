@@ -117,6 +117,12 @@ int env_int(const char* name, int fallback);
 /// A string from the environment (`fallback` when unset or empty).
 std::string env_string(const char* name, const std::string& fallback);
 
+/// Ctrl-C and SIGTERM from now on set interrupted() instead of ending the process (a command that
+/// must finish what it writes, or stop cleanly).
+void stop_on_signals();
+bool interrupted();
+
 void register_topic_commands(Registry& registry);  // narrate topic list|echo
+void register_bag_commands(Registry& registry);    // narrate bag record|info|play
 
 }  // namespace narrate::cli

@@ -1,7 +1,5 @@
 // narrate topic list|echo: what a running system's domain carries, seen from outside.
 
-#include <atomic>
-#include <csignal>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -12,10 +10,6 @@
 
 namespace narrate::cli {
 namespace {
-
-// Ctrl-C ends an echo: the one global a signal handler needs.
-std::atomic<bool> g_interrupted{false};
-void on_interrupt(int) { g_interrupted.store(true); }
 
 std::string joined(const std::set<std::string>& s) {
   std::string out;
@@ -92,14 +86,12 @@ int topic_echo(const std::vector<std::string>& args) {
   if (timeout < 0.0) throw UsageError{"--timeout must be >= 0"};
   if (partition.empty() || partition.find_first_of("*?[]") != std::string::npos)
     throw UsageError{"--partition must be a plain name"};
-  g_interrupted.store(false);
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
+  stop_on_signals();
   introspect::echo_topic(
       {domain, partition}, topic, count, timeout,
       [](const std::string& line) { std::cout << line << "\n"
                                               << std::flush; },
-      [] { return g_interrupted.load(); });
+      [] { return interrupted(); });
   return kExitOk;
 }
 

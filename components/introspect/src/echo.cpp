@@ -4,11 +4,11 @@
 #include <memory>
 #include <mutex>
 
+#include "any_topic.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/dds/bus.hpp"
 #include "narrate/introspect/introspect.hpp"
 #include "narrate/nodes/topics.hpp"
-#include "to_json.hpp"
 
 namespace narrate::introspect {
 namespace {
@@ -34,42 +34,6 @@ dds::TopicKind reading_kind(dds::TopicKind k) {
   return k == dds::TopicKind::Lockstep ? dds::TopicKind::Stream : k;
 }
 
-template <class T, class PubSub>
-std::shared_ptr<void> subscribe(dds::Bus& bus, const nodes::TopicSpec& t, Lines& lines) {
-  return std::make_shared<dds::Subscription<T, PubSub>>(
-      bus, t.name, reading_kind(t.kind), [&lines](const T& m) {
-        try {
-          lines.push(to_json(m).dump());
-        } catch (const std::exception& e) {  // not valid UTF-8 text, say
-          lines.push(nlohmann::json{{"unprintable", e.what()}}.dump());
-        }
-      });
-}
-
-std::shared_ptr<void> subscribe(dds::Bus& bus, const nodes::TopicSpec& t, Lines& lines) {
-  const std::string& ty = t.type;
-  if (ty == "narrate::msg::Clock")
-    return subscribe<msg::Clock, msg::ClockPubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::RobotStates")
-    return subscribe<msg::RobotStates, msg::RobotStatesPubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::JointCommands")
-    return subscribe<msg::JointCommands, msg::JointCommandsPubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::SceneSample")
-    return subscribe<msg::SceneSample, msg::SceneSamplePubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::Decision")
-    return subscribe<msg::Decision, msg::DecisionPubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::Trajectory")
-    return subscribe<msg::Trajectory, msg::TrajectoryPubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::EpisodeStatus")
-    return subscribe<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::UserMessage")
-    return subscribe<msg::UserMessage, msg::UserMessagePubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::Plan") return subscribe<msg::Plan, msg::PlanPubSubType>(bus, t, lines);
-  if (ty == "narrate::msg::Formulation")
-    return subscribe<msg::Formulation, msg::FormulationPubSubType>(bus, t, lines);
-  throw std::logic_error("echo: no reader for type " + ty);  // the topic table names a new type
-}
-
 }  // namespace
 
 long echo_topic(const Where& where, const std::string& topic, long count, double timeout_s,
@@ -87,7 +51,14 @@ long echo_topic(const Where& where, const std::string& topic, long count, double
   b.name = "narrate_topic_echo";
   dds::Bus bus(b);
   Lines lines;
-  const std::shared_ptr<void> reader = subscribe(bus, *t, lines);
+  const std::shared_ptr<void> reader =
+      subscribe_any(bus, *t, reading_kind(t->kind), [&lines](const AnySample& m) {
+        try {
+          lines.push(m.json().dump());
+        } catch (const std::exception& e) {  // not valid UTF-8 text, say
+          lines.push(nlohmann::json{{"unprintable", e.what()}}.dump());
+        }
+      });
   long printed = 0;
   auto last = std::chrono::steady_clock::now();
   std::unique_lock<std::mutex> lock(lines.mutex);

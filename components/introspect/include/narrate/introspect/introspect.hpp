@@ -37,4 +37,45 @@ long echo_topic(const Where& where, const std::string& topic, long count, double
                 const std::function<void(const std::string&)>& out,
                 const std::function<bool()>& stop);
 
+/// What `narrate bag record` keeps, and for how long.
+struct RecordOptions {
+  Where where;
+  std::vector<std::string> topics;  ///< empty: every run topic
+  double duration_s = 0;            ///< 0: until stopped
+  long count = 0;                   ///< samples in all; 0: no limit
+};
+
+/// Records the run topics' samples, as the serialized bytes that travel, into a new SQLite file
+/// at `path` until `stop` says so (asked every 0.1 s), the duration passed or `count` came;
+/// what came is written every 0.1 s and at the end (a stop loses nothing already received).
+/// Returns the samples recorded. Throws InputError for an existing file, a path that cannot be
+/// written, or a topic that is not a run topic.
+long record_bag(const std::string& path, const RecordOptions& options,
+                const std::function<bool()>& stop);
+
+/// One topic of a bag.
+struct BagTopic {
+  std::string name, type;
+  long messages = 0;
+  long bytes = 0;
+  double first_s = 0, last_s = 0;  ///< received, seconds after the recording started
+};
+
+/// What a bag holds.
+struct BagInfo {
+  std::string path, started, domain, partition, version;
+  long messages = 0;
+  double duration_s = 0;
+  std::vector<BagTopic> topics;
+};
+
+/// Reads a bag's summary; InputError for a missing file or one that is not a bag.
+BagInfo bag_info(const std::string& path);
+
+/// Writes a bag's samples again (`topics`: empty for all), in the order they were received
+/// and with their spacing divided by `rate` (0: as fast as possible), after waiting
+/// `delay_s` for readers to match. Returns the samples written.
+long play_bag(const std::string& path, const Where& where, double rate, double delay_s,
+              const std::vector<std::string>& topics, const std::function<bool()>& stop);
+
 }  // namespace narrate::introspect
