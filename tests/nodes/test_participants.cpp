@@ -12,6 +12,7 @@
 #include <chrono>
 #include <fstream>
 #include <future>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -155,9 +156,10 @@ TEST(Participants, TwoArmsRunAsParticipantsToo) {
   expect_same_episode(last_line(m.out), last_line(s.out));
 }
 
-// Starts `narrate node KIND ...` as its own process; returns its pid.
-pid_t spawn_node(const std::vector<std::string>& args, const std::string& log) {
-  std::vector<std::string> argv = {NARRATE_BIN, "node"};
+// Starts `narrate WORDS...` as its own process, its output into `log` and `log`.err; returns
+// its pid.
+pid_t spawn_narrate(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> argv = {NARRATE_BIN};
   argv.insert(argv.end(), args.begin(), args.end());
   std::vector<char*> c;
   for (auto& s : argv) c.push_back(s.data());
@@ -171,6 +173,12 @@ pid_t spawn_node(const std::vector<std::string>& args, const std::string& log) {
   EXPECT_EQ(posix_spawn(&pid, NARRATE_BIN, &fa, nullptr, c.data(), environ), 0);
   posix_spawn_file_actions_destroy(&fa);
   return pid;
+}
+
+// Starts `narrate node KIND ...` as its own process; returns its pid.
+pid_t spawn_node(std::vector<std::string> args, const std::string& log) {
+  args.insert(args.begin(), "node");
+  return spawn_narrate(args, log);
 }
 
 int wait_exit(pid_t pid, double timeout_s) {
@@ -260,6 +268,37 @@ TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
   EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("tracker participant vanished"));
   EXPECT_THAT(read_file(dir + "_sim.log.err"), HasSubstr("the arms hold"));
   for (pid_t p : {e.language, e.mpc}) EXPECT_GE(wait_exit(p, 30.0), 0);
+}
+
+TEST(Participants, ARecorderThatJoinedFirstKeepsTheRunAndDoesNotChangeIt) {
+  // An observer's readers count among a writer's matched readers: a participant's "ready" must
+  // not come true on the recorder's account (lockstep topics are transient local for this).
+  const std::string partition = unique_partition("recorded");
+  const std::string bag = ::testing::TempDir() + partition + ".bag";
+  std::remove(bag.c_str());
+  const pid_t recorder =
+      spawn_narrate({"bag", "record", bag, "--partition", partition}, bag + ".log");
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // it joins first
+  const CliRun m = testing::run_narrate("launch " + kLaunch +
+                                        "stack.yaml --seed 6 --json --partition " + partition);
+  kill(recorder, SIGINT);  // it writes what came and ends
+  EXPECT_EQ(wait_exit(recorder, 30.0), 0) << read_file(bag + ".log.err");
+  ASSERT_EQ(m.code, 0) << m.err;
+  const CliRun s = testing::run_narrate("run --task stack --seed 6 --json --quiet");
+  expect_same_episode(last_line(m.out), last_line(s.out));
+  const CliRun info = testing::run_narrate("bag info " + bag + " --json");
+  ASSERT_EQ(info.code, 0) << info.err;
+  std::map<std::string, long> count;
+  const json held = json::parse(info.out);
+  for (const auto& t : held["topics"])
+    count[t["name"].get<std::string>()] = t["messages"].get<long>();
+  EXPECT_EQ(count["/episode/verdict"], 1);
+  EXPECT_EQ(count["/language/plan"], 1);
+  // Every MPC tick's decision (reliable): one per 50 ticks of the episode.
+  const double t_end = last_line(m.out)["time_s"].get<double>();
+  EXPECT_GE(count["/episode/decision"], static_cast<long>(t_end / 0.05));
+  EXPECT_GT(count["/tracker/command"], 1000);
+  std::remove(bag.c_str());
 }
 
 TEST(Participants, BadNodeFlagsAreExitTwo) {

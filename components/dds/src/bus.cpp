@@ -78,8 +78,10 @@ Policy policy_of(TopicKind kind) {
   switch (kind) {
     case TopicKind::Stream:
       return {BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 64, true};
-    case TopicKind::Lockstep:
-      return {RELIABLE_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 64, true};
+    case TopicKind::Lockstep:  // transient local: a reader its writer matched late still gets
+                               // the tick's sample (an observer can make a count of matched
+                               // readers look complete before every participant's is)
+      return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 64, true};
     case TopicKind::Latched:
       return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 1, false};
     case TopicKind::Events:  // the simulator waits on the language participant's status

@@ -11,10 +11,12 @@ enum class TopicKind {
   /// the waiting side asks again instead (it sends its request again) in the rare case a
   /// tick's sample does not come.
   Stream,
-  Lockstep,  ///< reliable, volatile, keep last 64, liveliness watched: a tick's data must arrive
-  Latched,   ///< reliable, transient local, keep last 1: a late joiner gets the current value
-  Events,    ///< reliable, transient local, keep last 64, liveliness watched (progress, verdict)
-  Sampled,   ///< best effort, keep last 1 (clock, for observers)
+  /// reliable, transient local, keep last 64, liveliness watched: a tick's data must arrive,
+  /// even at a reader its writer matched after writing it
+  Lockstep,
+  Latched,  ///< reliable, transient local, keep last 1: a late joiner gets the current value
+  Events,   ///< reliable, transient local, keep last 64, liveliness watched (progress, verdict)
+  Sampled,  ///< best effort, keep last 1 (clock, for observers)
 };
 
 }  // namespace narrate::dds
