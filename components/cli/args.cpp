@@ -155,6 +155,17 @@ std::string env_string(const char* name, const std::string& fallback) {
   return v && *v ? std::string(v) : fallback;
 }
 
+int dds_domain(int flag) {
+  const int domain = flag >= 0 ? flag : env_int("NARRATE_DOMAIN", 0);
+  if (domain > 232) throw UsageError{"--domain must be 0 .. 232"};
+  return domain;
+}
+
+void check_partition(const std::string& partition) {
+  if (partition.empty() || partition.find_first_of("*?[]") != std::string::npos)
+    throw UsageError{"--partition must be a plain name"};
+}
+
 namespace {
 std::atomic<bool> g_interrupted{false};  // the one global a signal handler needs
 void on_interrupt(int) { g_interrupted.store(true); }

@@ -20,13 +20,8 @@ std::vector<std::string> split_topics(const std::string& list) {
 }
 
 introspect::Where where_of(int domain, const std::string& partition) {
-  introspect::Where w;
-  w.domain = domain >= 0 ? domain : env_int("NARRATE_DOMAIN", 0);
-  if (w.domain > 232) throw UsageError{"--domain must be 0 .. 232"};
-  if (partition.empty() || partition.find_first_of("*?[]") != std::string::npos)
-    throw UsageError{"--partition must be a plain name"};
-  w.partition = partition;
-  return w;
+  check_partition(partition);
+  return {dds_domain(domain), partition};
 }
 
 int bag_record(const std::vector<std::string>& args) {

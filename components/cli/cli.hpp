@@ -116,6 +116,11 @@ std::string json_number(double v);
 int env_int(const char* name, int fallback);
 /// A string from the environment (`fallback` when unset or empty).
 std::string env_string(const char* name, const std::string& fallback);
+/// The DDS domain of a command: `flag` when given (>= 0), else NARRATE_DOMAIN, else 0;
+/// UsageError outside 0 .. 232.
+int dds_domain(int flag);
+/// UsageError unless `partition` is a plain DDS partition name (not empty, no wildcard).
+void check_partition(const std::string& partition);
 
 /// Ctrl-C and SIGTERM from now on set interrupted() instead of ending the process (a command that
 /// must finish what it writes, or stop cleanly).

@@ -51,10 +51,8 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   p.require("--task");
   n.partition = env_string("NARRATE_PARTITION", "narrate");
   if (!p.parse(args)) return kExitOk;
-  n.domain = domain >= 0 ? domain : env_int("NARRATE_DOMAIN", 0);
-  if (n.domain > 232) throw UsageError{"--domain must be 0 .. 232"};
-  if (n.partition.empty() || n.partition.find_first_of("*?[]") != std::string::npos)
-    throw UsageError{"--partition must be a plain name"};
+  n.domain = dds_domain(domain);
+  check_partition(n.partition);
   if (seed < 0) throw UsageError{"--seed must be >= 0"};
   if (time_limit < 0.0) throw UsageError{"--time-limit must be >= 0"};
   if (!(n.wait_timeout_s > 0.0)) throw UsageError{"--wait-timeout must be > 0"};

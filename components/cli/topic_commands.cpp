@@ -33,8 +33,7 @@ int topic_list(const std::vector<std::string>& args) {
   p.option("--wait", "S", "seconds to listen to discovery (default 2)", &wait);
   p.flag("--json", "print one JSON array of {name, type, partitions, writers, readers}", &as_json);
   if (!p.parse(args)) return kExitOk;
-  if (domain < 0) domain = env_int("NARRATE_DOMAIN", 0);
-  if (domain > 232) throw UsageError{"--domain must be 0 .. 232"};
+  domain = dds_domain(domain);
   if (!(wait > 0.0 && wait <= 600.0)) throw UsageError{"--wait must be > 0 and <= 600 seconds"};
   const auto topics = introspect::discover_topics({domain, partition}, wait);
   if (as_json) {
@@ -80,12 +79,10 @@ int topic_echo(const std::vector<std::string>& args) {
   p.option("--count", "N", "stop after N samples (default: Ctrl-C)", &count);
   p.option("--timeout", "S", "stop after S seconds without a sample (default: never)", &timeout);
   if (!p.parse(args)) return kExitOk;
-  if (domain < 0) domain = env_int("NARRATE_DOMAIN", 0);
-  if (domain > 232) throw UsageError{"--domain must be 0 .. 232"};
+  domain = dds_domain(domain);
+  check_partition(partition);
   if (count < 0) throw UsageError{"--count must be >= 0"};
   if (timeout < 0.0) throw UsageError{"--timeout must be >= 0"};
-  if (partition.empty() || partition.find_first_of("*?[]") != std::string::npos)
-    throw UsageError{"--partition must be a plain name"};
   stop_on_signals();
   introspect::echo_topic(
       {domain, partition}, topic, count, timeout,

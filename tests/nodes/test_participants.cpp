@@ -58,6 +58,22 @@ void expect_same_episode(const json& multi, const json& single) {
   EXPECT_DOUBLE_EQ(multi["ee_distance_m"].get<double>(), single["ee_distance_m"].get<double>());
 }
 
+// A launch file of the four Stack participants whose simulator takes `sim_args` too; returns
+// its path (in the test's temporary directory).
+std::string stack_launch_file(const std::string& what, const std::string& sim_args) {
+  const std::string file = ::testing::TempDir() + what + "_" + std::to_string(getpid()) + ".yaml";
+  std::ofstream f(file);
+  f << "nodes:\n"
+       "  - {name: sim, node: sim, episode: true,\n"
+       "     args: [--task, stack, "
+    << sim_args
+    << "]}\n"
+       "  - {name: language, node: language, args: [--task, stack]}\n"
+       "  - {name: mpc, node: mpc, args: [--task, stack]}\n"
+       "  - {name: tracker, node: tracker, args: [--task, stack]}\n";
+  return file;
+}
+
 TEST(Participants, AMultiProcessRunIsTheInProcessRunAndConcurrentRunsStayApart) {
   // Two launches at once on the same domain, kept apart by their partitions.
   auto a = std::async(std::launch::async, [] {
@@ -86,16 +102,7 @@ TEST(Participants, AStreamThatLosesSamplesAsksAgainAndTheRunStaysTheInProcessRun
   // the previous tick's state, so a lost state or a lost command can each stall it; asking again
   // must recover every one, in the same order, without a tick lost or taken twice (a stall ends
   // the run after 20 s without progress).
-  const std::string file = ::testing::TempDir() + "lossy_" + std::to_string(getpid()) + ".yaml";
-  {
-    std::ofstream f(file);
-    f << "nodes:\n"
-         "  - {name: sim, node: sim, episode: true,\n"
-         "     args: [--task, stack, --time-limit, '3', --wait-timeout, '20']}\n"
-         "  - {name: language, node: language, args: [--task, stack]}\n"
-         "  - {name: mpc, node: mpc, args: [--task, stack]}\n"
-         "  - {name: tracker, node: tracker, args: [--task, stack]}\n";
-  }
+  const std::string file = stack_launch_file("lossy", "--time-limit, '3', --wait-timeout, '20'");
   setenv("NARRATE_DDS_DROP_EVERY", "251", 1);
   const CliRun m = testing::run_narrate("launch " + file + " --seed 2 --json --partition " +
                                         unique_partition("lossy"));
@@ -119,16 +126,7 @@ TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
   dds::Reader<msg::Plan, msg::PlanPubSubType> plans(bus, "/language/plan", dds::TopicKind::Latched);
   // At wall-clock speed for 6 s: a whole Stack episode takes under 3 s in lockstep, which can
   // end before a participant that joins as it starts has matched every writer.
-  const std::string file = ::testing::TempDir() + "observed_" + std::to_string(getpid()) + ".yaml";
-  {
-    std::ofstream f(file);
-    f << "nodes:\n"
-         "  - {name: sim, node: sim, episode: true,\n"
-         "     args: [--task, stack, --real-time, --time-limit, '6']}\n"
-         "  - {name: language, node: language, args: [--task, stack]}\n"
-         "  - {name: mpc, node: mpc, args: [--task, stack]}\n"
-         "  - {name: tracker, node: tracker, args: [--task, stack]}\n";
-  }
+  const std::string file = stack_launch_file("observed", "--real-time, --time-limit, '6'");
   auto run = std::async(std::launch::async, [&] {
     return testing::run_narrate("launch " + file + " --seed 5 --json --partition " + partition);
   });
@@ -231,17 +229,22 @@ Episode start_episode(const std::string& what) {
   return e;
 }
 
+// Kills `victim` (one of `e`'s participants, `who` in messages) without a word; the simulator
+// must end the episode with exit 3. Returns its verdict.
+json kill_and_judge(const Episode& e, pid_t victim, const std::string& who) {
+  EXPECT_EQ(waitpid(victim, nullptr, WNOHANG), 0)
+      << who << " ended early: " << read_file(e.dir + "_" + who + ".log.err");
+  kill(victim, SIGKILL);
+  waitpid(victim, nullptr, 0);
+  EXPECT_EQ(wait_exit(e.sim, 60.0), 3) << read_file(e.dir + "_sim.log.err");
+  return last_line(read_file(e.dir + "_sim.log"));
+}
+
 TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
   // Once the episode is under way the MPC dies without a word.
   const Episode e = start_episode("vanish");
   const std::string dir = e.dir;
-  ASSERT_EQ(waitpid(e.mpc, nullptr, WNOHANG), 0)
-      << "the MPC ended early: " << read_file(dir + "_mpc.log.err");
-  kill(e.mpc, SIGKILL);
-  waitpid(e.mpc, nullptr, 0);
-  const int sim_exit = wait_exit(e.sim, 60.0);
-  EXPECT_EQ(sim_exit, 3) << read_file(dir + "_sim.log.err");
-  const json v = last_line(read_file(dir + "_sim.log"));
+  const json v = kill_and_judge(e, e.mpc, "mpc");
   EXPECT_FALSE(v["success"]);
   EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("MPC participant vanished"));
   // Whoever noticed first holds the arms: the tracker (waiting for a plan) or the language
@@ -257,13 +260,7 @@ TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
   // mid-motion the simulator notices within the lease, holds the arms itself and names it.
   const Episode e = start_episode("vanish-tracker");
   const std::string dir = e.dir;
-  ASSERT_EQ(waitpid(e.tracker, nullptr, WNOHANG), 0)
-      << "the tracker ended early: " << read_file(dir + "_tracker.log.err");
-  kill(e.tracker, SIGKILL);
-  waitpid(e.tracker, nullptr, 0);
-  const int sim_exit = wait_exit(e.sim, 60.0);
-  EXPECT_EQ(sim_exit, 3) << read_file(dir + "_sim.log.err");
-  const json v = last_line(read_file(dir + "_sim.log"));
+  const json v = kill_and_judge(e, e.tracker, "tracker");
   EXPECT_FALSE(v["success"]);
   EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("tracker participant vanished"));
   EXPECT_THAT(read_file(dir + "_sim.log.err"), HasSubstr("the arms hold"));

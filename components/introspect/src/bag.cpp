@@ -106,6 +106,27 @@ std::string now_utc() {
   return buf;
 }
 
+const std::string& existing(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError("bag " + path + ": no such file");
+  return path;
+}
+
+// An existing bag, open read-only, and its meta table; InputError naming the file when it is
+// missing or not a bag.
+struct ExistingBag {
+  explicit ExistingBag(const std::string& path) : db(existing(path), SQLITE_OPEN_READONLY) {
+    try {
+      Statement q(db, "SELECT key, value FROM meta");
+      while (q.step()) meta[q.text(0)] = q.text(1);
+    } catch (const InputError&) {  // no meta table: another SQLite file, or none at all
+    }
+    if (meta["format"] != "narrate-bag-1")
+      throw InputError("bag " + path + ": not a bag (no narrate-bag-1 meta table)");
+  }
+  Db db;
+  std::map<std::string, std::string> meta;
+};
+
 // A sample on its way from the middleware's thread to the file.
 struct Received {
   int topic_id;
@@ -213,22 +234,15 @@ long record_bag(const std::string& path, const RecordOptions& options,
 }
 
 BagInfo bag_info(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError("bag " + path + ": no such file");
-  Db db(path, SQLITE_OPEN_READONLY);
+  ExistingBag bag(path);
+  Db& db = bag.db;
+  auto& m = bag.meta;
   BagInfo info;
   info.path = path;
-  try {
-    Statement meta(db, "SELECT key, value FROM meta");
-    std::map<std::string, std::string> m;
-    while (meta.step()) m[meta.text(0)] = meta.text(1);
-    if (m["format"] != "narrate-bag-1") throw InputError("");
-    info.started = m["started"];
-    info.domain = m["domain"];
-    info.partition = m["partition"];
-    info.version = m["version"];
-  } catch (const InputError&) {
-    throw InputError("bag " + path + ": not a bag (no narrate-bag-1 meta table)");
-  }
+  info.started = m["started"];
+  info.domain = m["domain"];
+  info.partition = m["partition"];
+  info.version = m["version"];
   Statement q(db,
               "SELECT t.name, t.type, COUNT(m.id), COALESCE(SUM(LENGTH(m.data)), 0),"
               " MIN(m.received_ns), MAX(m.received_ns) FROM topics t"
@@ -256,9 +270,9 @@ BagInfo bag_info(const std::string& path) {
 
 long play_bag(const std::string& path, const Where& where, double rate, double delay_s,
               const std::vector<std::string>& topics, const std::function<bool()>& stop) {
-  const BagInfo info = bag_info(path);  // checks the file
   const auto wanted = chosen(topics);
-  Db db(path, SQLITE_OPEN_READONLY);
+  ExistingBag bag(path);
+  Db& db = bag.db;
   dds::BusOptions b;
   b.domain = where.domain;
   b.partition = where.partition;
@@ -297,7 +311,6 @@ long play_bag(const std::string& path, const Where& where, double rate, double d
     w->second->write_cdr(std::vector<std::uint8_t>(p, p + n));
     ++written;
   }
-  (void)info;
   return written;
 }
 

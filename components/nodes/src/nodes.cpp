@@ -5,12 +5,12 @@
 #include <narrate_msgs/TrajectoryPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <condition_variable>
 #include <csignal>
 #include <iostream>
-#include <map>
 #include <mutex>
 #include <set>
 #include <thread>
@@ -123,6 +123,24 @@ std::function<bool(const T&)> before_tick(unsigned long long k) {
   return [k](const T& s) { return s.tick() < k; };
 }
 
+// The samples of two consecutive ticks, by tick. The lockstep is never more than one tick
+// ahead, so two slots hold all that can wait, without an allocation per tick.
+template <class T>
+class TwoTicks {
+ public:
+  void put(const T& sample) { slot_[sample.tick() % 2] = sample; }
+  const T* find(unsigned long long tick) const {
+    const auto& s = slot_[tick % 2];
+    return s && s->tick() == tick ? &*s : nullptr;
+  }
+  void erase(unsigned long long tick) {
+    if (find(tick)) slot_[tick % 2].reset();
+  }
+
+ private:
+  std::array<std::optional<T>, 2> slot_;
+};
+
 // The last-line protocol of a participant that is told to stop: keep waiting unless stopped
 // or the simulator ended the episode.
 struct StopWatch {
@@ -171,12 +189,11 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   long long applied = -1;     // the tick whose answer the arms were last given
   msg::RobotStates st, prev;  // the states of ticks k and k - 1, sent again when a command is late
   // Commands that came while this thread had the tick, or before the one the step needs was in
-  // (that one was lost): by tick.
-  std::map<unsigned long long, msg::JointCommands> pending;
+  // (that one was lost).
+  TwoTicks<msg::JointCommands> pending;
   bool fast = false, handed = false, done = false, end_now = false;
   std::string bad_command;
-  msg::JointCommands last_cmd;
-  std::vector<episode::ArmOutput> last_out;
+  msg::JointCommands last_cmd;  // the last one applied
   bool tracker_alive = true, plan_done = false;
   std::string fault;
   double fault_at = -1.0;
@@ -189,14 +206,13 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
                           const std::vector<episode::ArmOutput>* out) {
     if (cmd) {
       sim.apply(*out);
-      if (cmd != &last_cmd) last_cmd = *cmd, last_out = *out;
+      if (cmd != &last_cmd) last_cmd = *cmd;
       applied = static_cast<long long>(cmd->tick());
       plan_done = plan_done || cmd->finished();
       if (const std::string f = fault_of(*cmd); !f.empty() && fault.empty()) fault = f;
     }
     sim.step();
     ++k;
-    pending.erase(pending.begin(), pending.lower_bound(due()));
     if (plan_done) sim.mark_finished();
     if (!fault.empty()) {
       if (fault_at < 0.0) {
@@ -217,9 +233,12 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
       bus, kCommand, TopicKind::Stream, [&](const msg::JointCommands& c) {
         std::lock_guard<std::mutex> lock(mutex);
         // A repeat: one already applied, or older than the one the step needs.
-        if (done || c.tick() < due() || static_cast<long long>(c.tick()) <= applied) return;
+        // (The tracker is never more than one tick ahead of the step.)
+        if (done || c.tick() < due() || c.tick() > due() + 1 ||
+            static_cast<long long>(c.tick()) <= applied)
+          return;
         if (!fast || c.tick() != due()) {
-          pending.emplace(c.tick(), c);
+          pending.put(c);
           wake.notify_one();
           return;
         }
@@ -228,7 +247,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
           if (!finish(&c, &out)) {
             end_now = true;
           } else if (fault.empty() && !sim.over() && !g_stop.load() && plain() &&
-                     !pending.count(due())) {
+                     !pending.find(due())) {
             send_state();
             return;  // the next plain tick is under way
           }
@@ -316,7 +335,8 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
       continue;
     }
     if (applied == static_cast<long long>(due())) {  // tick 1: tick 0's answer again
-      if (!finish(&last_cmd, &last_out)) break;
+      const auto out = from_msg(last_cmd, s.dofs);
+      if (!finish(&last_cmd, &out)) break;
       continue;
     }
     // Wait for the command step k takes: here, or (plain ticks) finished in the middleware's
@@ -325,7 +345,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     // state with the command it already computed).
     std::string lost;
     bool stopped = false, ended = false;
-    const auto have_command = [&] { return pending.count(due()) > 0; };
+    const auto have_command = [&] { return pending.find(due()) != nullptr; };
     if (!have_command()) {
       fast = fast_allowed && fault.empty();
       handed = false;
@@ -360,7 +380,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
       if (handed && bad_command.empty() && lost.empty()) continue;  // the next tick is this one's
     }
     if (lost.empty() && bad_command.empty() && have_command()) {
-      const msg::JointCommands c = pending.at(due());
+      const msg::JointCommands c = *pending.find(due());
       try {
         const auto out = from_msg(c, s.dofs);
         ended = !finish(&c, &out);
@@ -644,10 +664,10 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
   // previous one), so a state may come early: it waits its turn. The mutex keeps the threads apart.
   std::mutex mutex;
   std::condition_variable wake;
-  unsigned long long k = 0;                                  // the tick to answer next
-  std::map<unsigned long long, msg::RobotStates> early;      // states that came before their turn
-  std::optional<msg::RobotStates> mpc_state;                 // an MPC tick's state, for this thread
-  std::map<unsigned long long, msg::JointCommands> answers;  // the last two, sent again if asked
+  unsigned long long k = 0;                   // the tick to answer next
+  TwoTicks<msg::RobotStates> early;           // states that came before their turn
+  std::optional<msg::RobotStates> mpc_state;  // an MPC tick's state, for this thread
+  TwoTicks<msg::JointCommands> answers;       // the last two, sent again if asked
   bool finished = false;
   std::string fault, error;
   const auto answer = [&](const msg::RobotStates& st) {  // with the mutex held
@@ -659,16 +679,15 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
     out.tracking_max(stats.tracking_max);
     set_fault(out, fault);
     commands.write(out);
-    answers[k] = std::move(out);
-    if (answers.size() > 2) answers.erase(answers.begin());
+    answers.put(out);
     ++k;
   };
   // Answers the states whose turn it is, up to an MPC tick's (with the mutex held).
   const auto answer_ready = [&] {
-    for (auto it = early.find(k); it != early.end() && !mpc_state && error.empty();
-         it = early.find(k)) {
-      const msg::RobotStates st = std::move(it->second);
-      early.erase(it);
+    for (const msg::RobotStates* next = early.find(k); next && !mpc_state && error.empty();
+         next = early.find(k)) {
+      const msg::RobotStates st = *next;
+      early.erase(k);
       if (k % every == 0 && fault.empty()) {
         mpc_state = st;
         wake.notify_one();
@@ -682,10 +701,12 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
         std::lock_guard<std::mutex> lock(mutex);
         try {
           if (st.tick() < k) {  // the simulator asks again: its command was lost
-            if (const auto a = answers.find(st.tick()); a != answers.end())
-              commands.write(a->second);
+            if (const msg::JointCommands* a = answers.find(st.tick())) {
+              msg::JointCommands again = *a;
+              commands.write(again);
+            }
           } else if (st.tick() <= k + 1) {
-            early.emplace(st.tick(), st);
+            early.put(st);
             answer_ready();
           }
         } catch (const std::exception& e) {  // a state that does not fit the arms, a DDS error

@@ -105,19 +105,13 @@ class Writer {
       // through liveliness.
       return;
     }
-    if (ok) return;
     // A stream's sample may be lost on the way anyway (best effort; the waiting side asks
     // again). Fast DDS refused one right after a reader's process was killed (the simulator
     // then ended with "write failed"): the run goes on, and the peers notice the dead one
     // through liveliness.
-    if (stream_) {
-      ++refused_;
-      return;
-    }
-    throw std::runtime_error("DDS: write failed on " + writer_->get_topic()->get_name());
+    if (!ok && !stream_)
+      throw std::runtime_error("DDS: write failed on " + writer_->get_topic()->get_name());
   }
-  /// Stream samples the middleware refused (counted, not thrown).
-  long long refused() const { return refused_; }
   /// Waits until every sample written so far was acknowledged by the matched readers.
   void flush(double timeout_s) {
     writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s));
@@ -133,7 +127,7 @@ class Writer {
   Bus& bus_;
   bool stream_;
   int drop_every_;
-  long long written_ = 0, refused_ = 0;
+  long long written_ = 0;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
 };
 
