@@ -25,14 +25,14 @@ std::string task_list() {
 
 int sim_snapshot(const std::vector<std::string>& args) {
   std::string task_name, out, camera = "viewer", depth_out;
-  int seed = 0, width = 960, height = 720, supersample = 2;
+  int seed = 1, width = 960, height = 720, supersample = 2;
   double settle = 0.0;
   ArgParser p("sim snapshot",
               "Builds a task scene from a seed and writes a picture of it (PNG).\n"
               "Tasks: " +
                   task_list() + ". Cameras: viewer (default), front, side, top.");
   p.option("--task", "TASK", "the task scene", &task_name);
-  p.option("--seed", "N", "placement seed (default 0)", &seed);
+  p.option("--seed", "N", "placement seed (default 1, as every other command)", &seed);
   p.option("--out", "FILE.png", "where to write the picture", &out);
   p.option("--camera", "NAME", "which camera (default viewer)", &camera);
   p.option("--width", "PIXELS", "image width (default 960)", &width);

@@ -301,6 +301,7 @@ std::vector<std::pair<std::string, double>> Thresholds::entries() const {
           {"clean_segment", clean_segment},
           {"clean_loop_turn_deg", clean_loop_turn_deg},
           {"drip_time", drip_time},
+          {"drip_rest_radius", drip_rest_radius},
           {"pan_tilt_deg", pan_tilt_deg},
           {"burner_xy", burner_xy},
           {"support_gap", support_gap},
@@ -331,7 +332,11 @@ std::string Thresholds::to_string() const {
       {"clean_reversals", "clean: direction reversals (or one closed loop)"},
       {"clean_segment", "m, clean: path resolution"},
       {"clean_loop_turn_deg", "deg, clean: turning that closes a loop"},
-      {"drip_time", "s, move wet: sponge airborne outside sink and pan, at most"},
+      {"drip_time",
+       "s, move wet: sponge dripping (off the table, away from its place, over neither pan opening "
+       "nor sink), at most"},
+      {"drip_rest_radius",
+       "m, move wet: drip counts only this far (horizontally) from where the sponge rested"},
       {"pan_tilt_deg", "deg, cook steak: pan tilt, at most"},
       {"burner_xy", "m, cook steak: pan centre from the burner centre"},
       {"support_gap", "m, resting-on height tolerance"},
@@ -612,17 +617,22 @@ void EpisodeMonitor::observe(const Snapshot& s) {
   if (scene_.task == Task::MoveWet) {
     const BodyMotion* sp = s.object("sponge");
     const BodyMotion* pn = s.object("pan");
+    const BodyMotion* rest = first_.object("sponge");
     const ObjectSpec* sink = scene_.object("sink");
-    if (sp && pn && sink) {
+    if (sp && pn && rest && sink) {
+      // The column above the basin counts as the sink: water dripping there lands in it.
       const Vec3 in_sink = sink->pose.inverse().isometry() * sp->pose.position;
-      const bool inside_sink = std::abs(in_sink.x()) <= geo.sink_inner_half.x() &&
-                               std::abs(in_sink.y()) <= geo.sink_inner_half.y() &&
-                               in_sink.z() <= 0.02;
+      const bool over_sink = std::abs(in_sink.x()) <= geo.sink_inner_half.x() &&
+                             std::abs(in_sink.y()) <= geo.sink_inner_half.y();
       const bool on_fixture =
           touching("sponge", [](const ContactSide& o) { return o.kind == BodyKind::Fixture; });
-      const Vec3 rel = sp->pose.position - pn->pose.position;
-      const bool over_pan = rel.head<2>().norm() <= geo.pan_outer_radius && rel.z() > -0.01;
-      if (!on_fixture && !inside_sink && !over_pan) drip_time_ += dt;
+      // Over the opening: within the inner wall, above the pan's base.
+      const Vec3 rel = pn->pose.inverse().isometry() * sp->pose.position;
+      const bool over_pan = rel.head<2>().norm() <= geo.pan_inner_radius && rel.z() > 0.0;
+      // Straight up from its place the table below is wet already.
+      const bool near_rest =
+          (sp->pose.position - rest->pose.position).head<2>().norm() <= th_.drip_rest_radius;
+      if (!on_fixture && !near_rest && !over_sink && !over_pan) drip_time_ += dt;
     }
   }
 

@@ -301,7 +301,8 @@ TEST(MoveWetEpisode, TheSpongeTravelsOverThePanIntoTheSink) {
       Vec3 sp = (1 - s) * (sponge0.position + Vec3(0, 0, 0.1)) + s * (end + Vec3(0, 0, 0.1));
       std::vector<Contact> c = held_by("left", "sponge");
       Vec3 pan = sp - Vec3(0, 0, 0.06);
-      if (t < outside_seconds) pan += Vec3(0.4, 0, 0);  // the pan lags far behind at first
+      // Midway (well away from where the sponge rested) the pan lags far behind for a while.
+      if (t >= 1.0 && t < 1.0 + outside_seconds) pan += Vec3(0.4, 0, 0);
       if (i > n) {  // released into the sink (or wherever `end` is)
         sp = end;
         c = {touch(object_side("sponge"), object_side("sink", BodyKind::Fixture))};
@@ -323,6 +324,44 @@ TEST(MoveWetEpisode, TheSpongeTravelsOverThePanIntoTheSink) {
   const Verdict missed = run(0.0, sink.position + Vec3(0.0, 0.4, 0.02));
   EXPECT_FALSE(missed.success);
   EXPECT_THAT(reasons(missed), HasSubstr("not in the sink"));
+}
+
+// DESIGN §4's drip rule: only an uncovered sponge away from its place and off the table drips.
+TEST(MoveWetEpisode, DripCountsOnlyAwayFromTheRestingPlaceAndOutsidePanAndSink) {
+  const SceneSpec scene = make_scene(Task::MoveWet, 1);
+  const Pose sponge0 = scene.object("sponge")->pose;
+  const Pose sink = scene.object("sink")->pose;
+  const Vec3 pan_far = scene.object("pan")->pose.position;  // where the pan stays, uncovering
+  // One second of the held sponge on a path (start -> end, linear), pan left where it is.
+  auto drip_of = [&](const Vec3& from, const Vec3& to) {
+    EpisodeMonitor m(scene, TaskQuery{});
+    m.observe(snap(scene, 0.0, {{"sponge", sponge0}, {"pan", Pose{pan_far, Quat::Identity()}}},
+                   {touch(object_side("sponge"), object_side("table", BodyKind::Fixture))}));
+    for (int i = 1; i <= 1000; ++i) {
+      const double s = i / 1000.0;
+      m.observe(snap(scene, i * 1e-3,
+                     {{"sponge", Pose{(1 - s) * from + s * to, Quat::Identity()}},
+                      {"pan", Pose{pan_far, Quat::Identity()}}},
+                     held_by("left", "sponge")));
+    }
+    return measure(m.verdict(), "drip time")->value;
+  };
+  // Away from the pan, so that the paths below are over neither the pan nor the sink.
+  Vec3 away = sponge0.position - pan_far;
+  away.z() = 0.0;
+  away.normalize();
+  const Vec3 up = sponge0.position + Vec3(0, 0, 0.15);
+  const Vec3 far = up + 0.16 * away;
+  const Vec3 sink_half = scene.geometry.sink_inner_half;
+  for (const Vec3& p : {up, far})
+    ASSERT_FALSE(std::abs(p.x() - sink.position.x()) <= sink_half.x() &&
+                 std::abs(p.y() - sink.position.y()) <= sink_half.y());
+  EXPECT_EQ(drip_of(sponge0.position, up), 0.0) << "straight up from its place is exempt";
+  EXPECT_EQ(drip_of(up, up + 0.04 * away), 0.0) << "within 5 cm of its place";
+  EXPECT_NEAR(drip_of(up + 0.06 * away, far), 1.0, 2e-3) << "uncovered, away from its place";
+  const Vec3 above_basin = sink.position + Vec3(0, 0, 0.3);
+  EXPECT_EQ(drip_of(above_basin, above_basin + Vec3(0, 0, -0.2)), 0.0)
+      << "the column above the basin counts as the sink";
 }
 
 TEST(CookSteakEpisode, PanOnTheBurnerThenSteakInThePan) {

@@ -123,9 +123,10 @@ TEST(SimSnapshot, WritesAPictureAndRefusesBadArguments) {
   png.read(magic, 4);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
   std::filesystem::remove(out);
-  r = narrate("sim snapshot --task steak --seed 1 --camera top --out " + out +
-              " --width 64 --height 48");
+  // Without --seed the scene is seed 1's, as for every other command.
+  r = narrate("sim snapshot --task steak --camera top --out " + out + " --width 64 --height 48");
   EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out + r.err, HasSubstr("seed 1,"));
   std::filesystem::remove(out);
   r = narrate("sim snapshot --task stack --camera ceiling --out " + out);
   EXPECT_EQ(r.code, 2);

@@ -26,15 +26,19 @@ struct Thresholds {
   double line_angle_deg = 15.0;    ///< L: bend allowed along the line of three
   double corner_angle_deg = 90.0;  ///< L: angle at the corner
   double corner_tolerance_deg = 15.0;
-  double keep_still = 0.01;             ///< m: "keep X at its original position"
-  double rest_speed = 0.02;             ///< m/s: at rest
-  double rest_angular_speed = 0.3;      ///< rad/s
-  double clean_contact_time = 3.0;      ///< s: held sponge touching the pan
-  double clean_travel = 0.3;            ///< m: sponge path while in contact
-  int clean_reversals = 2;              ///< direction reversals (or one closed loop)
-  double clean_segment = 0.01;          ///< m: path resolution for reversals and loops
-  double clean_loop_turn_deg = 330.0;   ///< accumulated turning that counts as a closed loop
-  double drip_time = 0.25;              ///< s: sponge airborne outside sink and pan
+  double keep_still = 0.01;            ///< m: "keep X at its original position"
+  double rest_speed = 0.02;            ///< m/s: at rest
+  double rest_angular_speed = 0.3;     ///< rad/s
+  double clean_contact_time = 3.0;     ///< s: held sponge touching the pan
+  double clean_travel = 0.3;           ///< m: sponge path while in contact
+  int clean_reversals = 2;             ///< direction reversals (or one closed loop)
+  double clean_segment = 0.01;         ///< m: path resolution for reversals and loops
+  double clean_loop_turn_deg = 330.0;  ///< accumulated turning that counts as a closed loop
+  double drip_time = 0.25;             ///< s: sponge dripping (see drip_rest_radius)
+  /// m: drip time counts only while the sponge is off the table, its centre farther than this
+  /// (horizontally) from where it rested, and over neither the pan's opening nor the sink's
+  /// basin (the column above it); lifting straight up from its place is exempt (DESIGN §4).
+  double drip_rest_radius = 0.05;
   double pan_tilt_deg = 20.0;           ///< the pan must never tilt more
   double burner_xy = 0.05;              ///< m: pan centre from the burner centre
   double support_gap = 0.01;            ///< m: "resting on" height tolerance
