@@ -1,5 +1,6 @@
 # Simulator: Bullet world (double precision), URDF loading (urdfdom), task scenes and judges,
 # a software renderer (RGB-D) and an mp4 writer. Bullet and OpenCV stay behind the .cpp files.
+# What is where: sim/README.md ("Where things are").
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 find_package(tinyxml2 REQUIRED)
@@ -10,6 +11,10 @@ add_library(narrate_sim STATIC
   src/mesh_io.cpp
   src/robot_description.cpp
   src/world.cpp
+  src/multibody_builder.cpp
+  src/objects.cpp
+  src/arm_control.cpp
+  src/world_views.cpp
   src/scenes.cpp
   src/checkers.cpp
   src/render.cpp

@@ -40,7 +40,7 @@ target_link_libraries(test_perception PRIVATE narrate_perception)
 # Simulator: robots and URDF loading, scenes and judges, grasps, rendering, video. The render
 # test runs OpenCV's ArUco detector on the images.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs aruco)
-narrate_test(test_sim sim/test_robot.cpp sim/test_grasp.cpp sim/test_scenes.cpp
+narrate_test(test_sim sim/test_robot.cpp sim/test_grasp.cpp sim/test_scenes.cpp sim/test_world.cpp
              sim/test_checkers.cpp sim/test_render.cpp sim/test_video.cpp)
 target_link_libraries(test_sim PRIVATE narrate_sim ${OpenCV_LIBS})
 narrate_test(test_sim_cli sim/test_sim_cli.cpp)

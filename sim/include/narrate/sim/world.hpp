@@ -1,6 +1,8 @@
 #pragma once
 // The physics world: a table-top scene in Bullet (double precision, Featherstone multibodies for
-// the arms), stepped at a fixed rate. Everything crossing this interface is a plain value.
+// the arms), stepped at a fixed rate. Everything crossing this interface is a plain value: what
+// objects are made of in object_spec.hpp, what one step looks like (contacts, motions) in
+// snapshot.hpp, the arms' commands and states here.
 
 #include <cstdint>
 #include <memory>
@@ -11,66 +13,11 @@
 
 #include "narrate/core/scene.hpp"
 #include "narrate/sim/geometry.hpp"
+#include "narrate/sim/object_spec.hpp"
 #include "narrate/sim/robot_description.hpp"
+#include "narrate/sim/snapshot.hpp"
 
 namespace narrate::sim {
-
-/// One rigid piece of an object, placed in the object frame.
-struct ObjectPart {
-  std::string name;  ///< e.g. "handle_left"; reported in contacts
-  Shape shape;
-  Pose pose;
-  Appearance appearance;
-  bool collides = true;  ///< false: drawn only (e.g. the floor under the table)
-};
-
-/// Surface properties used by the contact solver (Bullet multiplies the two bodies' values).
-struct SurfaceMaterial {
-  double friction = 0.8;
-  double rolling_friction = 0.0;
-  double spinning_friction = 0.0;
-  double restitution = 0.0;
-};
-
-/// A named frame on an object (a handle to grasp, the burner centre), in the object frame.
-struct ObjectFrame {
-  std::string name;
-  Pose pose;
-  double size = 0.02;  ///< reported to the planner as `<object>_<frame>.size`
-};
-
-/// A rigid object: movable when `mass` > 0 (mass spread over the parts by volume), otherwise a
-/// fixture (table, stove, sink) that never moves.
-struct ObjectSpec {
-  std::string name;
-  std::vector<ObjectPart> parts;
-  double mass = 0.0;
-  SurfaceMaterial material;
-  Pose pose;          ///< initial pose of the object frame, world
-  double size = 0.0;  ///< characteristic size reported to the planner (cube edge, pan diameter)
-  std::vector<ObjectFrame> frames;
-  bool fixed() const { return mass <= 0.0; }
-};
-
-/// What a contact side belongs to.
-enum class BodyKind { Robot, Object, Fixture };
-
-/// One side of a contact: the robot (and link) or the object (and part).
-struct ContactSide {
-  std::string body;
-  std::string part;
-  BodyKind kind = BodyKind::Object;
-  bool finger = false;  ///< a gripper finger link
-};
-
-/// A contact of the last step. Impulses in N s over that step (force = impulse / time step).
-struct Contact {
-  ContactSide a, b;
-  Vec3 position = Vec3::Zero();  ///< world, on b
-  Vec3 normal = Vec3::UnitZ();   ///< world, pointing from b to a
-  double normal_impulse = 0.0;
-  double distance = 0.0;  ///< negative when penetrating, m
-};
 
 /// Joint-space state of one arm (the non-finger movable joints, in depth-first order).
 struct JointState {
@@ -106,33 +53,6 @@ struct CommandStatus {
   bool accepted = true;
   bool clamped = false;
   std::string message;
-};
-
-/// Pose and velocities of one object at one instant.
-struct BodyMotion {
-  std::string name;
-  Pose pose;
-  Vec3 linear_velocity = Vec3::Zero();
-  Vec3 angular_velocity = Vec3::Zero();
-  bool fixed = false;
-};
-
-/// One gripper at one instant.
-struct GripperSnapshot {
-  std::string robot;
-  Pose tcp;
-  double width = 0.0;
-  double target_width = 0.0;
-  std::vector<std::string> finger_links;
-};
-
-/// Everything the episode judges need from one step.
-struct Snapshot {
-  double t = 0.0;
-  std::vector<BodyMotion> objects;
-  std::vector<GripperSnapshot> grippers;
-  std::vector<Contact> contacts;
-  const BodyMotion* object(std::string_view name) const;
 };
 
 /// Physics settings. Defaults are the tuned values the tests and benchmarks use.
