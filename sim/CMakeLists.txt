@@ -16,7 +16,19 @@ add_library(narrate_sim STATIC
   src/arm_control.cpp
   src/world_views.cpp
   src/scenes.cpp
+  src/thresholds.cpp
+  src/task_query.cpp
+  src/contact_monitor.cpp
   src/checkers.cpp
+  src/judges/support.cpp
+  src/judges/judge.cpp
+  src/judges/cube_judge.cpp
+  src/judges/stack_judge.cpp
+  src/judges/pyramid_judge.cpp
+  src/judges/l_judge.cpp
+  src/judges/clean_judge.cpp
+  src/judges/move_wet_judge.cpp
+  src/judges/cook_steak_judge.cpp
   src/render.cpp
   src/video.cpp
 )

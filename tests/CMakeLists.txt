@@ -41,7 +41,10 @@ target_link_libraries(test_perception PRIVATE narrate_perception)
 # test runs OpenCV's ArUco detector on the images.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs aruco)
 narrate_test(test_sim sim/test_robot.cpp sim/test_grasp.cpp sim/test_scenes.cpp sim/test_world.cpp
-             sim/test_checkers.cpp sim/test_render.cpp sim/test_video.cpp)
+             sim/test_checkers.cpp sim/test_task_query.cpp sim/test_contact_monitor.cpp
+             sim/test_stack_judge.cpp sim/test_pyramid_judge.cpp sim/test_l_judge.cpp
+             sim/test_clean_judge.cpp sim/test_move_wet_judge.cpp sim/test_cook_steak_judge.cpp
+             sim/test_render.cpp sim/test_video.cpp)
 target_link_libraries(test_sim PRIVATE narrate_sim ${OpenCV_LIBS})
 narrate_test(test_sim_cli sim/test_sim_cli.cpp)
 target_link_libraries(test_sim_cli PRIVATE nlohmann_json::nlohmann_json)

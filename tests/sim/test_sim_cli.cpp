@@ -146,6 +146,8 @@ TEST(SimThresholds, PrintsJson) {
   const json j = json::parse(r.out);
   EXPECT_NEAR(j["drip_time"].get<double>(), 0.25, 1e-12);
   EXPECT_NEAR(j["pan_tilt_deg"].get<double>(), 20.0, 1e-12);
+  EXPECT_NEAR(j["burner_tilt_deg"].get<double>(), 10.0, 1e-12);
+  EXPECT_NEAR(j["clean_reversal_turn_deg"].get<double>(), 120.0, 1e-12);
   EXPECT_THAT(narrate("sim thresholds").out, HasSubstr("adjacent = 1.6"));
   EXPECT_THAT(narrate("sim --help").out, HasSubstr("sim snapshot"));
 }
