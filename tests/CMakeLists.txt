@@ -95,8 +95,8 @@ add_dependencies(test_run_cli narrate)
 # Launcher (components/launch): launch files, the process Supervisor (with /bin/sh children),
 # docker/compose.yaml against the shipped launch file, and `narrate launch` itself.
 narrate_test(test_launch launch/test_launch_file.cpp launch/test_supervisor.cpp
-             launch/test_compose.cpp)
-target_link_libraries(test_launch PRIVATE narrate_launch yaml-cpp)
+             launch/test_outcome.cpp launch/test_compose.cpp)
+target_link_libraries(test_launch PRIVATE narrate_launch yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(test_launch PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 narrate_test(test_launch_cli launch/test_launch_cli.cpp)
 target_compile_definitions(test_launch_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"

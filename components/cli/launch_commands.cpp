@@ -39,7 +39,8 @@ int launch(const std::vector<std::string>& args) {
               "forwards their output line by line as \"[name] LINE\". Ctrl-C stops them all\n"
               "(SIGINT, then SIGKILL after the grace period). The launch ends when the episode\n"
               "node exits (its exit code is the launch's) or when another node dies first\n"
-              "(exit 3, naming it; 2 if it rejected its flags).\n"
+              "(exit 3, naming it; 2 if it rejected its flags). The last line on stderr says\n"
+              "how the episode ended and how the participants stopped.\n"
               "Shipped files: components/launch/stack.yaml, steak.yaml.");
   p.positional("FILE", "the launch file", &path);
   p.option("--seed", "S", "seed of every participant (default: the file's seed, else 1)", &seed);
@@ -79,11 +80,13 @@ int launch(const std::vector<std::string>& args) {
             << settings.domain << ", partition " << settings.partition << ", seed " << settings.seed
             << "\n";
   launch::SupervisorOptions options;
-  options.json = as_json;
+  options.json = true;  // the episode node's verdict says how it ended (the last line below)
+  options.print_verdict = as_json;
   options.stop_grace_s = grace;
   launch::Supervisor supervisor(processes, options);
   const launch::StopOnSignals signals(supervisor);
   const launch::LaunchOutcome outcome = supervisor.run();
+  std::cerr << "[launch] " << launch::describe_outcome(outcome) << std::endl;
   return outcome.exit_code;
 }
 

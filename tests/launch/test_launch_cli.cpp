@@ -57,7 +57,9 @@ TEST(LaunchCli, DefaultsComeFromTheFileAndAutoPartition) {
   const Result r = narrate("launch " + kSource + "/components/launch/steak.yaml --dry-run");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr(" node sim --task steak --seed 1 --domain 0 --partition narrate-"));
-  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("--json")));
+  // Only the episode node gives its verdict as JSON (the launch reads it to say how it ended).
+  EXPECT_THAT(r.out, ::testing::ContainsRegex("sim \\(episode\\): [^\n]* --json\n"));
+  EXPECT_THAT(r.out, ::testing::Not(::testing::ContainsRegex("mpc: [^\n]*--json")));
 }
 
 TEST(LaunchCli, BadFileIsExit2NamingFileAndLine) {
@@ -68,6 +70,43 @@ TEST(LaunchCli, BadFileIsExit2NamingFileAndLine) {
   std::filesystem::remove(path);
   EXPECT_EQ(r.code, 2) << r.out;
   EXPECT_THAT(r.out, HasSubstr(path.string() + ":3:11: nodes[0].node: unknown node kind"));
+}
+
+// The last line of what a launch printed.
+std::string last_line(const std::string& out) {
+  const auto end = out.find_last_not_of('\n');
+  if (end == std::string::npos) return "";
+  const auto start = out.rfind('\n', end);
+  return out.substr(start == std::string::npos ? 0 : start + 1,
+                    end - (start == std::string::npos ? 0 : start + 1) + 1);
+}
+
+TEST(LaunchCli, TheLastLineSaysInPlainWordsThatTheEpisodeSucceeded) {
+  const Result r = narrate("launch " + kSource + "/components/launch/stack.yaml");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_THAT(last_line(r.out),
+              ::testing::MatchesRegex("\\[launch\\] episode succeeded: stack, seed 1, [0-9.]+ s "
+                                      "sim time; 4 participants stopped cleanly"));
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("before the episode ended")));
+}
+
+TEST(LaunchCli, TheLastLineSaysThatTheEpisodeFailedAndWhy) {
+  // The same participants with a simulator that ends the episode after 1 s of sim time.
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("narrate_launch_fail_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(path) << "nodes:\n"
+                         "  - {name: sim, node: sim, episode: true,"
+                         " args: [--task, stack, --time-limit, 1]}\n"
+                         "  - {name: language, node: language, args: [--task, stack]}\n"
+                         "  - {name: mpc, node: mpc, args: [--task, stack]}\n"
+                         "  - {name: tracker, node: tracker, args: [--task, stack]}\n";
+  const Result r = narrate("launch " + path.string() + " --seed 2");
+  std::filesystem::remove(path);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_THAT(last_line(r.out),
+              ::testing::StartsWith("[launch] episode failed: stack, seed 2, 1.0 s sim time: "));
+  EXPECT_THAT(last_line(r.out), HasSubstr("cube"));  // the judge's first reasons
+  EXPECT_THAT(last_line(r.out), ::testing::EndsWith("; 4 participants stopped cleanly"));
 }
 
 TEST(LaunchCli, BadFlagsAreExit2) {

@@ -240,12 +240,13 @@ TEST(LaunchSettings, AutoPartitionIsUniqueAndValid) {
 }
 
 TEST(LaunchProcesses, AppendSharedSettingsAndJsonToTheEpisodeNode) {
+  // The episode node always gives its verdict (the launch's last line says how it ended); the
+  // settings' json only decides whether the launch prints it.
   const LaunchFile f = parse_launch_yaml(kGood, "good.yaml");
   narrate::launch::LaunchSettings s;
   s.domain = 5;
   s.partition = "p1";
   s.seed = 8;
-  s.json = true;
   const auto procs = narrate::launch::launch_processes(f, s, "/bin/narrate");
   ASSERT_EQ(procs.size(), 3u);
   EXPECT_EQ(procs[0].argv,

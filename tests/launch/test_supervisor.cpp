@@ -17,6 +17,9 @@
 #include <mutex>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
+#include "launch/sh.hpp"
 #include "narrate/launch/launch.hpp"
 
 namespace {
@@ -29,9 +32,7 @@ using narrate::launch::SupervisorOptions;
 using ::testing::Contains;
 using ::testing::HasSubstr;
 
-ProcessSpec sh(const std::string& name, const std::string& script, bool episode = false) {
-  return {name, {"/bin/sh", "-c", script}, episode};
-}
+using narrate::launch::testing::sh;
 
 // What the Supervisor forwarded; the sinks run on run()'s thread, the test may wait on another.
 struct Capture {
@@ -254,6 +255,10 @@ TEST(Supervisor, ANodeThatExitsZeroEarlyDoesNotEndTheRun) {
   std::filesystem::remove_all(dir);
   EXPECT_EQ(o.cause, LaunchOutcome::Cause::EpisodeEnded);
   EXPECT_EQ(o.exit_code, 1);
+  // Done with its part: nothing that reads like a fault is said about it.
+  for (const auto& l : cap.err) EXPECT_THAT(l, ::testing::Not(HasSubstr("early"))) << l;
+  ASSERT_NE(exit_of(o, "early"), nullptr);
+  EXPECT_TRUE(exit_of(o, "early")->clean());
   expect_nothing_left(o, 2);
 }
 
@@ -367,11 +372,117 @@ TEST(Supervisor, AProcessThatCannotStartStopsTheOthers) {
   expect_nothing_left(o, 1);
 }
 
-TEST(Supervisor, RejectsSpecsWithoutExactlyOneEpisode) {
-  EXPECT_THROW(Supervisor({sh("a", "true"), sh("b", "true")}, {}), std::invalid_argument);
+TEST(Supervisor, RejectsTwoEpisodesAnEmptyArgvAndANegativeLimit) {
   EXPECT_THROW(Supervisor({sh("a", "true", true), sh("b", "true", true)}, {}),
                std::invalid_argument);
   EXPECT_THROW(Supervisor({{"a", {}, true}}, {}), std::invalid_argument);
+  SupervisorOptions o;
+  o.max_running = -1;
+  EXPECT_THROW(Supervisor({sh("a", "true")}, o), std::invalid_argument);
+}
+
+// ---- Batches (narrate bench): no episode process, every process an independent job --------
+
+TEST(SupervisorBatch, RunsEveryJobAtMostMaxRunningAtOnceAndGivesEachItsVerdict) {
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("narrate_batch_" + std::to_string(::getpid()) + "_limit");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string d = dir.string(), seen = d + "_seen";
+  std::filesystem::remove(seen);
+  // Each job marks itself running, counts the jobs running with it, and says so in its verdict.
+  // "first" waits until a second job runs beside it (with max_running 2 one does), the others
+  // until "first" has seen one: a handshake, so no job can come and go unseen.
+  const auto job = [&](const std::string& name, const std::string& wait) {
+    return sh(name, "touch " + d + "/" + name + "; " + wait + "n=$(ls " + d +
+                        " | wc -l); echo progress; echo '{\"running\": '$n'}'; rm " + d + "/" +
+                        name);
+  };
+  std::vector<ProcessSpec> jobs{
+      job("first",
+          "while [ $(ls " + d + " | wc -l) -lt 2 ]; do sleep 0.01; done; touch " + seen + "; ")};
+  for (int i = 2; i <= 6; ++i)
+    jobs.push_back(
+        job("job" + std::to_string(i), "while [ ! -f " + seen + " ]; do sleep 0.01; done; "));
+  jobs.push_back(sh("fails", "echo oops >&2; exit 4"));
+  Capture cap;
+  SupervisorOptions o = cap.options(true);
+  o.max_running = 2;
+  std::vector<narrate::launch::ProcessExit> told;
+  o.on_exit = [&](const narrate::launch::ProcessExit& e) { told.push_back(e); };
+  Supervisor s(jobs, o);
+  const HangGuard guard(s);
+  const LaunchOutcome out = s.run();
+  std::filesystem::remove_all(dir);
+  std::filesystem::remove(seen);
+  EXPECT_EQ(out.cause, LaunchOutcome::Cause::BatchDone);
+  EXPECT_EQ(out.exit_code, 0);
+  ASSERT_EQ(told.size(), jobs.size());
+  int most = 0;
+  for (const auto& e : told) {
+    if (e.name == "fails") {
+      EXPECT_EQ(e.code, 4);  // a failing job ends nothing: the others ran too
+      EXPECT_FALSE(e.verdict);
+      continue;
+    }
+    EXPECT_TRUE(e.exited && e.code == 0) << e.name << " " << e.describe();
+    ASSERT_TRUE(e.verdict) << e.name;
+    const int running = nlohmann::json::parse(*e.verdict)["running"].get<int>();
+    EXPECT_LE(running, 2) << e.name;
+    most = std::max(most, running);
+  }
+  EXPECT_EQ(most, 2);  // "first" saw a second job beside it
+  // Verdicts are kept, not forwarded; other lines are, with their prefixes.
+  EXPECT_THAT(cap.out, Contains("[job3] progress"));
+  EXPECT_THAT(cap.err, Contains("[fails] oops"));
+  for (const auto& l : cap.out) EXPECT_THAT(l, ::testing::Not(HasSubstr("running"))) << l;
+  expect_nothing_left(out, jobs.size());
+}
+
+TEST(SupervisorBatch, StartsJobsInOrder) {
+  Capture cap;
+  SupervisorOptions o = cap.options();
+  o.max_running = 1;
+  std::vector<std::string> order;
+  o.on_exit = [&](const narrate::launch::ProcessExit& e) { order.push_back(e.name); };
+  Supervisor s({sh("a", "true"), sh("b", "true"), sh("c", "true")}, o);
+  const HangGuard guard(s);
+  const LaunchOutcome out = s.run();
+  EXPECT_EQ(order, (std::vector<std::string>{"a", "b", "c"}));
+  expect_nothing_left(out, 3);
+}
+
+TEST(SupervisorBatch, AStopRequestStopsTheRunningJobsAndStartsNoMore) {
+  Capture cap;
+  SupervisorOptions o = cap.options(false, 0.3);
+  o.max_running = 2;
+  Supervisor s({sh("a", "echo up; exec sleep 100"), sh("b", "echo up; exec sleep 100"),
+                sh("c", "echo up; exec sleep 100")},
+               o);
+  const HangGuard guard(s);
+  std::thread stopper([&] {
+    cap.wait_for("[a] up", 1);
+    cap.wait_for("[b] up", 1);
+    s.request_stop(SIGINT);
+  });
+  const LaunchOutcome out = s.run();
+  stopper.join();
+  EXPECT_EQ(out.cause, LaunchOutcome::Cause::Interrupted);
+  EXPECT_EQ(out.exit_code, 128 + SIGINT);
+  EXPECT_EQ(exit_of(out, "c"), nullptr);  // never started
+  for (const char* name : {"a", "b"}) {
+    ASSERT_NE(exit_of(out, name), nullptr) << name;
+    EXPECT_TRUE(exit_of(out, name)->interrupted);
+    EXPECT_TRUE(exit_of(out, name)->clean()) << exit_of(out, name)->describe();
+  }
+  expect_nothing_left(out, 2);
+}
+
+TEST(SupervisorBatch, AnEmptyBatchIsDone) {
+  Supervisor s({}, {});
+  const LaunchOutcome out = s.run();
+  EXPECT_EQ(out.cause, LaunchOutcome::Cause::BatchDone);
+  EXPECT_TRUE(out.exits.empty());
 }
 
 }  // namespace

@@ -348,8 +348,7 @@ std::vector<ProcessSpec> launch_processes(const LaunchFile& file, const LaunchSe
     for (const std::string& a : {std::string("--domain"), std::to_string(settings.domain),
                                  std::string("--partition"), settings.partition})
       p.argv.push_back(a);
-    if (n.episode && settings.json &&
-        std::find(n.args.begin(), n.args.end(), "--json") == n.args.end())
+    if (n.episode && std::find(n.args.begin(), n.args.end(), "--json") == n.args.end())
       p.argv.push_back("--json");
     out.push_back(std::move(p));
   }

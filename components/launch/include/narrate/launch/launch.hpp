@@ -1,10 +1,12 @@
 #pragma once
 // The multi-process launcher: launch files (YAML) that list the DDS participants of a run, the
 // `narrate node ...` command each one becomes, and the Supervisor that runs a set of processes,
-// forwards their logs line by line and stops them all together.
+// forwards their logs line by line and stops them all together — narrate's one process spawner
+// (the participants of `narrate launch`, the episodes of `narrate bench`).
 //
 // The Supervisor knows nothing about narrate: it runs arbitrary argv lists, so it is tested with
-// /bin/sh children. Only launch_processes() knows how a node becomes a `narrate node` command.
+// /bin/sh children. Only launch_processes() knows how a node becomes a `narrate node` command,
+// and only describe_outcome() reads a verdict.
 
 #include <sys/types.h>
 
@@ -70,7 +72,7 @@ struct LaunchOverrides {
   std::optional<int> seed;
   std::optional<int> domain;
   std::optional<std::string> partition;
-  bool json = false;  ///< the episode node gets --json; its verdict is the launch's last line
+  bool json = false;  ///< the episode node's verdict is the launch's last stdout line
 };
 
 /// The settings every participant of one launch shares.
@@ -106,27 +108,16 @@ std::vector<std::string> node_arguments(const NodeSpec& node, int seed);
 struct ProcessSpec {
   std::string name;               ///< log prefix "[name] "
   std::vector<std::string> argv;  ///< argv[0] is the executable's path (no PATH lookup)
-  bool episode = false;           ///< exactly one: its exit ends the run
+  /// Its exit ends the run. A run has exactly one episode process (a launch) or none (a batch:
+  /// every process is an independent job).
+  bool episode = false;
 };
 
 /// Every participant of `file` as a process of `exe` (the narrate binary):
-/// `exe node KIND ARGS... --seed S --domain D --partition P` (+ `--json` for the episode node
-/// when settings.json and ARGS lack it).
+/// `exe node KIND ARGS... --seed S --domain D --partition P`, and `--json` for the episode node
+/// (unless ARGS have it): the launch reads its verdict to say how the episode ended.
 std::vector<ProcessSpec> launch_processes(const LaunchFile& file, const LaunchSettings& settings,
                                           const std::string& exe);
-
-/// How the Supervisor behaves and where the forwarded lines go.
-struct SupervisorOptions {
-  /// The episode node's last stdout line, when it is a JSON object, is not forwarded with its
-  /// prefix but kept and written unprefixed as the very last stdout line (the verdict).
-  bool json = false;
-  /// After SIGINT, how long a process may take to exit before its group gets SIGKILL.
-  double stop_grace_s = 3.0;
-  /// Receives each stdout line (no newline); default: std::cout, flushed per line.
-  std::function<void(const std::string&)> out;
-  /// Receives each stderr line and the launcher's own messages; default: std::cerr.
-  std::function<void(const std::string&)> err;
-};
 
 /// How one process ended.
 struct ProcessExit {
@@ -135,8 +126,37 @@ struct ProcessExit {
   bool exited = false;  ///< true: exit(code); false: killed by `signal`
   int code = 0;
   int signal = 0;
+  bool episode = false;                ///< it was the episode process
+  bool interrupted = false;            ///< the Supervisor had sent it SIGINT (stopping the run)
+  bool forced = false;                 ///< the Supervisor had sent its group SIGKILL
+  double wall_s = 0.0;                 ///< from its start to its reaping
+  std::optional<std::string> verdict;  ///< with json: its last stdout line that is a JSON object
   /// "exited with status 3" or "was killed by signal 9 (Killed)".
   std::string describe() const;
+  /// It stopped as it should, without SIGKILL: exited with status 0 (the episode process: with
+  /// any status, which is its verdict's), or ended of the SIGINT the Supervisor sent it.
+  bool clean() const;
+};
+
+/// How the Supervisor behaves and where the forwarded lines go.
+struct SupervisorOptions {
+  /// The last stdout line of the episode process (of every job, in a batch) that is a JSON
+  /// object is its verdict: kept (ProcessExit::verdict), not forwarded with its prefix.
+  bool json = false;
+  /// With json, a launch writes the episode's verdict unprefixed as its very last stdout line.
+  bool print_verdict = true;
+  /// After SIGINT, how long a process may take to exit before its group gets SIGKILL.
+  double stop_grace_s = 3.0;
+  /// A batch starts its jobs in order, at most this many at a time (0: all at once); a launch
+  /// always starts every process at once (participants wait for each other).
+  int max_running = 0;
+  /// Receives each stdout line (no newline); default: std::cout, flushed per line.
+  std::function<void(const std::string&)> out;
+  /// Receives each stderr line and the launcher's own messages; default: std::cerr.
+  std::function<void(const std::string&)> err;
+  /// Told of every process as it is reaped, after its last lines were forwarded; on run()'s
+  /// thread. May be empty.
+  std::function<void(const ProcessExit&)> on_exit;
 };
 
 /// What ended a run, and its exit code.
@@ -148,31 +168,42 @@ struct LaunchOutcome {
                    ///< (kExitBadInput when it exited with kExitBadInput)
     Interrupted,   ///< request_stop()/SIGINT/SIGTERM; 128 + the signal
     StartFailed,   ///< a process could not be spawned; kExitNodeFailed
+    BatchDone,     ///< a batch: every job ended, whatever its status; 0
   };
   Cause cause = Cause::EpisodeEnded;
   int exit_code = 0;
   std::string node;                    ///< the process that ended the run ("" when interrupted)
   std::string message;                 ///< one line for a person (also written to `err`)
-  std::optional<std::string> verdict;  ///< with json: the episode process's last JSON line
+  std::optional<std::string> verdict;  ///< with json: the episode process's verdict
   std::vector<ProcessExit> exits;      ///< every process that was started, reaped
 };
 
-/// Runs a set of processes together: each in its own process group with stdin from /dev/null and
-/// stdout/stderr through pipes, forwarded line by line as "[name] LINE". The run ends when the
-/// episode process exits (the others get SIGINT), when another process dies with a non-zero
-/// status or a signal (all get SIGINT; the run fails naming it), or on request_stop(); whoever
-/// has not exited stop_grace_s after its SIGINT gets SIGKILL. Every child is reaped before run()
-/// returns, and its whole process group is killed, so nothing is left behind.
+/// How a launch ended, in plain words for its last line: "episode succeeded: stack, seed 1,
+/// 15.6 s sim time; 4 participants stopped cleanly", the failure and why, or which participant
+/// ended it and how. Reads the verdict (task, seed, success, time_s, reasons) when there is one.
+std::string describe_outcome(const LaunchOutcome& outcome);
+
+/// The one process spawner of narrate (narrate launch, narrate bench): runs a set of processes,
+/// each in its own process group with stdin from /dev/null and stdout/stderr through pipes,
+/// forwarded line by line as "[name] LINE".
+///
+/// A launch (one episode process) starts every process at once and ends when the episode exits
+/// (the others get SIGINT), when another process dies with a non-zero status or a signal (all
+/// get SIGINT; the run fails naming it), or on request_stop(). A batch (no episode process)
+/// starts its jobs max_running at a time and ends when all have exited, whatever their status,
+/// or on request_stop() (the running jobs get SIGINT, no more start). Whoever has not exited
+/// stop_grace_s after its SIGINT gets SIGKILL. Every child is reaped before run() returns, and
+/// its whole process group is killed, so nothing is left behind.
 class Supervisor {
  public:
-  /// Throws std::invalid_argument unless exactly one spec is the episode and every argv is
-  /// non-empty.
+  /// Throws std::invalid_argument unless at most one spec is the episode, every argv is
+  /// non-empty and max_running >= 0.
   Supervisor(std::vector<ProcessSpec> processes, SupervisorOptions options);
   ~Supervisor();
   Supervisor(const Supervisor&) = delete;
   Supervisor& operator=(const Supervisor&) = delete;
 
-  /// Starts every process and supervises them until the run ends; call once.
+  /// Starts the processes and supervises them until the run ends; call once.
   LaunchOutcome run();
 
   /// Makes run() stop everyone as if the launcher got `signo` (a second request kills at once).
