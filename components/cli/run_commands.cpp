@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "cli.hpp"
 #include "narrate/core/error.hpp"
@@ -120,8 +121,14 @@ int run(const std::vector<std::string>& args) {
   }
   if (!quiet) {
     std::cout << (r.success ? "SUCCESS" : "FAILED") << ": task " << o.task << ", seed " << o.seed
-              << ", " << r.time_s << " s, end-effector path " << r.ee_distance_m << " m"
-              << (r.collision ? ", collision" : "") << (r.code_failure ? ", code failure" : "")
+              << ", " << r.time_s << " s, end-effector path " << r.ee_distance_m << " m";
+    if (r.ee_distance_per_arm_m.size() > 1) {
+      const char* sep = " (";
+      for (const auto& [arm, d] : r.ee_distance_per_arm_m)
+        std::cout << std::exchange(sep, ", ") << arm << " " << d << " m";
+      std::cout << ")";
+    }
+    std::cout << (r.collision ? ", collision" : "") << (r.code_failure ? ", code failure" : "")
               << "\n";
     for (const auto& reason : r.reasons) std::cout << "  " << reason << "\n";
   }

@@ -107,10 +107,12 @@ void SimulatedEpisode::step() {
   monitor_.observe(snap);
   for (std::size_t i = 0; i < snap.grippers.size(); ++i) {  // end-effector path length
     if (i < last_tcp_.size()) {
-      ee_distance_ += (snap.grippers[i].tcp.position - last_tcp_[i]).norm();
+      ee_distance_[i] += (snap.grippers[i].tcp.position - last_tcp_[i]).norm();
       last_tcp_[i] = snap.grippers[i].tcp.position;
     } else {
       last_tcp_.push_back(snap.grippers[i].tcp.position);
+      ee_distance_.push_back(0.0);
+      ee_arm_.push_back(snap.grippers[i].robot);
     }
   }
   if (options_.observe) options_.observe(snap);
@@ -144,7 +146,10 @@ RunResult SimulatedEpisode::result(bool code_failure, bool plan_finished) const 
   r.collision = v.collision;
   r.planning_failure = !r.success && !code_failure;  // Cd is its own category
   r.time_s = r.success && finished_at_ >= 0.0 ? finished_at_ : world_.time();
-  r.ee_distance_m = ee_distance_;
+  for (std::size_t i = 0; i < ee_distance_.size(); ++i) {
+    r.ee_distance_m += ee_distance_[i];
+    r.ee_distance_per_arm_m[ee_arm_[i]] = ee_distance_[i];
+  }
   r.real_time_factor = wall > 0.0 ? world_.time() / wall : 0.0;
   r.reasons = v.reasons;
   for (const auto& c : v.collisions) r.reasons.push_back("collision: " + c);

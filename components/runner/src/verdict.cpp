@@ -24,6 +24,7 @@ nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigne
       {"code_failure", r.code_failure},
       {"time_s", r.time_s},
       {"ee_distance_m", r.ee_distance_m},
+      {"ee_distance_per_arm_m", r.ee_distance_per_arm_m},
       {"steps_done", r.steps_done},
       {"steps_total", r.steps_total},
       {"reasons", r.reasons},

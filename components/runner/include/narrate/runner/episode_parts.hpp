@@ -75,7 +75,8 @@ class SimulatedEpisode {
   std::vector<std::string> robots_;
   double limit_;
   double finished_at_ = -1.0;
-  double ee_distance_ = 0.0;
+  std::vector<double> ee_distance_;  // per arm, in the order of the snapshot's grippers
+  std::vector<std::string> ee_arm_;  // ... and their robots
   std::vector<Vec3> last_tcp_;
   std::unique_ptr<sim::VideoWriter> video_;
   sim::Renderer renderer_;

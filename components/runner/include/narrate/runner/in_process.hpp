@@ -60,6 +60,9 @@ struct RunResult {
   bool code_failure = false;      ///< Cd
   double time_s = 0.0;            ///< sim s until the plan was done (success) or the end
   double ee_distance_m = 0.0;     ///< end-effector path length, summed over arms
+  /// End-effector path length of each arm, by the simulator's robot name ("panda"; "left",
+  /// "right"), m.
+  std::map<std::string, double> ee_distance_per_arm_m;
   std::map<std::string, std::array<double, 3>> final_objects;
   std::vector<std::string> reasons;  ///< unmet criteria, collisions, failures
   std::vector<std::pair<std::string, double>> measures;
