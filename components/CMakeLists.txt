@@ -6,7 +6,7 @@ add_subdirectory(launch)  # narrate launch: launch files and the process Supervi
 add_subdirectory(introspect)  # narrate topic list|echo
 add_executable(narrate cli/main.cpp cli/args.cpp cli/general_commands.cpp cli/od_commands.cpp
                        cli/mpc_commands.cpp cli/sim_commands.cpp cli/run_commands.cpp
-                       cli/bench_commands.cpp)
+                       cli/bench_commands.cpp cli/bench_results.cpp)
 target_link_libraries(narrate PRIVATE narrate_mpc narrate_dialect narrate_core spdlog::spdlog
                                       nlohmann_json::nlohmann_json narrate_warnings)
 target_link_libraries(narrate PRIVATE narrate_sim narrate_runner)

@@ -10,4 +10,8 @@ WORKDIR /opt/narrate
 COPY . .
 RUN ./bootstrap.sh && make build && rm -rf /var/lib/apt/lists/*
 ENV PATH=/opt/narrate/build/components:$PATH
+# The commit narrate bench records (the image has no .git):
+#   docker build --build-arg NARRATE_COMMIT=$(git describe --always --dirty --abbrev=12) ...
+ARG NARRATE_COMMIT=unknown
+ENV NARRATE_COMMIT=$NARRATE_COMMIT
 CMD ["narrate", "launch", "components/launch/stack.yaml"]

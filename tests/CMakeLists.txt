@@ -33,6 +33,11 @@ target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                             FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(test_cli narrate)
+# narrate bench --shard I/N and narrate bench merge: the merge of 3 shards = the unsharded run.
+narrate_test(test_bench cli/test_bench.cpp)
+target_link_libraries(test_bench PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_bench PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+add_dependencies(test_bench narrate)
 
 narrate_test(test_perception perception/test_point_cloud.cpp)
 target_link_libraries(test_perception PRIVATE narrate_perception)

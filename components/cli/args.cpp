@@ -17,6 +17,12 @@ void ArgParser::positional(const std::string& name, const std::string& help, std
   positionals_.push_back({name, help, out, required});
 }
 
+void ArgParser::positionals(const std::string& name, const std::string& help,
+                            std::vector<std::string>* out) {
+  rest_ = {name, help, nullptr, true};
+  rest_out_ = out;
+}
+
 void ArgParser::option(const std::string& name, const std::string& metavar, const std::string& help,
                        std::string* out) {
   options_.push_back({name, metavar, help, [out](const std::string& v) { *out = v; }});
@@ -103,12 +109,17 @@ bool ArgParser::parse(const std::vector<std::string>& args) {
       s->seen = true;
       continue;
     }
-    if (next_positional >= positionals_.size())
+    if (next_positional < positionals_.size()) {
+      *positionals_[next_positional++].out = a;
+    } else if (rest_out_) {
+      rest_out_->push_back(a);
+    } else {
       throw UsageError{"unexpected argument \"" + a + "\""};
-    *positionals_[next_positional++].out = a;
+    }
   }
   for (std::size_t k = next_positional; k < positionals_.size(); ++k)
     if (positionals_[k].required) throw UsageError{"missing " + positionals_[k].name};
+  if (rest_out_ && rest_out_->empty()) throw UsageError{"missing " + rest_.name};
   for (const auto& s : options_)
     if (s.required && !s.seen) throw UsageError{"missing " + s.name + " " + s.metavar};
   return true;
@@ -122,9 +133,11 @@ std::string ArgParser::usage() const {
     out << (o.required ? " " + item : " [" + item + "]");
   }
   for (const auto& p : positionals_) out << (p.required ? " " + p.name : " [" + p.name + "]");
+  if (rest_out_) out << " " << rest_.name << "...";
   out << "\n\n" << summary_ << "\n";
-  if (!positionals_.empty() || !options_.empty()) out << "\n";
+  if (!positionals_.empty() || !options_.empty() || rest_out_) out << "\n";
   for (const auto& p : positionals_) out << "  " << p.name << "\n      " << p.help << "\n";
+  if (rest_out_) out << "  " << rest_.name << "...\n      " << rest_.help << "\n";
   for (const auto& o : options_)
     out << "  " << o.name << (o.is_flag ? "" : " " + o.metavar) << "\n      " << o.help << "\n";
   out << "  --log-level LEVEL\n      trace, debug, info, warn, error, off (default: $NARRATE_LOG "

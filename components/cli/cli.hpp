@@ -33,6 +33,8 @@ class ArgParser {
 
   void positional(const std::string& name, const std::string& help, std::string* out,
                   bool required = true);
+  /// One or more positionals after the single ones, shown as "NAME..." (at least one given).
+  void positionals(const std::string& name, const std::string& help, std::vector<std::string>* out);
   void option(const std::string& name, const std::string& metavar, const std::string& help,
               std::string* out);
   void option(const std::string& name, const std::string& metavar, const std::string& help,
@@ -69,6 +71,8 @@ class ArgParser {
   std::string command_, summary_;
   std::vector<Spec> options_;
   std::vector<Positional> positionals_;
+  Positional rest_{"", "", nullptr, false};
+  std::vector<std::string>* rest_out_ = nullptr;
 };
 
 /// A subcommand: `words` like {"od", "check"}; `run` gets the arguments after the words.
