@@ -1,15 +1,17 @@
 // The DDS layer of the participants: a best-effort lockstep hop whose sample is lost is asked
 // for again; a Subscription hands samples over as they arrive and notices its writers leaving.
+// Readiness is the handshake of both sides' matches (the Bus's waits), never a sleep.
 
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <narrate_msgs/EpisodePubSubTypes.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <mutex>
 #include <optional>
-#include <thread>
 #include <vector>
 
 #include "narrate/dds/bus.hpp"
@@ -30,14 +32,42 @@ BusOptions options(const std::string& name, const std::string& test) {
   return o;
 }
 
-template <class Ready>
-void wait_until(Ready ready) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (!ready()) {
-    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the participants did not match";
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
+// How long a handshake may take before the test fails (a hang guard, not a timing).
+constexpr double kMatchTimeout = 20.0;
+
+// The two sides of one topic have seen each other: the writer its reader and the reader its
+// writer (discovery is not symmetric; a sample sent before both hold may be lost).
+template <class W, class R>
+::testing::AssertionResult matched(const W& writer, const R& reader) {
+  if (!writer.wait_matched(1, kMatchTimeout))
+    return ::testing::AssertionFailure() << "the writer matched no reader";
+  if (!reader.wait_writers(1, kMatchTimeout))
+    return ::testing::AssertionFailure() << "the reader matched no writer";
+  return ::testing::AssertionSuccess();
 }
+
+// The ticks a Subscription handed over, and a wait for them.
+struct Ticks {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<unsigned long long> seen;
+
+  void add(unsigned long long tick) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      seen.push_back(tick);
+    }
+    changed.notify_all();
+  }
+  // Every tick handed over once `count` have come; empty after the hang guard's time.
+  std::vector<unsigned long long> wait_for(std::size_t count) {
+    std::unique_lock<std::mutex> lock(mutex);
+    if (!changed.wait_for(lock, std::chrono::duration<double>(kMatchTimeout),
+                          [&] { return seen.size() >= count; }))
+      return {};
+    return seen;
+  }
+};
 
 TEST(Bus, AStreamSampleThatIsLostIsAskedForAgain) {
   // The tracker's side drops its first answer (as a lost sample would be): the simulator's
@@ -55,11 +85,8 @@ TEST(Bus, AStreamSampleThatIsLostIsAskedForAgain) {
                                             });
   Writer<States, StatesPubSub> out(sim_bus, "/robot/state", TopicKind::Stream);
   Reader<Commands, CommandsPubSub> in(sim_bus, "/tracker/command", TopicKind::Stream);
-  wait_until([&] {
-    return out.matched() >= 1 && in.writers() >= 1 && commands.matched() >= 1 &&
-           states.writers() >= 1;
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // discovery is not symmetric
+  ASSERT_TRUE(matched(out, states));
+  ASSERT_TRUE(matched(commands, in));
   States s;
   s.tick(5);
   out.write(s);
@@ -97,28 +124,20 @@ TEST(Bus, ASubscriptionHandsEverySampleOverInOrderAsItArrives) {
   // calls it from the writer's.)
   Bus reader_bus(options("reader", "thread"));
   Bus writer_bus(options("writer", "thread"));
-  std::mutex m;
-  std::vector<unsigned long long> ticks;
+  Ticks ticks;
   Subscription<States, StatesPubSub> sub(reader_bus, "/robot/state/mpc_tick", TopicKind::Lockstep,
-                                         [&](const States& s) {
-                                           std::lock_guard<std::mutex> lock(m);
-                                           ticks.push_back(s.tick());
-                                         });
+                                         [&](const States& s) { ticks.add(s.tick()); });
   Writer<States, StatesPubSub> out(writer_bus, "/robot/state/mpc_tick", TopicKind::Lockstep);
-  wait_until([&] { return out.matched() >= 1 && sub.writers() >= 1; });
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_TRUE(matched(out, sub));
   for (unsigned long long k = 0; k < 20; ++k) {
     States s;
     s.tick(k);
     out.write(s);
   }
   out.flush(5.0);
-  wait_until([&] {
-    std::lock_guard<std::mutex> lock(m);
-    return ticks.size() >= 20;
-  });
-  std::lock_guard<std::mutex> lock(m);
-  for (unsigned long long k = 0; k < 20; ++k) EXPECT_EQ(ticks[k], k);
+  const std::vector<unsigned long long> got = ticks.wait_for(20);
+  ASSERT_EQ(got.size(), 20u) << "the samples did not all arrive";
+  for (unsigned long long k = 0; k < 20; ++k) EXPECT_EQ(got[k], k);
   EXPECT_TRUE(sub.lost().empty());
 }
 
@@ -129,10 +148,12 @@ TEST(Bus, ASubscriptionNoticesItsWriterLeaving) {
   {
     Bus writer_bus(options("writer", "leave"));
     Writer<States, StatesPubSub> out(writer_bus, "/robot/state", TopicKind::Stream);
-    wait_until([&] { return sub.writers() >= 1; });
+    ASSERT_TRUE(matched(out, sub));
     EXPECT_TRUE(sub.lost().empty());
   }
-  wait_until([&] { return !sub.lost().empty(); });
+  ASSERT_TRUE(sub.wait_lost(kMatchTimeout)) << "the writer's leaving went unnoticed";
+  EXPECT_THAT(sub.lost(), ::testing::HasSubstr("left the domain"));
+  EXPECT_TRUE(sub.left());
   EXPECT_EQ(sub.writers(), 0);
 }
 

@@ -5,9 +5,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <future>
+#include <mutex>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include <narrate_msgs/EpisodePubSubTypes.h>
 
@@ -78,32 +80,59 @@ TEST(TopicEcho, PrintsTheLatchedPlanAsJson) {
   EXPECT_EQ(j["tasks"][1], "move the gripper 10 cm above the red cube");
 }
 
+// The lines an echo printed, and a bounded wait for the next one.
+struct Printed {
+  std::mutex mutex;
+  std::condition_variable changed;
+  std::vector<json> lines;
+
+  void add(const std::string& line) {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      lines.push_back(json::parse(line));
+    }
+    changed.notify_all();
+  }
+  std::size_t count() {
+    std::lock_guard<std::mutex> lock(mutex);
+    return lines.size();
+  }
+  // True once more than `seen` lines are printed; false after `timeout`.
+  bool wait_beyond(std::size_t seen, std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex);
+    return changed.wait_for(lock, timeout, [&] { return lines.size() > seen; });
+  }
+};
+
 TEST(TopicEcho, PrintsAStreamSampleBySampleWithTheArmsItHas) {
   const std::string partition = unique_partition("echo-states");
   dds::Bus bus(bus_in(partition, "test_sim"));
   dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states(bus, "/robot/state",
                                                                    dds::TopicKind::Stream);
-  std::atomic<bool> done{false};
-  std::thread sim([&] {  // best effort, volatile: written until the echo has what it wants
-    for (unsigned long long k = 0; !done.load(); ++k) {
-      msg::RobotStates s;
-      s.tick(k);
-      s.t(k * 0.001);
-      s.arm_count(1);
-      s.joint_count()[0] = 9;
-      for (int j = 0; j < 9; ++j) s.joint_positions()[0][j] = 0.1 * j;
-      s.gripper_width()[0] = 0.08;
-      states.write(s);
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
+  Printed printed;
+  auto echoed = std::async(std::launch::async, [&] {
+    return introspect::echo_topic({0, partition}, "/robot/state", 3, 20.0,
+                                  [&](const std::string& l) { printed.add(l); }, {});
   });
-  std::vector<json> got;
-  const long n =
-      introspect::echo_topic({0, partition}, "/robot/state", 3, 10.0,
-                             [&](const std::string& l) { got.push_back(json::parse(l)); }, {});
-  done.store(true);
-  sim.join();
-  ASSERT_EQ(n, 3);
+  // Best effort, volatile: a sample the echo's reader does not see yet is lost. Once our writer
+  // has matched it, each sample is written when the echo printed the one before or after 20 ms
+  // without (its reader may not have matched our writer yet): a bounded wait on its progress.
+  ASSERT_TRUE(states.wait_matched(1, 20.0)) << "the echo's reader never matched";
+  unsigned long long k = 0;
+  for (; printed.count() < 3 && k < 2000; ++k) {
+    msg::RobotStates s;
+    s.tick(k);
+    s.t(k * 0.001);
+    s.arm_count(1);
+    s.joint_count()[0] = 9;
+    for (int j = 0; j < 9; ++j) s.joint_positions()[0][j] = 0.1 * j;
+    s.gripper_width()[0] = 0.08;
+    const std::size_t before = printed.count();
+    states.write(s);
+    printed.wait_beyond(before, std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(echoed.get(), 3) << "the echo printed too little after " << k << " samples";
+  const std::vector<json>& got = printed.lines;
   EXPECT_LT(got[0]["tick"].get<long>(), got[2]["tick"].get<long>());
   ASSERT_EQ(got[0]["arms"].size(), 1u);
   EXPECT_EQ(got[0]["arms"][0]["joint_positions"].size(), 9u);  // not the 16 of the fixed row

@@ -267,6 +267,21 @@ TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
   for (pid_t p : {e.language, e.mpc}) EXPECT_GE(wait_exit(p, 30.0), 0);
 }
 
+// True once discovery in `partition` shows the bag recorder reading /episode/decision; false
+// after `looks` looks of 1 s each (a bounded wait on the condition, not a sleep).
+bool recorder_is_seen(const std::string& partition, int looks) {
+  for (int i = 0; i < looks; ++i) {
+    const CliRun r = testing::run_narrate("topic list --json --wait 1 --partition " + partition);
+    const json topics = json::parse(r.out, nullptr, false);
+    if (r.code != 0 || !topics.is_array()) continue;
+    for (const json& t : topics)
+      if (t.value("name", "") == "/episode/decision" && t.contains("readers"))
+        for (const json& reader : t["readers"])
+          if (reader == "narrate_bag_record") return true;
+  }
+  return false;
+}
+
 TEST(Participants, ARecorderThatJoinedFirstKeepsTheRunAndDoesNotChangeIt) {
   // An observer's readers count among a writer's matched readers: a participant's "ready" must
   // not come true on the recorder's account (lockstep topics are transient local for this).
@@ -275,7 +290,10 @@ TEST(Participants, ARecorderThatJoinedFirstKeepsTheRunAndDoesNotChangeIt) {
   std::remove(bag.c_str());
   const pid_t recorder =
       spawn_narrate({"bag", "record", bag, "--partition", partition}, bag + ".log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // it joins first
+  // The premise: it joined first — its readers are seen in the domain before the run starts.
+  const bool joined = recorder_is_seen(partition, 20);
+  if (!joined) kill(recorder, SIGKILL);
+  ASSERT_TRUE(joined) << "the recorder's readers were not seen: " << read_file(bag + ".log.err");
   const CliRun m = testing::run_narrate("launch " + kLaunch +
                                         "stack.yaml --seed 6 --json --partition " + partition);
   kill(recorder, SIGINT);  // it writes what came and ends

@@ -16,6 +16,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <chrono>
+#include <condition_variable>
 #include <deque>
 #include <functional>
 #include <memory>
@@ -76,9 +77,34 @@ class Bus {
   std::vector<eprosima::fastdds::dds::Topic*> topics_;
 };
 
+/// Counts the readers a writer has matched, for a wait on them (a handshake, not a sleep).
+class ReaderWatch : public eprosima::fastdds::dds::DataWriterListener {
+ public:
+  /// Waits until at least `n` readers are matched; false after `timeout_s` without.
+  bool wait_matched(int n, double timeout_s) const {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                             [&] { return matched_ >= n; });
+  }
+
+ private:
+  void on_publication_matched(eprosima::fastdds::dds::DataWriter*,
+                              const eprosima::fastdds::dds::PublicationMatchedStatus& s) override {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      matched_ = s.current_count;
+    }
+    changed_.notify_all();
+  }
+
+  mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;
+  int matched_ = 0;
+};
+
 /// A typed writer. `PubSub` is the fastddsgen PubSubType of `T`.
 template <class T, class PubSub>
-class Writer {
+class Writer : public ReaderWatch {
  public:
   Writer(Bus& bus, const std::string& topic, TopicKind kind)
       : bus_(bus),
@@ -86,11 +112,15 @@ class Writer {
         drop_every_(stream_ ? bus.options().drop_stream_every : 0) {
     auto& t =
         bus.topic(topic, eprosima::fastdds::dds::TypeSupport(std::make_unique<PubSub>().release()));
-    writer_ = bus.publisher().create_datawriter(&t, bus.writer_qos(kind));
+    writer_ = bus.publisher().create_datawriter(
+        &t, bus.writer_qos(kind), this, eprosima::fastdds::dds::StatusMask::publication_matched());
     if (!writer_) throw std::runtime_error("DDS: cannot create a writer for " + topic);
   }
-  ~Writer() {
-    if (writer_) bus_.publisher().delete_datawriter(writer_);
+  ~Writer() override {
+    if (writer_) {
+      writer_->set_listener(nullptr);
+      bus_.publisher().delete_datawriter(writer_);
+    }
   }
   Writer(const Writer&) = delete;
   Writer& operator=(const Writer&) = delete;
@@ -149,13 +179,27 @@ class PeerWatch : public eprosima::fastdds::dds::DataReaderListener {
     std::lock_guard<std::mutex> lock(mutex_);
     return left_;
   }
+  /// Waits until at least `n` writers are matched; false after `timeout_s` without.
+  bool wait_writers(int n, double timeout_s) const {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::duration<double>(timeout_s),
+                             [&] { return writers_ >= n; });
+  }
+  /// Waits until the writers are taken as gone (lost() says why); false after `timeout_s`.
+  bool wait_lost(double timeout_s) const {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return changed_.wait_for(lock, std::chrono::duration<double>(timeout_s), [&] { return lost_; });
+  }
 
  protected:
   /// A writer that died holding a lock of the shared memory the samples come through makes
   /// taking them throw (boost::interprocess: "owner died"): that writer is gone.
   void mark_lost(const std::string& why) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!lost_) lost_ = true, lost_reason_ = why;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (!lost_) lost_ = true, lost_reason_ = why;
+    }
+    changed_.notify_all();
   }
   static eprosima::fastdds::dds::StatusMask watched() {
     using eprosima::fastdds::dds::StatusMask;
@@ -166,20 +210,27 @@ class PeerWatch : public eprosima::fastdds::dds::DataReaderListener {
   void on_subscription_matched(
       eprosima::fastdds::dds::DataReader*,
       const eprosima::fastdds::dds::SubscriptionMatchedStatus& s) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    writers_ = s.current_count;
-    if (s.current_count_change < 0 && s.current_count == 0) {
-      left_ = true;
-      if (!lost_) lost_ = true, lost_reason_ = "left the domain";
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      writers_ = s.current_count;
+      if (s.current_count_change < 0 && s.current_count == 0) {
+        left_ = true;
+        if (!lost_) lost_ = true, lost_reason_ = "left the domain";
+      }
     }
+    changed_.notify_all();
   }
   void on_liveliness_changed(eprosima::fastdds::dds::DataReader*,
                              const eprosima::fastdds::dds::LivelinessChangedStatus& s) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (s.not_alive_count_change > 0) lost_ = true, lost_reason_ = "liveliness lost";
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (s.not_alive_count_change > 0) lost_ = true, lost_reason_ = "liveliness lost";
+    }
+    changed_.notify_all();
   }
 
   mutable std::mutex mutex_;
+  mutable std::condition_variable changed_;
   int writers_ = 0;
   bool lost_ = false, left_ = false;
   std::string lost_reason_;
