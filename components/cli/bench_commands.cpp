@@ -102,6 +102,7 @@ Ran run_episodes(const bench::Options& o, const std::vector<bench::Episode>& epi
   std::size_t done = 0;
   launch::SupervisorOptions so;
   so.json = true;  // each run's last line is its verdict
+  so.tag = "bench";
   so.max_running = jobs;
   so.on_exit = [&](const launch::ProcessExit& x) {
     const std::size_t i = index.at(x.name);

@@ -17,6 +17,7 @@
 #include "narrate/core/error.hpp"
 #include "narrate/episode/executive.hpp"
 #include "narrate/sim/checkers.hpp"
+#include "narrate/sim/scenes.hpp"
 
 namespace narrate::cli::bench {
 namespace {
@@ -290,6 +291,15 @@ Options Options::from_json(const json& j, const std::string& where) {
   o.base_url = get<std::string>(j, "base_url", where);
   o.objective_only = get<bool>(j, "objective_only", where);
   o.time_limit_s = get<double>(j, "time_limit_s", where);
+  for (const std::string& t : o.tasks) {
+    try {
+      if (sim::task_name(sim::parse_task(t)) == t) continue;
+    } catch (const InputError&) {
+    }
+    throw InputError(where + ": \"" + t + "\" is not the name of a task");
+  }
+  if (o.tasks.empty() || o.runs < 1 || o.first_seed < 0 || o.time_limit_s < 0.0)
+    throw InputError(where + ": no tasks, runs < 1, a negative seed or time limit");
   return o;
 }
 

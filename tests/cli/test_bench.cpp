@@ -68,6 +68,9 @@ std::string without_run_line(const std::string& md) {
 TEST(BenchShards, ThreeShardsMergeIntoTheResultsOfTheUnshardedRun) {
   // Pyramid (one arm) and Cook Steak (two arms), two seeds each: 4 episodes in 3 shards.
   const fs::path dir = fresh_dir("merge");
+  // One commit for every run, even if the checkout changes while they go (NARRATE_COMMIT wins
+  // over git describe).
+  ::setenv("NARRATE_COMMIT", "test-bench-commit", 1);
   const std::string bench = "bench --tasks pyramid,steak --runs 2 --jobs 2";
   CliRun r = testing::run_narrate(bench + " --out " + (dir / "whole").string());
   ASSERT_EQ(r.code, 0) << r.out << r.err;
@@ -84,7 +87,7 @@ TEST(BenchShards, ThreeShardsMergeIntoTheResultsOfTheUnshardedRun) {
   EXPECT_EQ(second["episodes"][0]["seed"], 2);
   EXPECT_EQ(second["shard"], (json{{"index", 2}, {"count", 3}}));
   EXPECT_EQ(second["options"]["runs"], 2);
-  EXPECT_FALSE(second["commit"].get<std::string>().empty());
+  EXPECT_EQ(second["commit"], "test-bench-commit");
 
   r = testing::run_narrate("bench merge " + (dir / "shards").string() + " --out " +
                            (dir / "merged").string());
@@ -127,14 +130,15 @@ MATCHER_P(RefusedWith, text, "") {
   return arg.code == 2 && arg.err.find(text) != std::string::npos;
 }
 
-// A copy of the shards of `good` in `dir`, with `edit` applied to shard `index`'s JSON.
+// A copy of the shards of `good` in `dir`, with `edit` applied to shard `index`'s JSON (0: to
+// every shard's).
 fs::path variant(const fs::path& good, const fs::path& dir, int index,
                  const std::function<void(json&)>& edit) {
   fs::create_directories(dir);
   for (int i = 1; i <= 3; ++i) {
     const std::string file = "shard-" + std::to_string(i) + "-of-3.json";
     json j = read_json(good / file);
-    if (i == index) edit(j);
+    if (index == 0 || i == index) edit(j);
     write_json(dir / file, j);
   }
   return dir;
@@ -143,6 +147,7 @@ fs::path variant(const fs::path& good, const fs::path& dir, int index,
 TEST(BenchShards, MergeRefusesShardsThatAreNotTheSlicesOfOneBenchmark) {
   // Three shards of a tiny benchmark, its episodes cut short after 0.2 s of sim time.
   const fs::path dir = fresh_dir("refuse"), good = dir / "good", out = dir / "out";
+  ::setenv("NARRATE_COMMIT", "test-bench-commit", 1);
   for (int i = 1; i <= 3; ++i) {
     const CliRun r = testing::run_narrate(
         "bench --tasks stack,l,pyramid --runs 1 --time-limit "
@@ -184,6 +189,9 @@ TEST(BenchShards, MergeRefusesShardsThatAreNotTheSlicesOfOneBenchmark) {
   EXPECT_THAT(merge(commit.string(), out), RefusedWith("different commits"));
   EXPECT_THAT(merge(commit.string(), out), RefusedWith("\"0123456789ab\" in "));
 
+  const fs::path task =
+      variant(good, dir / "task", 0, [](json& j) { j["options"]["tasks"][0] = "juggle"; });
+  EXPECT_THAT(merge(task.string(), out), RefusedWith("\"juggle\" is not the name of a task"));
   const fs::path count = variant(good, dir / "count", 3, [](json& j) { j["shard"]["count"] = 4; });
   EXPECT_THAT(merge(count.string(), out), RefusedWith("is shard 3/4 but"));
   const fs::path moved =

@@ -456,6 +456,7 @@ TEST(SupervisorBatch, AStopRequestStopsTheRunningJobsAndStartsNoMore) {
   Capture cap;
   SupervisorOptions o = cap.options(false, 0.3);
   o.max_running = 2;
+  o.tag = "bench";  // the prefix of its own messages
   Supervisor s({sh("a", "echo up; exec sleep 100"), sh("b", "echo up; exec sleep 100"),
                 sh("c", "echo up; exec sleep 100")},
                o);
@@ -469,6 +470,7 @@ TEST(SupervisorBatch, AStopRequestStopsTheRunningJobsAndStartsNoMore) {
   stopper.join();
   EXPECT_EQ(out.cause, LaunchOutcome::Cause::Interrupted);
   EXPECT_EQ(out.exit_code, 128 + SIGINT);
+  EXPECT_THAT(cap.err, Contains(HasSubstr("[bench] got SIGINT; stopping all")));
   EXPECT_EQ(exit_of(out, "c"), nullptr);  // never started
   for (const char* name : {"a", "b"}) {
     ASSERT_NE(exit_of(out, name), nullptr) << name;

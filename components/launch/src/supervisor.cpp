@@ -185,7 +185,7 @@ class Session {
 
  private:
   bool batch() const { return episode_ == nullptr; }
-  void say(const std::string& m) { options_.err("[launch] " + m); }
+  void say(const std::string& m) { options_.err("[" + options_.tag + "] " + m); }
 
   void forward(Child& c, bool is_stderr, const std::string& line) {
     const std::string prefix = "[" + c.spec->name + "] ";

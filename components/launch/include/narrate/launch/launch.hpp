@@ -152,6 +152,8 @@ struct SupervisorOptions {
   int max_running = 0;
   /// Receives each stdout line (no newline); default: std::cout, flushed per line.
   std::function<void(const std::string&)> out;
+  /// The prefix of the Supervisor's own messages: "[launch] got SIGINT; ...".
+  std::string tag = "launch";
   /// Receives each stderr line and the launcher's own messages; default: std::cerr.
   std::function<void(const std::string&)> err;
   /// Told of every process as it is reaped, after its last lines were forwarded; on run()'s
