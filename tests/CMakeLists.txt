@@ -33,6 +33,11 @@ target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                             FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(test_cli narrate)
+# narrate bench --shard I/N and narrate bench merge: the merge of 3 shards = the unsharded run.
+narrate_test(test_bench cli/test_bench.cpp)
+target_link_libraries(test_bench PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_bench PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+add_dependencies(test_bench narrate)
 
 narrate_test(test_perception perception/test_point_cloud.cpp)
 target_link_libraries(test_perception PRIVATE narrate_perception)
@@ -98,8 +103,8 @@ add_dependencies(test_run_cli narrate)
 # Launcher (components/launch): launch files, the process Supervisor (with /bin/sh children),
 # docker/compose.yaml against the shipped launch file, and `narrate launch` itself.
 narrate_test(test_launch launch/test_launch_file.cpp launch/test_supervisor.cpp
-             launch/test_compose.cpp)
-target_link_libraries(test_launch PRIVATE narrate_launch yaml-cpp)
+             launch/test_outcome.cpp launch/test_compose.cpp)
+target_link_libraries(test_launch PRIVATE narrate_launch yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(test_launch PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 narrate_test(test_launch_cli launch/test_launch_cli.cpp)
 target_compile_definitions(test_launch_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
