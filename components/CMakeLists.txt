@@ -1,5 +1,6 @@
 # Thin components: the `narrate` CLI, the in-process runner (and, later, the DDS participants).
 add_subdirectory(runner)
+add_subdirectory(stop_signal)  # the one SIGINT/SIGTERM handler
 add_subdirectory(dds)    # Fast DDS for the participants
 add_subdirectory(nodes)  # narrate node sim|language|mpc|tracker
 add_subdirectory(launch)  # narrate launch: launch files and the process Supervisor
@@ -9,7 +10,7 @@ add_executable(narrate cli/main.cpp cli/args.cpp cli/general_commands.cpp cli/od
                        cli/bench_commands.cpp)
 target_link_libraries(narrate PRIVATE narrate_mpc narrate_dialect narrate_core spdlog::spdlog
                                       nlohmann_json::nlohmann_json narrate_warnings)
-target_link_libraries(narrate PRIVATE narrate_sim narrate_runner)
+target_link_libraries(narrate PRIVATE narrate_sim narrate_runner narrate_stop_signal)
 target_compile_definitions(narrate PRIVATE NARRATE_VERSION="${PROJECT_VERSION}"
                                            NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # narrate launch (components/launch):

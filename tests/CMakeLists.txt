@@ -115,6 +115,10 @@ target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_participants narrate)
 
+# The one SIGINT/SIGTERM handler, with signals raised in the test process.
+narrate_test(test_stop_signal nodes/test_stop_signal.cpp)
+target_link_libraries(test_stop_signal PRIVATE narrate_stop_signal)
+
 # narrate topic list|echo, narrate bag: discovery, JSON echo, record and play of run topics.
 narrate_test(test_topics introspect/test_topics.cpp introspect/test_bag.cpp)
 target_link_libraries(test_topics PRIVATE narrate_introspect narrate_dds nlohmann_json::nlohmann_json)

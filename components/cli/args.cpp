@@ -1,11 +1,10 @@
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
 
 #include "cli.hpp"
+#include "narrate/stop_signal/stop_signal.hpp"
 
 namespace narrate::cli {
 
@@ -166,17 +165,8 @@ void check_partition(const std::string& partition) {
     throw UsageError{"--partition must be a plain name"};
 }
 
-namespace {
-std::atomic<bool> g_interrupted{false};  // the one global a signal handler needs
-void on_interrupt(int) { g_interrupted.store(true); }
-}  // namespace
+void stop_on_signals() { StopSignal::install().clear(); }
 
-void stop_on_signals() {
-  g_interrupted.store(false);
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
-}
-
-bool interrupted() { return g_interrupted.load(); }
+bool interrupted() { return StopSignal::install().requested(); }
 
 }  // namespace narrate::cli

@@ -123,7 +123,7 @@ int dds_domain(int flag);
 void check_partition(const std::string& partition);
 
 /// Ctrl-C and SIGTERM from now on set interrupted() instead of ending the process (a command that
-/// must finish what it writes, or stop cleanly).
+/// must finish what it writes, or stop cleanly); the process's one handler (narrate::StopSignal).
 void stop_on_signals();
 bool interrupted();
 

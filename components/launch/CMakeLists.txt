@@ -3,5 +3,5 @@
 add_library(narrate_launch STATIC src/launch_file.cpp src/supervisor.cpp)
 target_include_directories(narrate_launch PUBLIC include)
 # narrate_core is public: the parser throws its InputError.
-target_link_libraries(narrate_launch PUBLIC narrate_core
+target_link_libraries(narrate_launch PUBLIC narrate_core narrate_stop_signal
                       PRIVATE yaml-cpp nlohmann_json::nlohmann_json narrate_warnings)

@@ -8,7 +8,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -351,35 +350,16 @@ LaunchOutcome Supervisor::run() {
 
 // ---------------------------------------------------------------------------------------------
 
-namespace {
-std::atomic<Supervisor*> g_target{nullptr};
-
-extern "C" void on_stop_signal(int signo) {
-  if (Supervisor* s = g_target.load()) s->request_stop(signo);
-}
-}  // namespace
-
-StopOnSignals::StopOnSignals(Supervisor& supervisor) {
-  Supervisor* expected = nullptr;
-  if (!g_target.compare_exchange_strong(expected, &supervisor))
-    throw std::logic_error("launch: StopOnSignals is already active");
-  struct sigaction sa {};
-  sa.sa_handler = on_stop_signal;
-  sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESTART;
-  sigaction(SIGINT, &sa, &old_int_);
-  sigaction(SIGTERM, &sa, &old_term_);
+StopOnSignals::StopOnSignals(Supervisor& supervisor)
+    : forward_(StopSignal::install().forward(
+          [](int signo, void* s) noexcept { static_cast<Supervisor*>(s)->request_stop(signo); },
+          &supervisor)) {
   struct sigaction ignore {};
   ignore.sa_handler = SIG_IGN;
   sigemptyset(&ignore.sa_mask);
   sigaction(SIGPIPE, &ignore, &old_pipe_);
 }
 
-StopOnSignals::~StopOnSignals() {
-  sigaction(SIGINT, &old_int_, nullptr);
-  sigaction(SIGTERM, &old_term_, nullptr);
-  sigaction(SIGPIPE, &old_pipe_, nullptr);
-  g_target.store(nullptr);
-}
+StopOnSignals::~StopOnSignals() { sigaction(SIGPIPE, &old_pipe_, nullptr); }
 
 }  // namespace narrate::launch

@@ -6,10 +6,8 @@
 #include <spdlog/spdlog.h>
 
 #include <array>
-#include <atomic>
 #include <cmath>
 #include <condition_variable>
-#include <csignal>
 #include <iostream>
 #include <mutex>
 #include <set>
@@ -22,6 +20,7 @@
 #include "narrate/runner/episode_parts.hpp"
 #include "narrate/runner/verdict.hpp"
 #include "narrate/sim/scenes.hpp"
+#include "narrate/stop_signal/stop_signal.hpp"
 
 namespace narrate::nodes {
 namespace {
@@ -38,16 +37,10 @@ using FeedbackReader = dds::Reader<msg::UserMessage, msg::UserMessagePubSubType>
 
 using namespace topic;  // the names of the run's topics (topics.hpp)
 
-// Ctrl-C / SIGTERM (the launcher stops participants with SIGINT): the one global a signal
-// handler needs.
-std::atomic<bool> g_stop{false};
-void on_stop_signal(int) { g_stop.store(true); }
+// Ctrl-C / SIGTERM (the launcher stops participants with SIGINT): the process's one handler.
+bool stop_requested() { return StopSignal::install().requested(); }
 
-void install_stop_handlers() {
-  g_stop.store(false);
-  std::signal(SIGINT, on_stop_signal);
-  std::signal(SIGTERM, on_stop_signal);
-}
+void install_stop_handlers() { StopSignal::install().clear(); }
 
 // What every participant derives from the task and the seed alone.
 struct Setup {
@@ -86,7 +79,7 @@ dds::BusOptions bus_options(const NodeOptions& n, const std::string& name) {
 void wait_until(const std::function<bool()>& ready, double timeout_s, const std::string& what) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (!ready()) {
-    if (g_stop.load()) throw PeerLost("stopped while waiting for " + what);
+    if (stop_requested()) throw PeerLost("stopped while waiting for " + what);
     if (std::chrono::steady_clock::now() >= deadline)
       throw PeerLost("no " + what + " joined within " +
                      std::to_string(static_cast<int>(timeout_s)) + " s");
@@ -147,7 +140,7 @@ struct StopWatch {
   StatusReader& statuses;
   bool over = false;
   bool operator()() {
-    if (g_stop.load()) return false;
+    if (stop_requested()) return false;
     if (!over) over = sim_over(statuses);
     return !over;
   }
@@ -246,7 +239,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
           const auto out = from_msg(c, s.dofs);
           if (!finish(&c, &out)) {
             end_now = true;
-          } else if (fault.empty() && !sim.over() && !g_stop.load() && plain() &&
+          } else if (fault.empty() && !sim.over() && !stop_requested() && plain() &&
                      !pending.find(due())) {
             send_state();
             return;  // the next plain tick is under way
@@ -283,14 +276,14 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
 
   sim.start_clock();  // tick 0 (joining the domain took a while; it is not the episode's time)
   const double timeout = node.wait_timeout_s;
-  const auto keep_going = [] { return !g_stop.load(); };
+  const auto keep_going = [] { return !stop_requested(); };
   msg::EpisodeStatus lang;  // the language participant's last report
   std::vector<double> solve_times;
   bool language_alive = true;
   std::string bad_input;
   std::unique_lock<std::mutex> lock(mutex);
   long long heard = -1;  // the last MPC tick whose language status was taken
-  while (!sim.over() && !g_stop.load()) {
+  while (!sim.over() && !stop_requested()) {
     const double t = sim.time();
     if (k % every == 0) {
       auto sc = to_msg(k, sim.objects());
@@ -356,7 +349,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
         if (handed || have_command() || !bad_command.empty()) break;
         const auto now = std::chrono::steady_clock::now();
         if (k != progress_k) progress_k = k, progress_at = asked_at = now;
-        if (g_stop.load()) {
+        if (stop_requested()) {
           stopped = true;
           break;
         }
@@ -419,7 +412,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     r.reasons.insert(r.reasons.begin(), "participant vanished: " + fault);
     code = kNodeVanished;
   }
-  if (g_stop.load()) r.reasons.insert(r.reasons.begin(), "stopped");
+  if (stop_requested()) r.reasons.insert(r.reasons.begin(), "stopped");
   const nlohmann::json verdict = runner::verdict_json(r, options.task, options.seed);
   msg::EpisodeStatus end;
   end.source("sim");

@@ -15,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "narrate/stop_signal/stop_signal.hpp"
+
 namespace narrate::launch {
 
 /// The exit code of a launch that a node other than the episode node ended by dying, or that
@@ -186,10 +188,10 @@ class Supervisor {
   std::vector<pid_t> live_;               // started and not yet reaped (for the destructor)
 };
 
-/// For its lifetime routes SIGINT and SIGTERM to `supervisor.request_stop()` and ignores SIGPIPE
-/// (a closed stdout must not kill the launcher before it has stopped its children); restores the
-/// previous dispositions when destroyed. One at a time per process; must not outlive the
-/// supervisor (declare it after the Supervisor).
+/// For its lifetime hands SIGINT and SIGTERM (the process's one handler, narrate::StopSignal) to
+/// `supervisor.request_stop()` and ignores SIGPIPE (a closed stdout must not kill the launcher
+/// before it has stopped its children); restores SIGPIPE's disposition when destroyed. One at a
+/// time per process; must not outlive the supervisor (declare it after the Supervisor).
 class StopOnSignals {
  public:
   explicit StopOnSignals(Supervisor& supervisor);
@@ -198,8 +200,8 @@ class StopOnSignals {
   StopOnSignals& operator=(const StopOnSignals&) = delete;
 
  private:
-  using Action = struct sigaction;
-  Action old_int_{}, old_term_{}, old_pipe_{};
+  StopSignal::Forward forward_;
+  struct sigaction old_pipe_ {};
 };
 
 }  // namespace narrate::launch
