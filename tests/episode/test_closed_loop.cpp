@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "narrate/core/error.hpp"
+#include "narrate/dialect/formulation.hpp"
 #include "narrate/episode/step.hpp"
 #include "narrate/runner/episode_parts.hpp"
 #include "narrate/runner/in_process.hpp"
@@ -248,6 +249,22 @@ TEST(ClosedLoop, GraspsLiftsAndPlacesACube) {
   EXPECT_NEAR(red[2] - blue[2], 0.04, 0.008);  // resting on it (4 cm cubes)
 }
 
+TEST(ClosedLoop, EveryFormulationIsCompiledOnceOnItsWayToTheTrajectoryGenerator) {
+  // The plan file's designer compiles each answer; the executive and the planning stage take
+  // the compiled formulation as it is.
+  runner::RunOptions o = plan_run("stack", "stack", 4);
+  o.plan.resize(9);  // the red cube onto the blue one, gripper up
+  int formulations = 0;
+  o.progress = [&](const std::string& l) {
+    formulations += l.find(" formulation: ") != std::string::npos ? 1 : 0;
+  };
+  const std::uint64_t before = dialect::compile_count();
+  const runner::RunResult r = runner::run_episode(o);
+  ASSERT_EQ(r.steps_done, 9) << ::testing::PrintToString(r.reasons);
+  ASSERT_GE(formulations, 5);  // the premise: several motions, each formulated once
+  EXPECT_EQ(dialect::compile_count() - before, static_cast<std::uint64_t>(formulations));
+}
+
 TEST(ClosedLoop, TheShippedStackPlanSucceeds) {
   const runner::RunResult r = runner::run_episode(plan_run("stack", "stack", 7));
   EXPECT_TRUE(r.success) << ::testing::PrintToString(r.reasons);
@@ -282,13 +299,13 @@ TEST(ClosedLoop, TheTwoArmPanLiftKeepsTheHandleDistance) {
 // An Optimization Designer whose every answer is unusable.
 class FailingDesigner : public episode::Designer {
  public:
-  dialect::OdAnswer design(const episode::StepContext&) override {
+  episode::Formulated design(const episode::StepContext&) override {
     throw InputError("objective: unknown name 'x_lft' (did you mean 'x'?)");
   }
-  dialect::OdAnswer revise(const episode::StepContext& c, const std::string&) override {
+  episode::Formulated revise(const episode::StepContext& c, const std::string&) override {
     return design(c);
   }
-  dialect::OdAnswer feedback(const episode::StepContext& c, const std::string&) override {
+  episode::Formulated feedback(const episode::StepContext& c, const std::string&) override {
     return design(c);
   }
   std::string describe() const override { return "failing"; }

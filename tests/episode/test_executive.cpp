@@ -9,6 +9,7 @@
 
 #include "narrate/core/error.hpp"
 #include "narrate/episode/executive.hpp"
+#include "narrate/episode/stages.hpp"
 
 namespace narrate::episode {
 namespace {
@@ -82,22 +83,24 @@ class CountingDesigner : public Designer {
   std::string last_problem, last_feedback;
   std::vector<std::string> last_grippers;
 
-  dialect::OdAnswer design(const StepContext& ctx) override {
+  Formulated design(const StepContext& ctx) override {
     ++designs;
     last_grippers = ctx.grippers;
     if (fail_design) throw InputError("the model answered nonsense");
-    return *ctx.step.od;
+    return compiled_by(CompiledBy::Designer, *ctx.step.od, ctx.scene);
   }
-  dialect::OdAnswer revise(const StepContext&, const std::string& problem) override {
+  Formulated revise(const StepContext& ctx, const std::string& problem) override {
     last_problem = problem;
     if (revises >= static_cast<int>(revisions.size())) throw InputError("no other answer");
-    return revisions[revises++];
+    return compiled_by(CompiledBy::Designer, revisions[revises++], ctx.scene);
   }
-  dialect::OdAnswer feedback(const StepContext&, const std::string& text) override {
+  Formulated feedback(const StepContext& ctx, const std::string& text) override {
     ++feedbacks;
     last_feedback = text;
     if (text == "nonsense") throw InputError("feedback not understood");
-    return answer("ca.norm_2(x - blue_cube.position - np.array([0, 0, 0.1]))**2");
+    return compiled_by(CompiledBy::Designer,
+                       answer("ca.norm_2(x - blue_cube.position - np.array([0, 0, 0.1]))**2"),
+                       ctx.scene);
   }
   std::string describe() const override { return "counting"; }
 };
@@ -219,25 +222,65 @@ TEST(Executive, AGripperThatNeverSettlesTimesOut) {
   EXPECT_THAT(describe(ex.take_events()[1], 2), HasSubstr("gripper time out"));
 }
 
-TEST(Executive, AnUnusableAnswerIsRevisedThenACodeFailureHoldsTheArms) {
+// What the planning stage reports for a formulation that does not compile (its first solve).
+mpc::MpcSolution rejected(const FormulationChange& f) {
+  mpc::MpcSolution sol;
+  sol.status = mpc::SolveStatus::Failed;
+  sol.hold = true;
+  sol.message = "the formulation does not compile: " + f.compile_error;
+  return sol;
+}
+
+TEST(Executive, AnAnswerThatDoesNotCompileIsRevisedThenACodeFailureHoldsTheArms) {
   auto designer = std::make_shared<CountingDesigner>();
   designer->revisions = {answer("ca.norm_2(x - bleu_cube.position)**2")};
   Progression p;
   p.design_attempts = 2;
   Executive ex = one_arm(p);
   ex.set_plan({motion("a", "ca.norm_2(x - )")}, designer);
-  const Decision d = ex.decide(0.0, scene(), nullptr, 0);
+  // The executive compiles nothing: the answer goes out as the designer compiled it (here, with
+  // its compile error), and the planning stage reports the error as the first solve.
+  Decision d = ex.decide(0.0, scene(), nullptr, 0);
+  ASSERT_TRUE(d.formulation);
+  ASSERT_FALSE(d.formulation->compiled);
+  EXPECT_THAT(d.formulation->compile_error, HasSubstr("objective"));
+  EXPECT_TRUE(d.solve);
+  const mpc::MpcSolution first = rejected(*d.formulation);
+  d = ex.decide(0.05, scene(), &first, d.formulation_id);
+  EXPECT_EQ(designer->revises, 1);
+  EXPECT_THAT(designer->last_problem, HasSubstr("does not compile: objective"));
+  ASSERT_TRUE(d.formulation) << "the revision";
+  EXPECT_THAT(d.formulation->compile_error, HasSubstr("bleu_cube"));
+  EXPECT_FALSE(ex.code_failure());
+  const mpc::MpcSolution second = rejected(*d.formulation);
+  d = ex.decide(0.10, scene(), &second, d.formulation_id);
   EXPECT_TRUE(d.finished);
   EXPECT_TRUE(ex.code_failure());
   EXPECT_TRUE(d.arms[0].hold);
   EXPECT_EQ(d.arms[0].reason, "no usable formulation");
-  EXPECT_EQ(designer->revises, 1);
-  EXPECT_THAT(designer->last_problem, HasSubstr("objective"));
   const auto events = ex.take_events();
   EXPECT_EQ(events.back().kind, Event::Kind::CodeFailure);
   EXPECT_THAT(events.back().text, HasSubstr("bleu_cube"));
   // Finished is final: later ticks keep holding.
-  EXPECT_TRUE(ex.decide(0.05, scene(), nullptr, 0).arms[0].hold);
+  EXPECT_TRUE(ex.decide(0.15, scene(), nullptr, 0).arms[0].hold);
+}
+
+TEST(Executive, ScriptedAnswersAreCompiledByWhoeverCompilesInTheComposition) {
+  Executive ex = one_arm();
+  ex.set_plan({motion("a")}, std::make_shared<ScriptedDesigner>(CompiledBy::PlanningStage));
+  std::uint64_t before = dialect::compile_count();
+  Decision d = ex.decide(0.0, scene(), nullptr, 0);
+  ASSERT_TRUE(d.formulation);
+  EXPECT_FALSE(d.formulation->compiled) << "left to the planning stage (the MPC participant)";
+  EXPECT_EQ(dialect::compile_count(), before);
+  Executive one = one_arm();
+  one.set_plan({motion("a")}, std::make_shared<ScriptedDesigner>());
+  before = dialect::compile_count();
+  d = one.decide(0.0, scene(), nullptr, 0);
+  ASSERT_TRUE(d.formulation);
+  ASSERT_TRUE(d.formulation->compiled) << "one process: the designer compiles";
+  EXPECT_EQ(dialect::compile_count(), before + 1);
+  EXPECT_EQ(d.formulation->compiled->scalar_equalities(), 0u);
 }
 
 TEST(Executive, ADesignerThatFailsIsACodeFailure) {
@@ -335,6 +378,62 @@ TEST(Executive, DesignersAreToldTheGripperFacts) {
   for (int i = 0; i < 12; ++i, t += 0.05) ex.decide(t, scene(0.001), nullptr, 0);
   ASSERT_EQ(designer->designs, 1);
   EXPECT_EQ(designer->last_grippers, std::vector<std::string>{"closed, empty"});
+}
+
+TEST(PlanningStage, CompilesWhatTheDesignerLeftOnceAndTakesACompiledFormulationAsItIs) {
+  // Over DDS the planning stage (the MPC participant) is the one compiler.
+  PlanningStage mpc({""}, mpc::MpcOptions{});
+  Executive ex = one_arm();
+  ex.set_plan({motion("a"), motion("b")},
+              std::make_shared<ScriptedDesigner>(CompiledBy::PlanningStage));
+  Decision d = ex.decide(0.0, scene(), nullptr, 0);
+  std::uint64_t before = dialect::compile_count();
+  const auto sol = mpc.plan(scene(), d);
+  EXPECT_EQ(dialect::compile_count(), before + 1);
+  ASSERT_TRUE(sol);
+  EXPECT_FALSE(sol->hold) << sol->message;
+  d = ex.decide(0.05, scene(), &*sol, d.formulation_id);
+  ASSERT_FALSE(d.formulation);
+  ASSERT_TRUE(d.solve);
+  before = dialect::compile_count();
+  EXPECT_TRUE(mpc.plan(scene(), d));
+  EXPECT_EQ(dialect::compile_count(), before) << "compiled once per formulation, not per solve";
+  // In one process the designer compiles, and the planning stage takes its formulation.
+  PlanningStage here({""}, mpc::MpcOptions{});
+  Executive one = one_arm();
+  one.set_plan({motion("a")}, std::make_shared<ScriptedDesigner>());
+  d = one.decide(0.0, scene(), nullptr, 0);
+  before = dialect::compile_count();
+  const auto taken = here.plan(scene(), d);
+  EXPECT_EQ(dialect::compile_count(), before);
+  ASSERT_TRUE(taken);
+  EXPECT_FALSE(taken->hold) << taken->message;
+  EXPECT_DOUBLE_EQ(taken->objective, sol->objective) << "the same formulation either way";
+}
+
+TEST(PlanningStage, AFormulationThatDoesNotCompileIsAHoldWithTheCompilersMessage) {
+  // The same outcome whoever compiled it, so the executive's retry is the same in every
+  // composition.
+  for (const CompiledBy by : {CompiledBy::Designer, CompiledBy::PlanningStage}) {
+    PlanningStage mpc({""}, mpc::MpcOptions{});
+    Executive ex = one_arm();
+    ex.set_plan({motion("a", "ca.norm_2(x - bleu_cube.position)**2")},
+                std::make_shared<ScriptedDesigner>(by));
+    const Decision d = ex.decide(0.0, scene(), nullptr, 0);
+    const auto sol = mpc.plan(scene(), d);
+    ASSERT_TRUE(sol);
+    EXPECT_TRUE(sol->hold);
+    EXPECT_EQ(sol->status, mpc::SolveStatus::Failed);
+    EXPECT_THAT(sol->message, HasSubstr("the formulation does not compile: objective"));
+    EXPECT_THAT(sol->message, HasSubstr("bleu_cube"));
+    const Decision next = ex.decide(0.05, scene(), &*sol, d.formulation_id);
+    ASSERT_TRUE(next.formulation) << "sent back to the designer: the plan file's answer again";
+    const auto again = mpc.plan(scene(), next);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->message, sol->message);
+    EXPECT_TRUE(ex.decide(0.10, scene(), &*again, next.formulation_id).finished);
+    EXPECT_TRUE(ex.code_failure());
+  }
 }
 
 TEST(Executive, BadCallsAreRefused) {

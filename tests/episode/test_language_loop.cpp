@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "narrate/dialect/formulation.hpp"
 #include "narrate/language/cassette.hpp"
 #include "narrate/language/offline_backend.hpp"
 #include "narrate/language/openai_backend.hpp"
@@ -35,10 +36,11 @@ struct Logged {
   std::function<void(const std::string&)> sink() {
     return [this](const std::string& l) { lines.push_back(l); };
   }
-  bool has(const std::string& what) const {
-    for (const auto& l : lines)
-      if (l.find(what) != std::string::npos) return true;
-    return false;
+  bool has(const std::string& what) const { return count(what) > 0; }
+  int count(const std::string& what) const {
+    int n = 0;
+    for (const auto& l : lines) n += l.find(what) != std::string::npos ? 1 : 0;
+    return n;
   }
 };
 
@@ -52,8 +54,13 @@ TEST(LanguageLoop, OfflineHttpAndReplayGiveTheSameEpisode) {
   o.llm = &recorder;
   Logged log;
   o.progress = log.sink();
+  const std::uint64_t compiles_before = dialect::compile_count();
   const RunResult offline = run_episode(o);
+  const std::uint64_t compiles = dialect::compile_count() - compiles_before;
   ASSERT_TRUE(offline.success) << ::testing::PrintToString(offline.reasons);
+  // Compiled once on its way to the Trajectory Generator, by the designer: the Optimization
+  // Designer checks syntax only, the executive and the planning stage compile nothing.
+  EXPECT_EQ(compiles, static_cast<std::uint64_t>(log.count(" formulation: ")));
   EXPECT_FALSE(offline.collision);
   EXPECT_THAT(offline.designer, HasSubstr("offline"));
   EXPECT_EQ(offline.query, "stack all cubes on top of the blue one");
@@ -100,9 +107,13 @@ TEST(LanguageLoop, OfflineHttpAndReplayGiveTheSameEpisode) {
 }
 
 TEST(LanguageLoop, GarbageMathIsACodeFailureAndTheArmHolds) {
+  // Bad syntax is retried by the Optimization Designer itself; an answer that parses but does
+  // not compile (an unknown function) goes back through the executive's revise step, as an
+  // infeasible first solve does, and as it does over DDS where the MPC participant compiles.
   FakeOpenAiServer server;
   server.script({{200, "", "[\"move the gripper 10 cm above the red cube\", \"close_gripper()\"]"},
                  {200, "", "{\"objective\": \"ca.norm_2(x - red_cube.position +* 2)\"}"},
+                 {200, "", "{\"objective\": \"ca.nrom_2(x - red_cube.position)\"}"},
                  {200, "", "{\"objective\": \"ca.nrom_2(x - red_cube.position)\"}"}});
   language::OpenAiConfig c;
   c.base_url = server.base_url();
@@ -118,13 +129,23 @@ TEST(LanguageLoop, GarbageMathIsACodeFailureAndTheArmHolds) {
     if (!start) start = s.grippers[0].tcp.position;
     moved = std::max(moved, (s.grippers[0].tcp.position - *start).norm());
   };
+  Logged log;
+  o.progress = log.sink();
   const RunResult r = run_episode(o);
   EXPECT_FALSE(r.success);
   EXPECT_TRUE(r.code_failure);
   EXPECT_FALSE(r.planning_failure) << "a code failure is not also a planning failure";
   EXPECT_THAT(::testing::PrintToString(r.reasons), HasSubstr("no usable formulation"));
   EXPECT_LT(moved, 0.005) << "the arm holds";
-  EXPECT_EQ(server.received().size(), 3u) << "plan, formulation, one retry";
+  EXPECT_TRUE(log.has("formulation rejected, asking again: the formulation does not compile"));
+  const auto seen = server.received();
+  ASSERT_EQ(seen.size(), 4u) << "plan, formulation, its syntax retry, one revision";
+  EXPECT_THAT(seen[2].body["messages"].back()["content"].get<std::string>(),
+              HasSubstr("Your answer was rejected"));
+  EXPECT_THAT(seen[3].body["messages"].back()["content"].get<std::string>(),
+              HasSubstr("The controller could not use this formulation: the formulation does not "
+                        "compile: objective"));
+  EXPECT_THAT(seen[3].body["messages"].back()["content"].get<std::string>(), HasSubstr("nrom_2"));
 }
 
 TEST(LanguageLoop, AnInstructionTheOfflinePlannerCannotReadIsAnError) {

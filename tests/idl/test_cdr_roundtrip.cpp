@@ -76,14 +76,13 @@ TEST(IdlCdr, SceneState) {
 TEST(IdlCdr, Formulation) {
   Formulation f;
   f.header(header(40));
+  f.tick(350);
   f.formulation_id(7);
   f.task_text("move the gripper above the blue cube");
-  f.od_json(R"J({"objective": "ca.norm_2(x - blue_cube.position)**2"})J");
   f.objective("ca.norm_2(x - blue_cube.position)**2");
   f.inequality_constraints({"0.04 - ca.norm_2(x - red_cube.position)"});
   f.arms({""});
-  f.scalar_inequalities(1);
-  f.valid(true);
+  f.x0({v3(0.3, 0.0, 0.4)});
   EXPECT_EQ((round_trip<Formulation, FormulationPubSubType>(f)), f);
 }
 

@@ -88,7 +88,8 @@ TEST_F(LanguageBlocks, OptimizationDesignerSendsRejectedMathBack) {
   EXPECT_EQ(d.attempts, 2);
   ASSERT_EQ(d.rejected.size(), 1u);
   EXPECT_THAT(d.rejected[0], HasSubstr("did you mean `red_cube`?"));
-  EXPECT_EQ(d.formulation.scalar_inequalities(), 1u);
+  ASSERT_TRUE(d.formulation);
+  EXPECT_EQ(d.formulation->scalar_inequalities(), 1u);
   const auto seen = server.received();
   EXPECT_THAT(seen[1].body["messages"].back()["content"].get<std::string>(),
               HasSubstr("unknown object `red_cub`"));

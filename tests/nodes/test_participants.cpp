@@ -139,9 +139,23 @@ TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
       formulations.wait_for([](const msg::Formulation& m) { return m.formulation_id() >= 2; }, {},
                             "the language participant", 120.0);
   ASSERT_TRUE(f);
-  EXPECT_TRUE(f->valid());
-  EXPECT_THAT(f->od_json(), HasSubstr("objective"));
+  EXPECT_FALSE(f->objective().empty());
   EXPECT_FALSE(f->task_text().empty());
+  EXPECT_EQ(f->arms().size(), 1u);
+  EXPECT_EQ(f->x0().size(), 1u);
+  EXPECT_EQ(f->tick() % 50, 0u) << "it applies from an MPC tick on";
+  // While the run goes: the OD answer's topic is read by the MPC participant (and this test),
+  // never by the tracker, which reads the decisions.
+  const CliRun list = testing::run_narrate("topic list --json --wait 1.5 --partition " + partition);
+  ASSERT_EQ(list.code, 0) << list.err;
+  std::map<std::string, std::vector<std::string>> readers;
+  for (const auto& t : json::parse(list.out))
+    readers[t["name"].get<std::string>()] = t["readers"].get<std::vector<std::string>>();
+  EXPECT_THAT(readers["/language/formulation"], ::testing::Contains("narrate_mpc"));
+  EXPECT_THAT(readers["/language/formulation"],
+              ::testing::Not(::testing::Contains("narrate_tracker")));
+  EXPECT_THAT(readers["/episode/decision"],
+              ::testing::IsSupersetOf({"narrate_mpc", "narrate_tracker"}));
   EXPECT_EQ(run.get().code, 1);  // 6 s are too short for the whole stack
   std::remove(file.c_str());
 }
@@ -152,6 +166,46 @@ TEST(Participants, TwoArmsRunAsParticipantsToo) {
   const CliRun s = testing::run_narrate("run --task steak --seed 4 --json --quiet");
   ASSERT_NE(m.code, 2) << m.err;
   expect_same_episode(last_line(m.out), last_line(s.out));
+}
+
+TEST(Participants, TheMpcIsTheOneCompilerAndItsCompileErrorComesBackToTheRevision) {
+  // A plan whose second motion names a cube that is not there: over DDS the language
+  // participant does not compile it, the MPC participant does and answers with the error, and
+  // the executive sends it back for revision as in one process: the same Cd episode, to the bit.
+  const std::string plan = ::testing::TempDir() + "bad_name_" + std::to_string(getpid()) + ".json";
+  {
+    std::ofstream f(plan);
+    f << R"j({"tasks": [{"text": "open_gripper()"},
+      {"text": "move above the red cube", "od": {"objective":
+        "ca.norm_2(x - (red_cube.position + np.array([0, 0, 0.1])))**2"}},
+      {"text": "move above the purple cube", "od": {"objective":
+        "ca.norm_2(x - (purple_cube.position + np.array([0, 0, 0.1])))**2"}}]})j";
+  }
+  const std::string file = ::testing::TempDir() + "bad_name_" + std::to_string(getpid()) + ".yaml";
+  {
+    std::ofstream f(file);
+    f << "nodes:\n"
+         "  - {name: sim, node: sim, episode: true, args: [--task, stack]}\n"
+         "  - {name: language, node: language, args: [--task, stack, --plan, '"
+      << plan
+      << "']}\n"
+         "  - {name: mpc, node: mpc, args: [--task, stack]}\n"
+         "  - {name: tracker, node: tracker, args: [--task, stack]}\n";
+  }
+  const CliRun m = testing::run_narrate("launch " + file + " --seed 3 --json --partition " +
+                                        unique_partition("compile"));
+  const CliRun s = testing::run_narrate("run --task stack --seed 3 --json --plan " + plan);
+  std::remove(file.c_str());
+  std::remove(plan.c_str());
+  ASSERT_EQ(m.code, 1) << m.err;
+  ASSERT_EQ(s.code, 1) << s.err;
+  expect_same_episode(last_line(m.out), last_line(s.out));
+  EXPECT_TRUE(last_line(m.out)["code_failure"]);
+  for (const std::string& out : {m.out, s.out}) {
+    EXPECT_THAT(out, HasSubstr("formulation rejected, asking again: the formulation does not "
+                               "compile: objective"));
+    EXPECT_THAT(out, HasSubstr("purple_cube"));
+  }
 }
 
 // Starts `narrate WORDS...` as its own process, its output into `log` and `log`.err; returns

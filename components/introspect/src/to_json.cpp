@@ -94,17 +94,11 @@ json to_json(const msg::Decision& m) {
                         {"psi", o.psi()},
                         {"velocity", vec3(o.velocity())},
                         {"gripper_width", o.gripper_width()}});
-  json x0 = json::array();
-  for (const auto& v : m.x0()) x0.push_back(vec3(v));
   json j = {{"tick", m.tick()},     {"t", m.t()},
             {"solve", m.solve()},   {"formulation_id", m.formulation_id()},
             {"arms", arms},         {"finished", m.finished()},
             {"observed", observed}, {"objects", objects(m.objects())}};
-  if (m.formulation_set())
-    j["new_formulation"] = {{"id", m.new_formulation_id()},
-                            {"task_text", m.task_text()},
-                            {"od_json", m.od_json()},
-                            {"x0", x0}};
+  if (m.formulation_set()) j["new_formulation_id"] = m.new_formulation_id();
   return j;
 }
 
@@ -180,18 +174,17 @@ json to_json(const msg::Plan& m) {
 }
 
 json to_json(const msg::Formulation& m) {
+  json x0 = json::array();
+  for (const auto& v : m.x0()) x0.push_back(vec3(v));
   return {{"stamp", stamp(m.header())},
+          {"tick", m.tick()},
           {"formulation_id", m.formulation_id()},
           {"task_text", m.task_text()},
-          {"od_json", m.od_json()},
           {"objective", m.objective()},
           {"equality_constraints", list(m.equality_constraints())},
           {"inequality_constraints", list(m.inequality_constraints())},
           {"arms", list(m.arms())},
-          {"scalar_equalities", m.scalar_equalities()},
-          {"scalar_inequalities", m.scalar_inequalities()},
-          {"valid", m.valid()},
-          {"error", m.error()}};
+          {"x0", x0}};
 }
 
 }  // namespace narrate::introspect

@@ -5,7 +5,6 @@
 #include <cstring>
 
 #include "narrate/core/error.hpp"
-#include "narrate/dialect/od_answer.hpp"
 
 namespace narrate::nodes {
 
@@ -135,12 +134,7 @@ msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision&
   m.tick(tick);
   m.t(t);
   m.formulation_set(d.formulation.has_value());
-  if (d.formulation) {
-    m.new_formulation_id(static_cast<uint32_t>(d.formulation->id));
-    m.task_text(d.formulation->task);
-    m.od_json(dialect::to_json(d.formulation->answer));
-    for (const auto& x : d.formulation->x0) m.x0().push_back(to_msg(x));
-  }
+  if (d.formulation) m.new_formulation_id(static_cast<uint32_t>(d.formulation->id));
   m.solve(d.solve);
   m.formulation_id(static_cast<uint32_t>(d.formulation_id));
   for (std::size_t i = 0; i < d.arms.size(); ++i) {
@@ -171,14 +165,6 @@ msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision&
 
 episode::Decision decision_from_msg(const msg::Decision& m) {
   episode::Decision d;
-  if (m.formulation_set()) {
-    episode::FormulationChange c;
-    c.id = static_cast<int>(m.new_formulation_id());
-    c.task = m.task_text();
-    c.answer = dialect::parse_od_answer(m.od_json());
-    for (const auto& x : m.x0()) c.x0.push_back(from_msg(x));
-    d.formulation = std::move(c);
-  }
   d.solve = m.solve();
   d.formulation_id = static_cast<int>(m.formulation_id());
   for (const auto& a : m.arms()) {
@@ -208,21 +194,35 @@ SceneState scene_from_msg(const msg::Decision& m) {
   return s;
 }
 
-msg::Formulation to_msg(double t, const episode::FormulationChange& f,
+msg::Formulation to_msg(unsigned long long tick, double t, const episode::FormulationChange& f,
                         const std::vector<std::string>& arms) {
   msg::Formulation m;
   stamp(m.header(), t);
+  m.tick(tick);
   m.formulation_id(static_cast<uint32_t>(f.id));
   m.task_text(f.task);
-  m.od_json(dialect::to_json(f.answer));
   m.objective(f.answer.objective);
   m.equality_constraints(f.answer.equality_constraints);
   m.inequality_constraints(f.answer.inequality_constraints);
   m.arms(arms);
-  m.scalar_equalities(static_cast<uint32_t>(f.scalar_equalities));
-  m.scalar_inequalities(static_cast<uint32_t>(f.scalar_inequalities));
-  m.valid(true);  // the executive sends only answers that compiled
+  for (const auto& x : f.x0) m.x0().push_back(to_msg(x));
   return m;
+}
+
+episode::FormulationChange formulation_from_msg(const msg::Formulation& m,
+                                                const std::vector<std::string>& arms) {
+  if (m.x0().size() != arms.size())
+    throw InputError("/language/formulation tick " + std::to_string(m.tick()) + ": " +
+                     std::to_string(m.x0().size()) + " x0 for " + std::to_string(arms.size()) +
+                     " arms");
+  episode::FormulationChange f;
+  f.id = static_cast<int>(m.formulation_id());
+  f.task = m.task_text();
+  f.answer.objective = m.objective();
+  f.answer.equality_constraints = m.equality_constraints();
+  f.answer.inequality_constraints = m.inequality_constraints();
+  for (const auto& x : m.x0()) f.x0.push_back(from_msg(x));
+  return f;  // uncompiled: the MPC participant's planning stage compiles it
 }
 
 msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,

@@ -26,15 +26,22 @@ std::vector<episode::ArmInput> from_msg(const msg::RobotStates& s,
 msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects);
 std::vector<ObjectState> from_msg(const msg::SceneSample& s);
 
-/// The decision with the scene it was made on.
+/// The decision with the scene it was made on; a new formulation travels apart (below).
 msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision& d,
                      const SceneState& scene);
+/// The decision without its formulation (the trackers need none; the MPC adds it from the
+/// tick's /language/formulation sample).
 episode::Decision decision_from_msg(const msg::Decision& m);
 SceneState scene_from_msg(const msg::Decision& m);
 
-/// A formulation as /language/formulation carries it (answer and its constraint counts).
-msg::Formulation to_msg(double t, const episode::FormulationChange& f,
+/// A new formulation as /language/formulation carries it to the MPC participant: the answer's
+/// three fields as written, uncompiled.
+msg::Formulation to_msg(unsigned long long tick, double t, const episode::FormulationChange& f,
                         const std::vector<std::string>& arms);
+/// The formulation for the MPC participant to compile. Throws InputError when it does not fit
+/// the arms.
+episode::FormulationChange formulation_from_msg(const msg::Formulation& m,
+                                                const std::vector<std::string>& arms);
 
 msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,
                        const std::vector<std::string>& arms, const mpc::MpcSolution& s);

@@ -30,6 +30,7 @@ using dds::TopicKind;
 using StatesReader = dds::Reader<msg::RobotStates, msg::RobotStatesPubSubType>;
 using ScenesReader = dds::Reader<msg::SceneSample, msg::SceneSamplePubSubType>;
 using DecisionReader = dds::Reader<msg::Decision, msg::DecisionPubSubType>;
+using FormulationReader = dds::Reader<msg::Formulation, msg::FormulationPubSubType>;
 using TrajectoryReader = dds::Reader<msg::Trajectory, msg::TrajectoryPubSubType>;
 using CommandReader = dds::Reader<msg::JointCommands, msg::JointCommandsPubSubType>;
 using StatusReader = dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
@@ -449,7 +450,7 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
   o.progress = [&pending](const std::string& l) { pending.push_back(l); };
   episode::DecisionStage decision(s.arms, o.progression);
   episode::Executive& ex = decision.executive();
-  runner::EpisodePlan plan(o, s.names);
+  runner::EpisodePlan plan(o, s.names, episode::CompiledBy::PlanningStage);
 
   dds::Bus bus(bus_options(node, "language"));
   StatesReader states(bus, kStatesMpc, TopicKind::Lockstep);
@@ -463,7 +464,7 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
                                                                        TopicKind::Events);
   dds::Writer<msg::Plan, msg::PlanPubSubType> plans(bus, kPlan, TopicKind::Latched);
   dds::Writer<msg::Formulation, msg::FormulationPubSubType> formulations(bus, kFormulation,
-                                                                         TopicKind::Latched);
+                                                                         TopicKind::Lockstep);
   dds::Writer<msg::UserMessage, msg::UserMessagePubSubType> instructions(bus, kInstruction,
                                                                          TopicKind::Latched);
   ReadyWriter ready(bus, kReady, TopicKind::Events);
@@ -472,8 +473,9 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
   try {
     wait_until(
         [&] {
-          return decisions.matched() >= 2 && trajectories.writers() >= 1 && states.writers() >= 1 &&
-                 scenes.writers() >= 1 && status.matched() >= 1;
+          return decisions.matched() >= 2 && formulations.matched() >= 1 &&
+                 trajectories.writers() >= 1 && states.writers() >= 1 && scenes.writers() >= 1 &&
+                 status.matched() >= 1;
         },
         node.join_timeout_s, "simulator, MPC and tracker participants");
     announce_ready(ready, "language");
@@ -568,11 +570,6 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
         plans.write(p);
         plan_sent = plan.plan().size();
       }
-      if (d.formulation) {
-        // For observers and late joiners (narrate topic echo, a recorder): the current one.
-        auto f = to_msg(t, *d.formulation, s.names);
-        formulations.write(f);
-      }
       episode::Decision sent = d;
       if (!mpc_fault.empty()) {
         sent.formulation.reset();
@@ -580,6 +577,11 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
         sent.finished = true;
         for (auto& a : sent.arms) a.hold = true, a.reason = mpc_fault, a.gripper.reset();
         expect = false;
+      }
+      if (sent.formulation) {
+        // For the MPC participant, which compiles it (and for observers).
+        auto f = to_msg(k, t, *sent.formulation, s.names);
+        formulations.write(f);
       }
       out.fault(mpc_fault);
       status.write(out);
@@ -595,38 +597,73 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
 
 // ---- MPC -----------------------------------------------------------------------------------
 
+namespace {
+
+// The MPC's answer to a decision it could not take: the arms hold, the executive is told.
+mpc::MpcSolution refused(unsigned long long tick, const std::string& why) {
+  spdlog::error("mpc: tick {}: {}", tick, why);
+  mpc::MpcSolution sol;
+  sol.message = why;
+  sol.status = mpc::SolveStatus::Failed;
+  return sol;
+}
+
+// Plans at one decision: with its new formulation (waited for on /language/formulation and
+// compiled here) when it has one. nullopt: no solve asked for, or the wait was told to stop (the
+// next wait for a decision is told so too).
+std::optional<mpc::MpcSolution> plan_at(const msg::Decision& m, const Setup& s,
+                                        episode::PlanningStage& planning,
+                                        FormulationReader& formulations, double timeout_s,
+                                        StopWatch& go) {
+  episode::Decision d = decision_from_msg(m);
+  try {
+    if (m.formulation_set()) {
+      const auto f = formulations.wait_for(at_tick<msg::Formulation>(m.tick()),
+                                           before_tick<msg::Formulation>(m.tick()),
+                                           "the language participant", timeout_s, go);
+      if (!f) return std::nullopt;
+      if (f->formulation_id() != m.new_formulation_id())
+        throw InputError("/language/formulation tick " + std::to_string(m.tick()) +
+                         ": formulation " + std::to_string(f->formulation_id()) +
+                         ", the decision applies " + std::to_string(m.new_formulation_id()));
+      d.formulation = formulation_from_msg(*f, s.names);
+    }
+    return planning.plan(scene_from_msg(m), d);  // a compile error comes back as a hold
+  } catch (const InputError& e) {
+    if (!d.solve) return std::nullopt;
+    return refused(m.tick(), e.what());
+  }
+}
+
+}  // namespace
+
 int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
   install_stop_handlers();
   const Setup s = setup_of(options);
   episode::PlanningStage planning(s.names, s.mpc);
   dds::Bus bus(bus_options(node, "mpc"));
   DecisionReader decisions(bus, kDecision, TopicKind::Lockstep);
+  FormulationReader formulations(bus, kFormulation, TopicKind::Lockstep);
   StatusReader statuses(bus, kVerdict, TopicKind::Events);
   dds::Writer<msg::Trajectory, msg::TrajectoryPubSubType> trajectories(bus, kTrajectory,
                                                                        TopicKind::Lockstep);
   ReadyWriter ready(bus, kReady, TopicKind::Events);
   StopWatch go{statuses};
   try {
-    wait_until([&] { return trajectories.matched() >= 2 && decisions.writers() >= 1; },
-               node.join_timeout_s, "tracker and language participants");
+    wait_until(
+        [&] {
+          return trajectories.matched() >= 2 && decisions.writers() >= 1 &&
+                 formulations.writers() >= 1;
+        },
+        node.join_timeout_s, "tracker and language participants");
     announce_ready(ready, "mpc");
     for (;;) {
       const auto m = decisions.wait_for([](const msg::Decision&) { return true; }, {},
                                         "the language participant", node.wait_timeout_s, go);
       if (!m) break;
-      const episode::Decision d = decision_from_msg(*m);
-      std::optional<mpc::MpcSolution> sol;
-      try {
-        sol = planning.plan(scene_from_msg(*m), d);
-      } catch (const InputError& e) {
-        // A formulation that does not compile here: the arms hold, the executive is told.
-        spdlog::error("mpc: tick {}: {}", m->tick(), e.what());
-        sol = mpc::MpcSolution{};
-        sol->message = e.what();
-        sol->status = mpc::SolveStatus::Failed;
-      }
-      if (!d.solve) continue;
-      auto out = to_msg(m->tick(), d.formulation_id, s.mpc.dt, s.names, *sol);
+      const auto sol = plan_at(*m, s, planning, formulations, node.wait_timeout_s, go);
+      if (!sol || !m->solve()) continue;
+      auto out = to_msg(m->tick(), static_cast<int>(m->formulation_id()), s.mpc.dt, s.names, *sol);
       trajectories.write(out);
     }
   } catch (const PeerLost& e) {

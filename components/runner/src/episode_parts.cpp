@@ -159,9 +159,11 @@ RunResult SimulatedEpisode::result(bool code_failure, bool plan_finished) const 
 
 // ---- EpisodePlan ---------------------------------------------------------------------------
 
-EpisodePlan::EpisodePlan(const RunOptions& options, std::vector<std::string> arms)
+EpisodePlan::EpisodePlan(const RunOptions& options, std::vector<std::string> arms,
+                         episode::CompiledBy by)
     : options_(options),
       arms_(std::move(arms)),
+      by_(by),
       designer_(options.designer),
       feedback_(options.feedback) {
   std::stable_sort(feedback_.begin(), feedback_.end(),
@@ -185,8 +187,8 @@ bool EpisodePlan::start(const std::string& query, const SceneState& scene,
                         episode::Executive& executive) {
   std::vector<episode::Step> steps = options_.plan;
   if (steps.empty() && options_.llm) {
-    language_ =
-        std::make_shared<episode::LanguageDesigner>(*options_.llm, arms_, options_.design_attempts);
+    language_ = std::make_shared<episode::LanguageDesigner>(*options_.llm, arms_,
+                                                            options_.design_attempts, by_);
     designer_ = language_;
     try {
       steps = language_->plan(query, scene, std::vector<std::string>(scene.arms.size(), "open"));
@@ -200,7 +202,7 @@ bool EpisodePlan::start(const std::string& query, const SceneState& scene,
   } else if (!steps.empty()) {
     note(steps, "plan (plan file):");
   }
-  if (!designer_) designer_ = std::make_shared<episode::ScriptedDesigner>();
+  if (!designer_) designer_ = std::make_shared<episode::ScriptedDesigner>(by_);
   if (steps.empty()) throw InputError("run: no plan and no language backend");
   executive.set_plan(std::move(steps), designer_);
   return true;

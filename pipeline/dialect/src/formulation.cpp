@@ -1,6 +1,7 @@
 #include "narrate/dialect/formulation.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <set>
 
 #include "lower.hpp"
@@ -142,9 +143,14 @@ std::unique_ptr<Ast> parse_field(const std::string& field, const std::string& te
   return nullptr;
 }
 
+std::atomic<std::uint64_t> g_compiles{0};
+
 }  // namespace
 
+std::uint64_t compile_count() { return g_compiles.load(); }
+
 Formulation compile(const OdAnswer& answer, const Environment& env, const Limits& limits) {
+  g_compiles.fetch_add(1);
   Formulation f;
   f.answer = answer;
   f.graph = std::make_shared<symbolic::Graph>(limits.max_graph_nodes);

@@ -31,21 +31,36 @@ std::string describe(const Event& e, int steps_total) {
   return n;
 }
 
-// ---- ScriptedDesigner ----------------------------------------------------------------------
+// ---- Formulated ----------------------------------------------------------------------------
 
-dialect::OdAnswer ScriptedDesigner::design(const StepContext& ctx) {
-  if (!ctx.step.od) throw InputError("step \"" + ctx.step.task.text + "\" has no formulation");
-  return *ctx.step.od;
+Formulated compiled_by(CompiledBy by, dialect::OdAnswer answer, const SceneState& scene) {
+  Formulated f;
+  f.answer = std::move(answer);
+  if (by != CompiledBy::Designer) return f;
+  try {
+    f.compiled = std::make_shared<const dialect::Formulation>(
+        dialect::compile(f.answer, dialect::Environment::from_scene(scene)));
+  } catch (const InputError& e) {
+    f.compile_error = e.what();
+  }
+  return f;
 }
 
-dialect::OdAnswer ScriptedDesigner::revise(const StepContext& ctx, const std::string& problem) {
+// ---- ScriptedDesigner ----------------------------------------------------------------------
+
+Formulated ScriptedDesigner::design(const StepContext& ctx) {
+  if (!ctx.step.od) throw InputError("step \"" + ctx.step.task.text + "\" has no formulation");
+  return compiled_by(by_, *ctx.step.od, ctx.scene);
+}
+
+Formulated ScriptedDesigner::revise(const StepContext& ctx, const std::string& problem) {
   // A plan file has one answer per step: the MPC tries it again (it may have started from a
   // state that violated a constraint); the attempt limit turns a persistent problem into Cd.
   if (!ctx.step.od) throw InputError(problem);
-  return *ctx.step.od;
+  return compiled_by(by_, *ctx.step.od, ctx.scene);
 }
 
-dialect::OdAnswer ScriptedDesigner::feedback(const StepContext&, const std::string&) {
+Formulated ScriptedDesigner::feedback(const StepContext&, const std::string&) {
   throw InputError("a scripted plan takes no feedback: run with a language backend (--llm)");
 }
 
@@ -126,31 +141,17 @@ void Executive::fail(double t, const std::string& why, Decision& d) {
   d.finished = true;
 }
 
-bool Executive::formulate(double t, const SceneState& scene, const dialect::OdAnswer& answer,
-                          Decision& d, std::string* error) {
-  SceneState s = scene;
-  for (std::size_t i = 0; i < s.arms.size() && i < x0_.size(); ++i) s.arms[i].x0 = x0_[i];
-  try {
-    // Compiled here only to check it: the MPC compiles the same answer against the same scene.
-    const dialect::Formulation compiled =
-        dialect::compile(answer, dialect::Environment::from_scene(s));
-    FormulationChange change;
-    change.id = ++formulation_id_;
-    change.task = steps_[step_].task.text;
-    change.answer = answer;
-    change.x0 = x0_;
-    change.scalar_equalities = compiled.scalar_equalities();
-    change.scalar_inequalities = compiled.scalar_inequalities();
-    d.formulation = std::move(change);
-    steps_[step_].od = answer;
-    motion_ = true;
-    first_solve_pending_ = true;
-    events_.push_back({Event::Kind::Formulated, t, done_, dialect::to_json(answer)});
-    return true;
-  } catch (const InputError& e) {
-    *error = e.what();
-    return false;
-  }
+void Executive::formulate(double t, Formulated f, Decision& d) {
+  FormulationChange change;
+  static_cast<Formulated&>(change) = std::move(f);
+  change.id = ++formulation_id_;
+  change.task = steps_[step_].task.text;
+  change.x0 = x0_;
+  steps_[step_].od = change.answer;
+  events_.push_back({Event::Kind::Formulated, t, done_, dialect::to_json(change.answer)});
+  d.formulation = std::move(change);
+  motion_ = true;
+  first_solve_pending_ = true;
 }
 
 void Executive::begin_step(double t, const SceneState& scene, Decision& d) {
@@ -178,26 +179,53 @@ void Executive::begin_step(double t, const SceneState& scene, Decision& d) {
     }
     return;
   }
-  dialect::OdAnswer answer;
   try {
-    answer = designer_->design(context(scene));
+    formulate(t, designer_->design(context(scene)), d);
   } catch (const InputError& e) {
     fail(t, e.what(), d);
+  }
+}
+
+void Executive::revise(double t, const SceneState& scene, const std::string& problem, Decision& d) {
+  // The paper's retry, for formulations the MPC cannot use: infeasible, or (the planning stage
+  // is where an answer is compiled) not compilable.
+  if (++revisions_ >= progression_.design_attempts) {
+    fail(t, problem, d);
     return;
   }
-  std::string problem;
-  while (!formulate(t, scene, answer, d, &problem)) {
-    if (++revisions_ >= progression_.design_attempts) {
-      fail(t, problem, d);
-      return;
-    }
-    events_.push_back({Event::Kind::Revised, t, done_, problem});
+  events_.push_back({Event::Kind::Revised, t, done_, problem});
+  try {
+    formulate(t, designer_->revise(context(scene), problem), d);
+  } catch (const InputError& e) {
+    fail(t, problem + " | " + e.what(), d);
+  }
+}
+
+void Executive::take_feedback(double t, const SceneState& scene, Decision& d) {
+  for (const std::string& text : feedback_) {
     try {
-      answer = designer_->revise(context(scene), problem);
+      formulate(t, designer_->feedback(context(scene), text), d);
+      step_t0_ = t;  // the sub-task starts over with the new formulation
+      small_delta_ = 0;
+      events_.push_back({Event::Kind::Feedback, t, done_, "reformulated after: " + text});
     } catch (const InputError& e) {
-      fail(t, problem + " | " + e.what(), d);
-      return;
+      events_.push_back(
+          {Event::Kind::Feedback, t, done_, "feedback ignored: " + std::string(e.what())});
     }
+  }
+  feedback_.clear();
+}
+
+void Executive::settle_gripper_step(double t, const SceneState& scene, Decision& d) {
+  // A gripper step ends when every commanded gripper has settled.
+  bool settled = true;
+  for (std::size_t i = 0; i < arms_.size(); ++i)
+    settled = settled && (!commanded_[i] || monitors_[i].state() != tracker::GraspState::Unknown);
+  const double elapsed = t - step_t0_;
+  if ((settled && elapsed >= progression_.gripper_min_time) ||
+      elapsed >= progression_.gripper_max_time) {
+    end_step(t, settled ? "gripper settled" : "gripper time out");
+    begin_step(t, scene, d);
   }
 }
 
@@ -218,6 +246,17 @@ void Executive::progress(double t, const SceneState& scene, const mpc::MpcSoluti
   }
   begin_step(t, scene, d);
 }
+
+namespace {
+
+// What the designer is told when the MPC could not use a formulation on its first solve.
+std::string problem_of(const mpc::MpcSolution& sol) {
+  if (sol.status == mpc::SolveStatus::Infeasible)
+    return "the MPC found no feasible solution: " + sol.message;
+  return sol.message.empty() ? std::string("the MPC failed") : sol.message;
+}
+
+}  // namespace
 
 Decision Executive::decide(double t, const SceneState& scene, const mpc::MpcSolution* last,
                            int solved_with) {
@@ -256,45 +295,14 @@ Decision Executive::decide(double t, const SceneState& scene, const mpc::MpcSolu
         events_.push_back({Event::Kind::SolveHold, t, done_, last->message});
       }
     }
-    const bool infeasible =
+    const bool unusable =
         reported && first_solve_pending_ && last->hold &&
         (last->status == mpc::SolveStatus::Infeasible || last->status == mpc::SolveStatus::Failed);
     if (reported) first_solve_pending_ = false;
-    std::string problem;
-    if (infeasible) {
-      // The paper's retry also covers formulations the MPC cannot solve.
-      problem = "the MPC found no feasible solution: " + last->message;
-      bool ok = false;
-      while (!ok) {
-        if (++revisions_ >= progression_.design_attempts) {
-          fail(t, problem, d);
-          return d;
-        }
-        events_.push_back({Event::Kind::Revised, t, done_, problem});
-        try {
-          ok = formulate(t, scene, designer_->revise(context(scene), problem), d, &problem);
-        } catch (const InputError& e) {
-          fail(t, problem + " | " + e.what(), d);
-          return d;
-        }
-      }
+    if (unusable) {
+      revise(t, scene, problem_of(*last), d);
     } else if (motion_ && !feedback_.empty()) {
-      for (const std::string& text : feedback_) {
-        try {
-          const dialect::OdAnswer a = designer_->feedback(context(scene), text);
-          if (formulate(t, scene, a, d, &problem)) {
-            step_t0_ = t;  // the sub-task starts over with the new formulation
-            small_delta_ = 0;
-            events_.push_back({Event::Kind::Feedback, t, done_, "reformulated after: " + text});
-          } else {
-            events_.push_back({Event::Kind::Feedback, t, done_, "feedback ignored: " + problem});
-          }
-        } catch (const InputError& e) {
-          events_.push_back(
-              {Event::Kind::Feedback, t, done_, "feedback ignored: " + std::string(e.what())});
-        }
-      }
-      feedback_.clear();
+      take_feedback(t, scene, d);
     } else if (motion_) {
       if (reported) {
         progress(t, scene, *last, d);
@@ -303,17 +311,7 @@ Decision Executive::decide(double t, const SceneState& scene, const mpc::MpcSolu
         begin_step(t, scene, d);
       }
     } else {
-      // A gripper step ends when every commanded gripper has settled.
-      bool settled = true;
-      for (std::size_t i = 0; i < arms_.size(); ++i)
-        settled =
-            settled && (!commanded_[i] || monitors_[i].state() != tracker::GraspState::Unknown);
-      const double elapsed = t - step_t0_;
-      if ((settled && elapsed >= progression_.gripper_min_time) ||
-          elapsed >= progression_.gripper_max_time) {
-        end_step(t, settled ? "gripper settled" : "gripper time out");
-        begin_step(t, scene, d);
-      }
+      settle_gripper_step(t, scene, d);
     }
   }
   if (finished_) {

@@ -33,11 +33,13 @@ dialect::OdAnswer guarded(F&& f) {
 }  // namespace
 
 LanguageDesigner::LanguageDesigner(language::LlmBackend& backend, std::vector<std::string> arms,
-                                   int max_attempts)
+                                   int max_attempts, CompiledBy by)
     : backend_(backend),
       arms_(std::move(arms)),
+      by_(by),
       tp_(backend, prompt("task_planner", arms_), max_attempts),
-      od_(backend, prompt("optimization_designer", arms_), max_attempts) {}
+      od_(backend, prompt("optimization_designer", arms_), max_attempts,
+          language::AnswerCheck::Syntax) {}
 
 std::vector<Step> LanguageDesigner::plan(const std::string& instruction, const SceneState& scene,
                                          const std::vector<std::string>& grippers) {
@@ -51,16 +53,19 @@ std::vector<Step> LanguageDesigner::replan(const std::string& feedback, const Sc
       tp_.replan(feedback, {&scene, grippers}, arms_, static_cast<std::size_t>(steps_done)));
 }
 
-dialect::OdAnswer LanguageDesigner::design(const StepContext& ctx) {
-  return guarded([&] { return od_.design(ctx.step.task.text, {&ctx.scene, ctx.grippers}); });
+Formulated LanguageDesigner::design(const StepContext& ctx) {
+  auto answer = guarded([&] { return od_.design(ctx.step.task.text, {&ctx.scene, ctx.grippers}); });
+  return compiled_by(by_, std::move(answer), ctx.scene);
 }
 
-dialect::OdAnswer LanguageDesigner::revise(const StepContext& ctx, const std::string& problem) {
-  return guarded([&] { return od_.revise(problem, {&ctx.scene, ctx.grippers}); });
+Formulated LanguageDesigner::revise(const StepContext& ctx, const std::string& problem) {
+  auto answer = guarded([&] { return od_.revise(problem, {&ctx.scene, ctx.grippers}); });
+  return compiled_by(by_, std::move(answer), ctx.scene);
 }
 
-dialect::OdAnswer LanguageDesigner::feedback(const StepContext& ctx, const std::string& text) {
-  return guarded([&] { return od_.redesign(text, {&ctx.scene, ctx.grippers}); });
+Formulated LanguageDesigner::feedback(const StepContext& ctx, const std::string& text) {
+  auto answer = guarded([&] { return od_.redesign(text, {&ctx.scene, ctx.grippers}); });
+  return compiled_by(by_, std::move(answer), ctx.scene);
 }
 
 std::string LanguageDesigner::describe() const { return backend_.describe(); }

@@ -91,12 +91,37 @@ std::optional<mpc::MpcSolution> PlanningStage::plan(const SceneState& scene, con
                        std::to_string(arms_.size()) + " arms");
     x0_ = d.formulation->x0;
     for (std::size_t i = 0; i < s.arms.size(); ++i) s.arms[i].x0 = x0_[i];
-    tg_.set_formulation(
-        dialect::compile(d.formulation->answer, dialect::Environment::from_scene(s)), arms_);
+    rejected_ = adopt(*d.formulation, s);
   }
   if (!d.solve) return std::nullopt;
   for (std::size_t i = 0; i < s.arms.size(); ++i) s.arms[i].x0 = x0_[i];
+  if (!rejected_.empty()) {
+    // Reported as a failed solve: the arms hold, and the executive sends it back to the
+    // designer as it does an infeasible first solve.
+    mpc::MpcSolution r;
+    r.hold = true;
+    r.status = mpc::SolveStatus::Failed;
+    r.message = rejected_;
+    return r;
+  }
   return tg_.solve(s);
+}
+
+std::string PlanningStage::adopt(const FormulationChange& f, const SceneState& scene) {
+  const std::string rejected = "the formulation does not compile: ";
+  if (!f.compile_error.empty()) return rejected + f.compile_error;
+  try {
+    if (f.compiled) {
+      tg_.set_formulation(*f.compiled, arms_);  // compiled by the designer: taken as it is
+    } else {
+      // The one compile where the designer leaves it (the MPC participant over DDS).
+      tg_.set_formulation(dialect::compile(f.answer, dialect::Environment::from_scene(scene)),
+                          arms_);
+    }
+  } catch (const InputError& e) {
+    return rejected + e.what();
+  }
+  return {};
 }
 
 // ---- TrackingStage -------------------------------------------------------------------------

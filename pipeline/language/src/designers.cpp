@@ -31,7 +31,8 @@ auto ask_until_valid(LlmBackend& backend, std::vector<ChatMessage>& messages, co
       return parse(r.content, attempt);
     } catch (const InputError& e) {
       errors.push_back(e.what());
-      spdlog::warn("{} answer rejected (attempt {}/{}): {}", block, attempt, max_attempts, e.what());
+      spdlog::warn("{} answer rejected (attempt {}/{}): {}", block, attempt, max_attempts,
+                   e.what());
       if (attempt >= max_attempts) {
         std::string all;
         for (const auto& m : errors) all += (all.empty() ? "" : " | ") + m;
@@ -60,7 +61,8 @@ std::string describe_scene(const SceneFacts& f) {
     char buf[48];
     std::snprintf(buf, sizeof buf, ", yaw %.2f", a.psi);
     s += "- " + (a.name.empty() ? std::string("gripper") : a.name + " gripper") + " at " +
-         vec(a.position) + buf + ", " + (i < f.grippers.size() ? f.grippers[i] : std::string("open")) + "\n";
+         vec(a.position) + buf + ", " +
+         (i < f.grippers.size() ? f.grippers[i] : std::string("open")) + "\n";
   }
   return s;
 }
@@ -93,20 +95,26 @@ Plan TaskPlanner::replan(const std::string& feedback, const SceneFacts& facts,
 }
 
 OptimizationDesigner::OptimizationDesigner(LlmBackend& backend, std::string system_prompt,
-                                           int max_attempts)
-    : backend_(backend), system_prompt_(std::move(system_prompt)), max_attempts_(std::max(1, max_attempts)) {}
+                                           int max_attempts, AnswerCheck check)
+    : backend_(backend),
+      system_prompt_(std::move(system_prompt)),
+      max_attempts_(std::max(1, max_attempts)),
+      check_(check) {}
 
 Design OptimizationDesigner::ask(const SceneFacts& facts) {
   Design d;
-  return ask_until_valid(backend_, messages_, "od", max_attempts_, "Optimization Designer",
-                         "formulation", "JSON object", d.rejected,
-                         [&](const std::string& text, int attempt) {
-                           d.answer = dialect::parse_od_answer(text);
-                           d.formulation = dialect::compile(
-                               d.answer, dialect::Environment::from_scene(*facts.scene));
-                           d.attempts = attempt;
-                           return d;
-                         });
+  return ask_until_valid(
+      backend_, messages_, "od", max_attempts_, "Optimization Designer", "formulation",
+      "JSON object", d.rejected, [&](const std::string& text, int attempt) {
+        d.answer = dialect::parse_od_answer(text);
+        if (check_ == AnswerCheck::Compile)
+          d.formulation =
+              dialect::compile(d.answer, dialect::Environment::from_scene(*facts.scene));
+        else
+          dialect::check_syntax(d.answer);
+        d.attempts = attempt;
+        return d;
+      });
 }
 
 Design OptimizationDesigner::design(const std::string& sub_task, const SceneFacts& facts) {
@@ -129,8 +137,9 @@ Design OptimizationDesigner::redesign(const std::string& feedback, const SceneFa
 Design OptimizationDesigner::revise(const std::string& problem, const SceneFacts& facts) {
   if (!facts.scene) throw std::invalid_argument("OptimizationDesigner::revise: no scene");
   if (messages_.size() < 2) throw std::logic_error("OptimizationDesigner::revise before design");
-  messages_.push_back({"user", describe_scene(facts) + "The controller could not use this formulation: " +
-                                   problem + "\nWrite the formulation for the same sub-task again."});
+  messages_.push_back({"user", describe_scene(facts) +
+                                   "The controller could not use this formulation: " + problem +
+                                   "\nWrite the formulation for the same sub-task again."});
   return ask(facts);
 }
 

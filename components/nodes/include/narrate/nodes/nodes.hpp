@@ -5,7 +5,8 @@
 //
 // Per physics tick k the simulator publishes /robot/state (and at MPC ticks /robot/state/mpc_tick,
 // /scene/ground_truth and /clock); at MPC ticks the language participant decides
-// (/episode/status, then /episode/decision), the MPC participant plans (/mpc/trajectory); the
+// (/episode/status, then /episode/decision, a new formulation's answer on /language/formulation),
+// the MPC participant compiles it (the one compiler over DDS) and plans (/mpc/trajectory); the
 // tracker participant answers every tick with /tracker/command. Step k takes the answer to the
 // state of tick k - 1 (runner::command_tick_of_step), so the simulator steps while the tracker
 // answers, and does not step past a tick until that answer has come. The two 1 kHz streams are

@@ -88,8 +88,10 @@ class SimulatedEpisode {
 /// formulations, and a person's feedback delivered to the Task Planner or the executive.
 class EpisodePlan {
  public:
-  /// `arms` as the dialect names them.
-  EpisodePlan(const RunOptions& options, std::vector<std::string> arms);
+  /// `arms` as the dialect names them; `by`: who compiles the designers' answers (the language
+  /// participant leaves them to the MPC participant).
+  EpisodePlan(const RunOptions& options, std::vector<std::string> arms,
+              episode::CompiledBy by = episode::CompiledBy::Designer);
   /// Makes the plan for the scene at the start (the Task Planner's answer to `query`, or the
   /// plan file's). False when the Task Planner gave no usable plan (a Cd failure: `error()`).
   /// Throws language::LlmError when the backend fails outright.
@@ -108,6 +110,7 @@ class EpisodePlan {
   void note(const std::vector<episode::Step>& steps, const std::string& title);
   const RunOptions& options_;
   std::vector<std::string> arms_;
+  episode::CompiledBy by_;
   std::shared_ptr<episode::Designer> designer_;
   std::shared_ptr<episode::LanguageDesigner> language_;
   std::vector<Feedback> feedback_;

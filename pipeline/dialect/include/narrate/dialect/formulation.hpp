@@ -106,6 +106,10 @@ struct Formulation {
 /// Parses, checks and compiles an OD answer; throws DialectError listing every problem.
 Formulation compile(const OdAnswer& answer, const Environment& env, const Limits& limits = {});
 
+/// How many times compile() was called in this process (the tests of the episode's
+/// compile-once path count with it).
+std::uint64_t compile_count();
+
 /// Checks only the syntax and size limits of every field, with no scene (a plan file is checked
 /// when it is loaded, its names when each step starts); throws DialectError listing every problem.
 void check_syntax(const OdAnswer& answer, const Limits& limits = {});

@@ -26,7 +26,8 @@ struct Progression {
   double max_time = 8.0;            ///< t_max, s
   double gripper_min_time = 0.15;   ///< s a gripper action lasts at least
   double gripper_max_time = 1.2;    ///< s at most, settled or not
-  int design_attempts = 2;          ///< formulations per sub-task the MPC may reject (infeasible)
+  /// Formulations per sub-task the MPC may reject (infeasible, or not compilable).
+  int design_attempts = 2;
 };
 
 /// What a designer is told about the motion step it formulates.
@@ -37,17 +38,37 @@ struct StepContext {
   std::vector<std::string> grippers;  ///< per arm: "open", "closed, empty", "holding red_cube"
 };
 
+/// Who compiles an OD answer, exactly once per formulation. In one process the designer does,
+/// and the compiled formulation travels to the Trajectory Generator as it is; over DDS the MPC
+/// participant's planning stage is the one compiler and the designers leave answers uncompiled.
+enum class CompiledBy { Designer, PlanningStage };
+
+/// A designer's answer for a motion step, compiled when the designer is the compiler.
+struct Formulated {
+  dialect::OdAnswer answer;
+  /// Compiled against the names of the step's scene; null: the planning stage compiles it.
+  std::shared_ptr<const dialect::Formulation> compiled;
+  /// Why the designer's compile failed. The planning stage reports it as its first solve, as the
+  /// MPC participant reports its own, so a retry takes the same path in every composition.
+  std::string compile_error;
+};
+
+/// `answer` compiled against the names of `scene` when `by` is CompiledBy::Designer (a failure
+/// is kept in compile_error, never thrown), or left for the planning stage.
+Formulated compiled_by(CompiledBy by, dialect::OdAnswer answer, const SceneState& scene);
+
 /// Who writes the formulations of motion steps: a scripted plan or the Optimization Designer.
 class Designer {
  public:
   virtual ~Designer() = default;
   /// The formulation of a motion step; throws InputError when none is usable (Cd).
-  virtual dialect::OdAnswer design(const StepContext& ctx) = 0;
-  /// The MPC could not use the last answer (`problem` says why): another one, or InputError.
-  virtual dialect::OdAnswer revise(const StepContext& ctx, const std::string& problem) = 0;
+  virtual Formulated design(const StepContext& ctx) = 0;
+  /// The MPC could not use the last answer (`problem` says why: infeasible, or it does not
+  /// compile): another one, or InputError.
+  virtual Formulated revise(const StepContext& ctx, const std::string& problem) = 0;
   /// A person's feedback on the current step: a new formulation, or InputError (then the
   /// current formulation stays).
-  virtual dialect::OdAnswer feedback(const StepContext& ctx, const std::string& text) = 0;
+  virtual Formulated feedback(const StepContext& ctx, const std::string& text) = 0;
   /// For logs and results: "plan file", "offline", "openai:gpt-4o@...".
   virtual std::string describe() const = 0;
 };
@@ -55,10 +76,14 @@ class Designer {
 /// The answers a plan file carries; no revisions, no feedback.
 class ScriptedDesigner : public Designer {
  public:
-  dialect::OdAnswer design(const StepContext& ctx) override;
-  dialect::OdAnswer revise(const StepContext& ctx, const std::string& problem) override;
-  dialect::OdAnswer feedback(const StepContext& ctx, const std::string& text) override;
+  explicit ScriptedDesigner(CompiledBy by = CompiledBy::Designer) : by_(by) {}
+  Formulated design(const StepContext& ctx) override;
+  Formulated revise(const StepContext& ctx, const std::string& problem) override;
+  Formulated feedback(const StepContext& ctx, const std::string& text) override;
   std::string describe() const override { return "plan file"; }
+
+ private:
+  CompiledBy by_;
 };
 
 /// Something the episode reports (progress, failures).
@@ -82,14 +107,13 @@ struct Event {
 /// One line for logs and progress output ("step 3/27: move the gripper down to the red cube").
 std::string describe(const Event& e, int steps_total);
 
-/// A formulation the MPC uses from this tick on (its solve now starts a new ΔJ sequence). It
-/// travels as the answer, not compiled: the MPC compiles it against the scene it solves in.
-struct FormulationChange {
-  int id = 0;                ///< increasing over the episode
-  std::string task;          ///< the sub-task it formulates
-  dialect::OdAnswer answer;  ///< checked: it compiles against the scene of this tick
-  std::vector<Vec3> x0;      ///< per arm: where it was when the formulation was applied
-  std::size_t scalar_equalities = 0, scalar_inequalities = 0;  ///< rows after splitting vectors
+/// A formulation the MPC uses from this tick on (its solve now starts a new ΔJ sequence): the
+/// designer's answer, compiled by the designer (one process) or left for the planning stage
+/// (DDS: the MPC participant compiles it).
+struct FormulationChange : Formulated {
+  int id = 0;            ///< increasing over the episode
+  std::string task;      ///< the sub-task it formulates
+  std::vector<Vec3> x0;  ///< per arm: where it was when the formulation was applied
 };
 
 /// One arm's part of a decision.
@@ -155,8 +179,10 @@ class Executive {
   void begin_step(double t, const SceneState& scene, Decision& d);
   void end_step(double t, const std::string& why);
   void fail(double t, const std::string& why, Decision& d);
-  bool formulate(double t, const SceneState& scene, const dialect::OdAnswer& answer, Decision& d,
-                 std::string* error);
+  void formulate(double t, Formulated f, Decision& d);
+  void revise(double t, const SceneState& scene, const std::string& problem, Decision& d);
+  void take_feedback(double t, const SceneState& scene, Decision& d);
+  void settle_gripper_step(double t, const SceneState& scene, Decision& d);
   void progress(double t, const SceneState& scene, const mpc::MpcSolution& sol, Decision& d);
   StepContext context(const SceneState& scene) const;
 

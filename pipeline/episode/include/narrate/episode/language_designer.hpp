@@ -17,9 +17,11 @@ namespace narrate::episode {
 class LanguageDesigner : public Designer {
  public:
   /// `arms`: {""} or {"left", "right"}; `max_attempts`: answers per request the parsers may
-  /// reject before the request fails.
+  /// reject before the request fails; `by`: who compiles the answers (the Optimization Designer
+  /// checks their syntax only, so a compile error takes the executive's retry in every
+  /// composition).
   LanguageDesigner(language::LlmBackend& backend, std::vector<std::string> arms,
-                   int max_attempts = 2);
+                   int max_attempts = 2, CompiledBy by = CompiledBy::Designer);
 
   /// The Task Planner's plan for an instruction. Throws InputError (no usable plan after the
   /// retries) or language::LlmError (the backend failed, or the offline rules do not cover it).
@@ -29,9 +31,9 @@ class LanguageDesigner : public Designer {
   std::vector<Step> replan(const std::string& feedback, const SceneState& scene,
                            const std::vector<std::string>& grippers, int steps_done);
 
-  dialect::OdAnswer design(const StepContext& ctx) override;
-  dialect::OdAnswer revise(const StepContext& ctx, const std::string& problem) override;
-  dialect::OdAnswer feedback(const StepContext& ctx, const std::string& text) override;
+  Formulated design(const StepContext& ctx) override;
+  Formulated revise(const StepContext& ctx, const std::string& problem) override;
+  Formulated feedback(const StepContext& ctx, const std::string& text) override;
   std::string describe() const override;
 
   const language::TaskPlanner& task_planner() const { return tp_; }
@@ -40,6 +42,7 @@ class LanguageDesigner : public Designer {
  private:
   language::LlmBackend& backend_;
   std::vector<std::string> arms_;
+  CompiledBy by_;
   language::TaskPlanner tp_;
   language::OptimizationDesigner od_;
 };

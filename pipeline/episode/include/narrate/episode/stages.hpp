@@ -94,16 +94,21 @@ class DecisionStage {
 class PlanningStage {
  public:
   PlanningStage(std::vector<std::string> arms, mpc::MpcOptions options);
-  /// An MPC tick: applies the decision's new formulation (compiled against `scene`) and solves
-  /// from `scene` when the decision asks for a solve. Throws InputError when the formulation
-  /// does not compile against this scene (a participant sent a bad one).
+  /// An MPC tick: applies the decision's new formulation and solves from `scene` when the
+  /// decision asks for a solve. A formulation the designer compiled is taken as it is; one it
+  /// left uncompiled is compiled here, against `scene` (over DDS this is the one compiler). One
+  /// that does not compile makes every solve with it a hold (status Failed, the compiler's
+  /// message), which the executive sends back to the designer. Throws InputError when the
+  /// decision does not fit the arms (a participant sent a bad one).
   std::optional<mpc::MpcSolution> plan(const SceneState& scene, const Decision& decision);
   const mpc::MpcOptions& options() const { return tg_.options(); }
 
  private:
+  std::string adopt(const FormulationChange& f, const SceneState& scene);  // "" or why not
   std::vector<std::string> arms_;
   mpc::TrajectoryGenerator tg_;
   std::vector<Vec3> x0_;
+  std::string rejected_;  // why the current formulation cannot be used ("": it can)
 };
 
 /// The tracking stage: one Trajectory Tracker per arm, run at every tick.

@@ -46,16 +46,26 @@ class TaskPlanner {
 /// One formulation and how it was obtained.
 struct Design {
   dialect::OdAnswer answer;
-  dialect::Formulation formulation;
+  /// Compiled against the scene (AnswerCheck::Compile); empty when only the syntax was checked.
+  std::optional<dialect::Formulation> formulation;
   int attempts = 1;
   std::vector<std::string> rejected;  ///< the errors of the rejected attempts
 };
 
-/// Sub-task -> formulation. Every answer is checked by the dialect compiler; a rejected one
-/// goes back to the model with the error messages (the paper's retry).
+/// How much the Optimization Designer checks an answer before it takes it.
+enum class AnswerCheck {
+  Compile,  ///< compiled against the scene: names, shapes, limits
+  /// Parsed and its syntax checked only: the answer is compiled once, where the episode compiles
+  /// it (episode::CompiledBy), and a compile error comes back through revise().
+  Syntax,
+};
+
+/// Sub-task -> formulation. Every answer is checked (`check`); a rejected one goes back to the
+/// model with the error messages (the paper's retry).
 class OptimizationDesigner {
  public:
-  OptimizationDesigner(LlmBackend& backend, std::string system_prompt, int max_attempts = 2);
+  OptimizationDesigner(LlmBackend& backend, std::string system_prompt, int max_attempts = 2,
+                       AnswerCheck check = AnswerCheck::Compile);
   /// Throws InputError (with every attempt's errors) when no attempt compiles: a Cd failure.
   Design design(const std::string& sub_task, const SceneFacts& facts);
   /// Re-formulates the current sub-task after a person's feedback ("go twice as fast").
@@ -70,6 +80,7 @@ class OptimizationDesigner {
   std::string system_prompt_;
   std::vector<ChatMessage> messages_;
   int max_attempts_;
+  AnswerCheck check_;
 };
 
 }  // namespace narrate::language
