@@ -115,6 +115,11 @@ target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_participants narrate)
 
+# The simulator participant's lockstep loop, its transitions driven without DDS.
+narrate_test(test_sim_lockstep nodes/test_sim_lockstep.cpp)
+target_link_libraries(test_sim_lockstep PRIVATE narrate_nodes narrate_msgs)
+target_include_directories(test_sim_lockstep PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
+
 # The one SIGINT/SIGTERM handler, with signals raised in the test process.
 narrate_test(test_stop_signal nodes/test_stop_signal.cpp)
 target_link_libraries(test_stop_signal PRIVATE narrate_stop_signal)

@@ -1,0 +1,242 @@
+// The language participant: the executive (progression, retries), the Task Planner and the
+// Optimization Designer (or a plan file), deciding at every MPC tick.
+
+#include <spdlog/spdlog.h>
+
+#include "convert.hpp"
+#include "narrate/core/error.hpp"
+#include "narrate/nodes/nodes.hpp"
+#include "narrate/nodes/topics.hpp"
+#include "narrate/runner/episode_parts.hpp"
+#include "narrate/stop_signal/stop_signal.hpp"
+#include "ready.hpp"
+#include "waits.hpp"
+
+namespace narrate::nodes {
+namespace {
+
+using dds::PeerLost;
+using dds::TopicKind;
+using namespace topic;
+
+// The participant's readers and writers.
+struct LanguageTopics {
+  StatesReader states;
+  ScenesReader scenes;
+  TrajectoryReader trajectories;
+  StatusReader verdicts;
+  FeedbackReader feedback;
+  dds::Writer<msg::Decision, msg::DecisionPubSubType> decisions;
+  dds::Writer<msg::Formulation, msg::FormulationPubSubType> formulations;
+  StatusWriter status;
+  dds::Writer<msg::Plan, msg::PlanPubSubType> plans;
+  dds::Writer<msg::UserMessage, msg::UserMessagePubSubType> instructions;
+  ReadyWriter ready;
+  explicit LanguageTopics(dds::Bus& bus)
+      : states(bus, kStatesMpc, TopicKind::Lockstep),
+        scenes(bus, kScene, TopicKind::Lockstep),
+        trajectories(bus, kTrajectory, TopicKind::Lockstep),
+        verdicts(bus, kVerdict, TopicKind::Events),
+        feedback(bus, kFeedback, TopicKind::Events),
+        decisions(bus, kDecision, TopicKind::Lockstep),
+        formulations(bus, kFormulation, TopicKind::Lockstep),
+        status(bus, kStatus, TopicKind::Events),
+        plans(bus, kPlan, TopicKind::Latched),
+        instructions(bus, kInstruction, TopicKind::Latched),
+        ready(bus, kReady, TopicKind::Events) {}
+  bool matched() {
+    return decisions.matched() >= 2 && formulations.matched() >= 1 && trajectories.writers() >= 1 &&
+           states.writers() >= 1 && scenes.writers() >= 1 && status.matched() >= 1;
+  }
+};
+
+// The executive's side of the lockstep: one decide() per MPC tick, in tick order.
+class LanguageLoop {
+ public:
+  LanguageLoop(const runner::RunOptions& options, const Setup& s, LanguageTopics& io,
+               double timeout_s)
+      : s_(s),
+        io_(io),
+        timeout_(timeout_s),
+        options_(with_progress(options)),
+        decision_(s.arms, options.progression),
+        plan_(options_, s.names, episode::CompiledBy::PlanningStage),
+        query_(options.query.empty() ? s.scene.query : options.query),
+        go_(io.verdicts) {}
+
+  // Runs until the simulator ends the episode; kNodeBadInput when no plan could be made.
+  int run() {
+    for (unsigned long long k = 0;; k += static_cast<unsigned long long>(s_.every)) {
+      const auto st =
+          io_.states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
+                              "the simulator", timeout_, go_);
+      if (!st) return kNodeOk;
+      const auto sc =
+          io_.scenes.wait_for(at_tick<msg::SceneSample>(k), before_tick<msg::SceneSample>(k),
+                              "the simulator", timeout_, go_);
+      if (!sc) return kNodeOk;
+      const auto inputs = from_msg(*st, s_.names, s_.dofs);
+      if (k == 0 && !start(st->t(), inputs, from_msg(*sc))) return kNodeBadInput;
+      if (!take_solution()) return kNodeOk;
+      decide(k, st->t(), inputs, from_msg(*sc));
+    }
+  }
+
+ private:
+  runner::RunOptions with_progress(runner::RunOptions o) {
+    o.progress = [this](const std::string& l) { pending_.push_back(l); };
+    return o;
+  }
+  episode::Executive& ex() { return decision_.executive(); }
+
+  // The plan, for the scene as the executive sees it at the start; false: the backend failed,
+  // or the offline rules do not cover the query (told to the simulator).
+  bool start(double t, const std::vector<episode::ArmInput>& inputs,
+             std::vector<ObjectState> objects) {
+    try {
+      planned_ = plan_.start(query_, decision_.observe(t, inputs, std::move(objects)), ex());
+    } catch (const std::exception& e) {
+      msg::EpisodeStatus out;
+      out.source("language");
+      out.tick(0);
+      out.t(t);
+      out.error(e.what());
+      out.events(pending_);
+      io_.status.write(out);
+      io_.status.flush(1.0);
+      return false;
+    }
+    if (!planned_) ex().set_plan({}, std::make_shared<episode::ScriptedDesigner>());
+    msg::UserMessage instruction;
+    instruction.to_task_planner(true);
+    instruction.text(query_);
+    io_.instructions.write(instruction);
+    return true;
+  }
+
+  // The MPC's answer to the previous decision; false: stopped while waiting.
+  bool take_solution() {
+    last_.reset();
+    if (!expect_ || !mpc_fault_.empty()) return true;
+    try {
+      const auto tick = static_cast<unsigned long long>(prev_);
+      const auto tr = io_.trajectories.wait_for(at_tick<msg::Trajectory>(tick),
+                                                before_tick<msg::Trajectory>(tick),
+                                                "the MPC participant", timeout_, go_);
+      if (!tr) return false;
+      last_ = from_msg(*tr);
+    } catch (const PeerLost& e) {
+      // Without the MPC nothing may move: keep the lockstep going with holding decisions and
+      // say why, so the simulator names the participant that vanished.
+      mpc_fault_ = e.what();
+      spdlog::error("language: {}; the arms hold", mpc_fault_);
+    }
+    return true;
+  }
+
+  void decide(unsigned long long k, double t, const std::vector<episode::ArmInput>& inputs,
+              std::vector<ObjectState> objects) {
+    // Scripted feedback due since the last MPC tick, at the tick it is due (as in one process).
+    for (long long j = prev_ + 1; j <= static_cast<long long>(k); ++j)
+      plan_.deliver_due(static_cast<double>(j) * s_.tick, j % s_.every == 0, decision_.scene(),
+                        ex());
+    while (auto m = io_.feedback.poll())
+      plan_.deliver(t, runner::Feedback{t, m->to_task_planner(), m->text()}, decision_.scene(),
+                    ex());
+    const episode::Decision& d =
+        decision_.decide(t, inputs, std::move(objects), last_ ? &*last_ : nullptr, last_id_);
+    last_id_ = d.formulation_id;
+    expect_ = d.solve;
+    prev_ = static_cast<long long>(k);
+    episode::Decision sent = d;
+    if (!mpc_fault_.empty()) {
+      sent.formulation.reset();
+      sent.solve = false;
+      sent.finished = true;
+      for (auto& a : sent.arms) a.hold = true, a.reason = mpc_fault_, a.gripper.reset();
+      expect_ = false;
+    }
+    publish_plan();
+    if (sent.formulation) {
+      // For the MPC participant, which compiles it (and for observers).
+      auto f = to_msg(k, t, *sent.formulation, s_.names);
+      io_.formulations.write(f);
+    }
+    report(k, t);
+    auto dm = to_msg(k, t, sent, decision_.scene());
+    io_.decisions.write(dm);
+  }
+
+  // This tick's status: progress lines, steps, statistics (the simulator's verdict uses them).
+  void report(unsigned long long k, double t) {
+    for (const auto& e : ex().take_events())
+      pending_.push_back(runner::progress_line(e.t, episode::describe(e, ex().steps_total())));
+    msg::EpisodeStatus out;
+    out.source("language");
+    out.tick(k);
+    out.t(t);
+    out.events(pending_);
+    pending_.clear();
+    out.steps_done(static_cast<uint32_t>(ex().steps_done()));
+    out.steps_total(static_cast<uint32_t>(ex().steps_total()));
+    out.plan_finished(ex().finished());
+    out.code_failure(ex().code_failure() || !planned_);
+    out.designer(plan_.designer());
+    out.query(query_);
+    out.plan(plan_.plan());
+    const auto& stats = ex().statistics();
+    out.mpc_solves(static_cast<uint32_t>(stats.solves));
+    out.mpc_holds(static_cast<uint32_t>(stats.holds));
+    for (; solves_sent_ < stats.solve_times.size(); ++solves_sent_)
+      out.solve_times_ms().push_back(stats.solve_times[solves_sent_] * 1e3);
+    out.fault(mpc_fault_);
+    io_.status.write(out);
+  }
+
+  void publish_plan() {
+    if (plan_.plan().size() == plan_sent_) return;
+    msg::Plan p;
+    p.instruction(query_);
+    p.designer(plan_.designer());
+    p.tasks(plan_.plan());
+    io_.plans.write(p);
+    plan_sent_ = plan_.plan().size();
+  }
+
+  const Setup& s_;
+  LanguageTopics& io_;
+  double timeout_;
+  std::vector<std::string> pending_;  // progress lines for the next status
+  runner::RunOptions options_;
+  episode::DecisionStage decision_;
+  runner::EpisodePlan plan_;
+  std::string query_;
+  KeepWaiting go_;
+  bool planned_ = false;
+  std::optional<mpc::MpcSolution> last_;
+  int last_id_ = 0;
+  bool expect_ = false;  // the MPC solves at the last decision's tick
+  long long prev_ = -1;  // the last decision's tick
+  std::size_t solves_sent_ = 0, plan_sent_ = 0;
+  std::string mpc_fault_;  // the MPC vanished: every decision from then on holds
+};
+
+}  // namespace
+
+int run_language_node(const runner::RunOptions& options, const NodeOptions& node) {
+  StopSignal::install().clear();
+  const Setup s = setup_of(options);
+  dds::Bus bus(bus_options(node, "language"));
+  LanguageTopics io(bus);
+  try {
+    wait_for_peers([&] { return io.matched(); }, node.join_timeout_s,
+                   "simulator, MPC and tracker participants");
+    announce_ready(io.ready, "language");
+    return LanguageLoop(options, s, io, node.wait_timeout_s).run();
+  } catch (const PeerLost& e) {
+    spdlog::error("language: {}", e.what());
+    return kNodeVanished;
+  }
+}
+
+}  // namespace narrate::nodes

@@ -1,0 +1,95 @@
+// The MPC participant: the Trajectory Generator, and over DDS the one compiler of the
+// formulations (a compile error goes back to the executive as the solve's outcome).
+
+#include <spdlog/spdlog.h>
+
+#include "convert.hpp"
+#include "narrate/core/error.hpp"
+#include "narrate/nodes/nodes.hpp"
+#include "narrate/nodes/topics.hpp"
+#include "narrate/stop_signal/stop_signal.hpp"
+#include "ready.hpp"
+#include "waits.hpp"
+
+namespace narrate::nodes {
+namespace {
+
+using dds::PeerLost;
+using dds::TopicKind;
+using namespace topic;
+
+// The MPC's answer to a decision it could not take: the arms hold, the executive is told.
+mpc::MpcSolution refused(unsigned long long tick, const std::string& why) {
+  spdlog::error("mpc: tick {}: {}", tick, why);
+  mpc::MpcSolution sol;
+  sol.message = why;
+  sol.status = mpc::SolveStatus::Failed;
+  return sol;
+}
+
+// Plans at one decision: with its new formulation (waited for on /language/formulation and
+// compiled here) when it has one. nullopt: no solve asked for, or the wait was told to stop (the
+// next wait for a decision is told so too).
+std::optional<mpc::MpcSolution> plan_at(const msg::Decision& m, const Setup& s,
+                                        episode::PlanningStage& planning,
+                                        FormulationReader& formulations, double timeout_s,
+                                        KeepWaiting& go) {
+  episode::Decision d = decision_from_msg(m);
+  try {
+    if (m.formulation_set()) {
+      const auto f = formulations.wait_for(at_tick<msg::Formulation>(m.tick()),
+                                           before_tick<msg::Formulation>(m.tick()),
+                                           "the language participant", timeout_s, go);
+      if (!f) return std::nullopt;
+      if (f->formulation_id() != m.new_formulation_id())
+        throw InputError("/language/formulation tick " + std::to_string(m.tick()) +
+                         ": formulation " + std::to_string(f->formulation_id()) +
+                         ", the decision applies " + std::to_string(m.new_formulation_id()));
+      d.formulation = formulation_from_msg(*f, s.names);
+    }
+    return planning.plan(scene_from_msg(m), d);  // a compile error comes back as a hold
+  } catch (const InputError& e) {
+    if (!d.solve) return std::nullopt;
+    return refused(m.tick(), e.what());
+  }
+}
+
+}  // namespace
+
+int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
+  StopSignal::install().clear();
+  const Setup s = setup_of(options);
+  episode::PlanningStage planning(s.names, s.mpc);
+  dds::Bus bus(bus_options(node, "mpc"));
+  DecisionReader decisions(bus, kDecision, TopicKind::Lockstep);
+  FormulationReader formulations(bus, kFormulation, TopicKind::Lockstep);
+  StatusReader verdicts(bus, kVerdict, TopicKind::Events);
+  dds::Writer<msg::Trajectory, msg::TrajectoryPubSubType> trajectories(bus, kTrajectory,
+                                                                       TopicKind::Lockstep);
+  ReadyWriter ready(bus, kReady, TopicKind::Events);
+  KeepWaiting go(verdicts);
+  try {
+    wait_for_peers(
+        [&] {
+          return trajectories.matched() >= 2 && decisions.writers() >= 1 &&
+                 formulations.writers() >= 1;
+        },
+        node.join_timeout_s, "tracker and language participants");
+    announce_ready(ready, "mpc");
+    for (;;) {
+      const auto m = decisions.wait_for([](const msg::Decision&) { return true; }, {},
+                                        "the language participant", node.wait_timeout_s, go);
+      if (!m) break;
+      const auto sol = plan_at(*m, s, planning, formulations, node.wait_timeout_s, go);
+      if (!sol || !m->solve()) continue;
+      auto out = to_msg(m->tick(), static_cast<int>(m->formulation_id()), s.mpc.dt, s.names, *sol);
+      trajectories.write(out);
+    }
+  } catch (const PeerLost& e) {
+    spdlog::error("mpc: {}", e.what());
+    return kNodeVanished;
+  }
+  return kNodeOk;
+}
+
+}  // namespace narrate::nodes

@@ -1,0 +1,40 @@
+#include "ready.hpp"
+
+#include <chrono>
+#include <set>
+
+#include "narrate/stop_signal/stop_signal.hpp"
+
+namespace narrate::nodes {
+
+void wait_for_peers(const std::function<bool()>& matched, double timeout_s,
+                    const std::string& who) {
+  const StopSignal& stop = StopSignal::install();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!matched()) {
+    // Matching is told by the middleware's listeners, which cannot wake us: look every 5 ms
+    // (or at once on a stop request).
+    if (stop.wait_for(0.005)) throw dds::PeerLost("stopped while waiting for " + who);
+    if (std::chrono::steady_clock::now() >= deadline)
+      throw dds::PeerLost("no " + who + " joined within " +
+                          std::to_string(static_cast<int>(timeout_s)) + " s");
+  }
+}
+
+void announce_ready(ReadyWriter& ready, const std::string& who) {
+  msg::EpisodeStatus r;
+  r.source(who);
+  ready.write(r);
+}
+
+void await_ready(StatusReader& ready, double timeout_s) {
+  std::set<std::string> seen;
+  wait_for_peers(
+      [&] {
+        while (auto r = ready.poll()) seen.insert(r->source());
+        return seen.count("language") && seen.count("mpc") && seen.count("tracker");
+      },
+      timeout_s, "ready language, MPC and tracker participants");
+}
+
+}  // namespace narrate::nodes

@@ -1,0 +1,27 @@
+#pragma once
+// The readiness handshake before tick 0. Discovery is not symmetric: a writer may see a reader
+// before that reader sees the writer, and a volatile sample sent in between is lost to it. So
+// every participant waits until its readers see their writers and its writers their readers,
+// then says so on /episode/ready; the simulator starts tick 0 only when all three have.
+
+#include <functional>
+#include <string>
+
+#include "setup.hpp"
+
+namespace narrate::nodes {
+
+using ReadyWriter = StatusWriter;
+
+/// Waits until `matched` holds (this participant's peers discovered and matched). Throws
+/// dds::PeerLost naming `who` after `timeout_s`, or when a stop is requested.
+void wait_for_peers(const std::function<bool()>& matched, double timeout_s, const std::string& who);
+
+/// Says on /episode/ready that participant `who` is matched.
+void announce_ready(ReadyWriter& ready, const std::string& who);
+
+/// The simulator's side: waits until the language, MPC and tracker participants have announced
+/// themselves on `ready`. Throws dds::PeerLost after `timeout_s` or when a stop is requested.
+void await_ready(StatusReader& ready, double timeout_s);
+
+}  // namespace narrate::nodes

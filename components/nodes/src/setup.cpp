@@ -1,0 +1,32 @@
+#include "setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "narrate/runner/episode_parts.hpp"
+
+namespace narrate::nodes {
+
+Setup setup_of(const runner::RunOptions& o) {
+  Setup s;
+  s.scene = sim::make_scene(sim::parse_task(o.task), o.seed);
+  s.arms = runner::episode_arms(s.scene);
+  for (const auto& a : s.arms) s.names.push_back(a.name), s.dofs.push_back(a.model.dof());
+  s.tick = sim::WorldOptions{}.time_step;
+  s.mpc = o.mpc;
+  s.mpc.max_solve_time_s =
+      std::max(s.mpc.max_solve_time_s, 5.0);  // lockstep: never wall-clock bound
+  s.every = std::max(1, static_cast<int>(std::lround(s.mpc.dt / s.tick)));
+  return s;
+}
+
+dds::BusOptions bus_options(const NodeOptions& n, const std::string& name) {
+  dds::BusOptions b;
+  b.domain = n.domain;
+  b.partition = n.partition;
+  b.name = "narrate_" + name;
+  b.drop_stream_every = n.drop_stream_every;
+  return b;
+}
+
+}  // namespace narrate::nodes

@@ -1,0 +1,47 @@
+#pragma once
+// What every participant derives from the task and the seed alone, and the typed readers and
+// writers of the run's topics.
+
+#include <narrate_msgs/EpisodePubSubTypes.h>
+#include <narrate_msgs/FormulationPubSubTypes.h>
+#include <narrate_msgs/TrajectoryPubSubTypes.h>
+
+#include <string>
+#include <vector>
+
+#include "narrate/dds/bus.hpp"
+#include "narrate/episode/stages.hpp"
+#include "narrate/nodes/nodes.hpp"
+#include "narrate/sim/scenes.hpp"
+
+namespace narrate::nodes {
+
+using StatesReader = dds::Reader<msg::RobotStates, msg::RobotStatesPubSubType>;
+using ScenesReader = dds::Reader<msg::SceneSample, msg::SceneSamplePubSubType>;
+using DecisionReader = dds::Reader<msg::Decision, msg::DecisionPubSubType>;
+using FormulationReader = dds::Reader<msg::Formulation, msg::FormulationPubSubType>;
+using TrajectoryReader = dds::Reader<msg::Trajectory, msg::TrajectoryPubSubType>;
+using StatusReader = dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
+using FeedbackReader = dds::Reader<msg::UserMessage, msg::UserMessagePubSubType>;
+using StatesWriter = dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType>;
+using StatusWriter = dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
+
+/// The episode as every participant builds it from the task and the seed.
+struct Setup {
+  sim::SceneSpec scene;
+  std::vector<episode::ArmSetup> arms;
+  std::vector<std::string> names;  ///< the arms as the dialect names them
+  std::vector<int> dofs;
+  double tick = 0.001;  ///< physics tick, s
+  int every = 50;       ///< physics ticks per MPC tick
+  mpc::MpcOptions mpc;
+};
+
+/// The scene, the arms' models and the MPC's options of a run (lockstep: the MPC is never
+/// bound by the wall clock).
+Setup setup_of(const runner::RunOptions& o);
+
+/// The bus of participant `name` ("sim", "language", ...).
+dds::BusOptions bus_options(const NodeOptions& n, const std::string& name);
+
+}  // namespace narrate::nodes

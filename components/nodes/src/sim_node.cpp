@@ -1,0 +1,280 @@
+// The simulator participant: the Bullet world and the judge behind the lockstep loop
+// (SimLockstep), wired to the run's topics.
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <condition_variable>
+#include <iostream>
+#include <mutex>
+
+#include "convert.hpp"
+#include "narrate/nodes/nodes.hpp"
+#include "narrate/nodes/topics.hpp"
+#include "narrate/runner/episode_parts.hpp"
+#include "narrate/runner/verdict.hpp"
+#include "narrate/stop_signal/stop_signal.hpp"
+#include "ready.hpp"
+#include "sim_lockstep.hpp"
+
+namespace narrate::nodes {
+namespace {
+
+using dds::PeerLost;
+using dds::TopicKind;
+using namespace topic;
+using Clock = std::chrono::steady_clock;
+
+// The world and the writers the lockstep loop drives.
+class SimPort final : public SimLockstep::Port {
+ public:
+  SimPort(dds::Bus& bus, runner::SimulatedEpisode& sim, const Setup& s,
+          const std::function<void(const std::string&)>& say)
+      : sim_(sim),
+        setup_(s),
+        say_(say),
+        states_(bus, kStates, TopicKind::Stream),
+        states_mpc_(bus, kStatesMpc, TopicKind::Lockstep),
+        scenes_(bus, kScene, TopicKind::Lockstep),
+        clock_(bus, kClock, TopicKind::Sampled) {}
+
+  bool peers_matched() const {
+    return states_.matched() >= 1 && states_mpc_.matched() >= 1 && scenes_.matched() >= 1;
+  }
+  void publish(unsigned long long k, bool mpc_tick) override {
+    if (mpc_tick) {
+      auto sc = to_msg(k, sim_.objects());
+      scenes_.write(sc);
+      msg::Clock c;
+      c.tick(k);
+      c.t(sim_.time());
+      clock_.write(c);
+    }
+    prev_ = st_;
+    st_ = to_msg(k, sim_.time(), setup_.names, sim_.inputs());
+    states_.write(st_);
+    if (mpc_tick) states_mpc_.write(st_);
+  }
+  void publish_again(unsigned long long k) override {
+    if (k > 0) states_.write(prev_);
+    states_.write(st_);
+  }
+  void apply(const msg::JointCommands& c) override { sim_.apply(from_msg(c, setup_.dofs)); }
+  void hold_arms() override { sim_.hold_arms(); }
+  void step() override { sim_.step(); }
+  double time() const override { return sim_.time(); }
+  bool over() const override { return sim_.over(); }
+  void mark_finished() override { sim_.mark_finished(); }
+  void fault(const std::string& what) override {
+    spdlog::error("sim: {}; the arms hold", what);
+    if (say_) say_(runner::progress_line(sim_.time(), what + "; the arms hold"));
+  }
+
+ private:
+  runner::SimulatedEpisode& sim_;
+  const Setup& setup_;
+  const std::function<void(const std::string&)>& say_;
+  StatesWriter states_, states_mpc_;
+  dds::Writer<msg::SceneSample, msg::SceneSamplePubSubType> scenes_;
+  dds::Writer<msg::Clock, msg::ClockPubSubType> clock_;
+  msg::RobotStates st_, prev_;  // the states of ticks k and k - 1, sent again when asked
+};
+
+// What the language participant reported, for the verdict.
+struct LanguageReport {
+  msg::EpisodeStatus last;
+  std::vector<double> solve_times_ms;
+};
+
+// The loop's thread: runs the state machine until it is over. Commands arrive in the
+// middleware's thread (SimLockstep::command), under the same mutex.
+class SimLoop {
+ public:
+  SimLoop(SimLockstep& m, std::mutex& mutex, std::condition_variable& wake, StatusReader& statuses,
+          const dds::PeerWatch& commands, const runner::RunOptions& options, double timeout_s)
+      : m_(m),
+        mutex_(mutex),
+        wake_(wake),
+        statuses_(statuses),
+        commands_(commands),
+        options_(options),
+        timeout_(timeout_s) {}
+
+  LanguageReport run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (m_.state() != SimLockstep::State::Over) {
+      switch (m_.state()) {
+        case SimLockstep::State::Publish:
+          m_.publish();
+          break;
+        case SimLockstep::State::AwaitStatus:
+          await_status(lock);
+          break;
+        case SimLockstep::State::AwaitCommand:
+          await_command(lock);
+          break;
+        case SimLockstep::State::Over:
+          break;
+      }
+    }
+    return std::move(report_);
+  }
+
+ private:
+  void await_status(std::unique_lock<std::mutex>& lock) {
+    const unsigned long long m = m_.status_tick();
+    lock.unlock();  // a command that comes meanwhile waits its turn in the state machine
+    std::optional<msg::EpisodeStatus> got;
+    std::string lost;
+    try {
+      got = statuses_.wait_for(
+          [m](const msg::EpisodeStatus& e) { return e.source() == "language" && e.tick() == m; },
+          [m](const msg::EpisodeStatus& e) { return e.source() != "language" || e.tick() < m; },
+          "the language participant", timeout_, [&] { return !stop_.requested(); });
+    } catch (const PeerLost& e) {
+      lost = e.what();
+    }
+    lock.lock();
+    if (!lost.empty()) return m_.language_lost(lost);
+    if (!got) return m_.stop();
+    report_.last = *got;
+    if (options_.progress)
+      for (const auto& e : got->events()) options_.progress(e);
+    report_.solve_times_ms.insert(report_.solve_times_ms.end(), got->solve_times_ms().begin(),
+                                  got->solve_times_ms().end());
+    m_.status(got->fault(), got->error());
+  }
+
+  // The command step k takes may be stepped here or, on plain ticks, in the middleware's thread,
+  // which may go on through the plain ticks after it. The stream is best effort: when a command
+  // is late the states it may answer are sent again.
+  void await_command(std::unique_lock<std::mutex>& lock) {
+    if (m_.take_command()) return;
+    wake_.wait_for(lock, std::chrono::milliseconds(10));
+    if (m_.state() != SimLockstep::State::AwaitCommand || m_.take_command()) return;
+    const auto now = Clock::now();
+    if (m_.tick() != progress_k_) progress_k_ = m_.tick(), progress_at_ = asked_at_ = now;
+    if (stop_.requested()) return m_.stop();
+    if (const std::string why = commands_.lost(); !why.empty())
+      return m_.tracker_lost("the tracker participant vanished (" + std::string(kCommand) + ": " +
+                             why + ")");
+    if (now - progress_at_ > std::chrono::duration<double>(timeout_))
+      return m_.tracker_lost("the tracker participant sent nothing on " + std::string(kCommand) +
+                             " for " + std::to_string(timeout_) + " s");
+    if (now - asked_at_ > std::chrono::milliseconds(100)) {
+      m_.late();
+      asked_at_ = now;
+    }
+  }
+
+  SimLockstep& m_;
+  std::mutex& mutex_;
+  std::condition_variable& wake_;
+  StatusReader& statuses_;
+  const dds::PeerWatch& commands_;
+  const runner::RunOptions& options_;
+  double timeout_;
+  const StopSignal& stop_ = StopSignal::install();
+  LanguageReport report_;
+  unsigned long long progress_k_ = ~0ull;  // the tick the last progress was seen at
+  Clock::time_point progress_at_, asked_at_;
+};
+
+// The verdict of the episode the loop ran, with what the language participant reported.
+runner::RunResult verdict_of(const runner::SimulatedEpisode& sim, const SimLockstep& m,
+                             const LanguageReport& lang) {
+  const msg::EpisodeStatus& l = lang.last;
+  runner::RunResult r = sim.result(l.code_failure(), m.plan_done());
+  if (!m.plan_done() && !r.reasons.empty())
+    r.reasons.back() += " at step " + std::to_string(l.steps_done() + 1);
+  if (!l.query().empty()) r.query = l.query();
+  r.designer = l.designer();
+  r.plan.assign(l.plan().begin(), l.plan().end());
+  r.steps_done = static_cast<int>(l.steps_done());
+  r.steps_total = static_cast<int>(l.steps_total());
+  const msg::JointCommands& last = m.last_command();
+  r.statistics.tracking_sq = last.tracking_sq();
+  r.statistics.tracking_samples = static_cast<int>(last.tracking_samples());
+  r.statistics.tracking_max = last.tracking_max();
+  r.statistics.mpc.solves = static_cast<int>(l.mpc_solves());
+  r.statistics.mpc.holds = static_cast<int>(l.mpc_holds());
+  for (double ms : lang.solve_times_ms) r.statistics.mpc.solve_times.push_back(ms * 1e-3);
+  if (!m.fault().empty()) {
+    r.success = false;
+    r.reasons.insert(r.reasons.begin(), "participant vanished: " + m.fault());
+  }
+  if (m.stopped()) r.reasons.insert(r.reasons.begin(), "stopped");
+  return r;
+}
+
+void print_verdict(const runner::RunOptions& options, const runner::RunResult& r) {
+  std::cout << (r.success ? "SUCCESS" : "FAILED") << ": task " << options.task << ", seed "
+            << options.seed << ", " << r.time_s << " s, end-effector path " << r.ee_distance_m
+            << " m" << (r.collision ? ", collision" : "")
+            << (r.code_failure ? ", code failure" : "") << "\n";
+  for (const auto& reason : r.reasons) std::cout << "  " << reason << "\n";
+}
+
+}  // namespace
+
+int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, bool json) {
+  StopSignal::install().clear();
+  runner::SimulatedEpisode sim(options);
+  const Setup s = setup_of(options);
+  dds::Bus bus(bus_options(node, "sim"));
+  SimPort port(bus, sim, s, options.progress);
+  StatusWriter verdicts(bus, kVerdict, TopicKind::Events);
+  StatusReader statuses(bus, kStatus, TopicKind::Events);
+  StatusReader ready(bus, kReady, TopicKind::Events);
+  std::mutex mutex;
+  std::condition_variable wake;
+  SimLockstep m(port, s.every, options.video_path.empty());  // one thread renders a video
+  dds::Subscription<msg::JointCommands, msg::JointCommandsPubSubType> commands(
+      bus, kCommand, TopicKind::Stream, [&](const msg::JointCommands& c) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (m.command(c)) wake.notify_one();
+      });
+
+  spdlog::info("sim: task {} seed {}, domain {} partition {}", options.task, options.seed,
+               node.domain, node.partition);
+  // Everyone must be there before tick 0: volatile samples written earlier would be lost.
+  try {
+    wait_for_peers(
+        [&] { return port.peers_matched() && commands.writers() >= 1 && statuses.writers() >= 1; },
+        node.join_timeout_s, "language and tracker participants");
+    await_ready(ready, node.join_timeout_s);
+  } catch (const PeerLost& e) {
+    std::cerr << "narrate: the episode did not start: " << e.what() << "\n";
+    return kNodeVanished;
+  }
+
+  sim.start_clock();  // tick 0 (joining the domain took a while; it is not the episode's time)
+  const LanguageReport lang =
+      SimLoop(m, mutex, wake, statuses, commands, options, node.wait_timeout_s).run();
+  std::unique_lock<std::mutex> lock(mutex);  // the middleware's thread drops commands from now on
+  const runner::RunResult r = verdict_of(sim, m, lang);
+  const unsigned long long end_tick = m.tick();
+  lock.unlock();
+
+  const nlohmann::json verdict = runner::verdict_json(r, options.task, options.seed);
+  msg::EpisodeStatus end;
+  end.source("sim");
+  end.tick(end_tick);
+  end.t(sim.time());
+  end.over(true);
+  end.error(m.bad_input());
+  end.verdict_json(verdict.dump());
+  verdicts.write(end);
+  verdicts.flush(1.0);
+  if (!m.bad_input().empty()) {
+    std::cerr << "narrate: " << m.bad_input() << "\n";
+    return kNodeBadInput;
+  }
+  if (options.progress) print_verdict(options, r);
+  if (json) std::cout << verdict.dump() << "\n";
+  std::cout << std::flush;
+  if (!m.fault().empty()) return kNodeVanished;
+  return r.success ? kNodeOk : kNodeTaskFailed;
+}
+
+}  // namespace narrate::nodes
