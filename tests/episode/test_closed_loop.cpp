@@ -7,10 +7,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 #include "narrate/core/error.hpp"
 #include "narrate/dialect/formulation.hpp"
@@ -213,15 +213,36 @@ runner::RunOptions plan_run(const std::string& task, const std::string& plan, un
 
 TEST(SimulatedEpisode, TheWallClockStartsAtTickZeroNotWhileSettingUp) {
   // The real-time factor and --real-time pacing count from tick 0: a simulator participant
-  // that waited for its DDS peers must neither report that wait nor rush to catch up after it.
+  // that set up and waited for its DDS peers must neither report that time nor rush to catch up
+  // after it.
+  using Clock = std::chrono::steady_clock;
+  const auto seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   runner::RunOptions o;
   o.task = "stack";
   runner::SimulatedEpisode sim(o);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the peers being discovered
+  // What a verdict takes (the episode reads the wall clock as it starts one).
+  const auto v0 = Clock::now();
+  (void)sim.result(false, false);
+  const double verdict = seconds(Clock::now() - v0);
+  // Setting up after the world is built, as a participant does before tick 0: the arms' models
+  // from the URDF, and worlds from the scene description until that took well over a verdict.
+  const auto setup0 = Clock::now();
+  const auto arms = runner::episode_arms(sim.scene());
+  for (int i = 0; i < 50 && seconds(Clock::now() - setup0) < 3.0 * verdict + 0.005; ++i)
+    const runner::SimulatedEpisode other(o);
+  const auto t0 = Clock::now();
   sim.start_clock();
   sim.hold_arms();
   for (int i = 0; i < 100; ++i) sim.step();  // 0.1 s of sim time, a few ms of wall time
-  EXPECT_GT(sim.result(false, false).real_time_factor, 1.0);  // 0.1 / 0.3 with the wait counted
+  const double rtf = sim.result(false, false).real_time_factor;
+  const double stepping = seconds(Clock::now() - t0), setup = seconds(t0 - setup0);
+  ASSERT_EQ(arms.size(), 1u);
+  ASSERT_GT(rtf, 0.0);
+  const double counted = sim.time() / rtf;  // the wall time the episode counted
+  EXPECT_LE(counted, stepping) << "the wall clock counts from start_clock() only";
+  // The premise: a clock that counted the set-up too would be past that bound.
+  ASSERT_GT(counted + setup, stepping) << "setting up " << setup << " s, stepping " << stepping
+                                       << " s, counted " << counted << " s";
 }
 
 TEST(ClosedLoop, GraspsLiftsAndPlacesACube) {

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "cli/run_cli.hpp"
@@ -20,10 +21,14 @@ using ::testing::HasSubstr;
 
 const std::string kPlans = std::string(NARRATE_SOURCE_DIR) + "/prompts/plans/";
 
-json last_line(const std::string& out) {
+// The last stdout line as JSON (the verdict); nullopt when it is not one.
+std::optional<json> last_line(const std::string& out) {
   const auto end = out.find_last_not_of('\n');
+  if (end == std::string::npos) return std::nullopt;
   const auto start = out.rfind('\n', end);
-  return json::parse(out.substr(start == std::string::npos ? 0 : start + 1, end - start));
+  const std::string line = out.substr(start == std::string::npos ? 0 : start + 1, end - start);
+  if (!json::accept(line)) return std::nullopt;
+  return json::parse(line);
 }
 
 TEST(RunCli, APyramidEpisodeSucceedsAndEndsWithTheVerdict) {
@@ -32,7 +37,9 @@ TEST(RunCli, APyramidEpisodeSucceedsAndEndsWithTheVerdict) {
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   EXPECT_THAT(r.out, HasSubstr("step 1/"));
   EXPECT_THAT(r.out, HasSubstr("plan finished"));
-  const json v = last_line(r.out);
+  const std::optional<json> v_line = last_line(r.out);
+  ASSERT_TRUE(v_line) << r.out;
+  const json& v = *v_line;
   EXPECT_TRUE(v["success"]);
   for (const char* key : {"collision", "planning_failure", "code_failure"})
     EXPECT_FALSE(v[key]) << key;
@@ -49,7 +56,9 @@ TEST(RunCli, ATruncatedEpisodeFailsWithExitOneAndSaysWhy) {
                                         "stack.json --time-limit 2 --json --quiet");
   EXPECT_EQ(r.code, 1) << r.err;
   EXPECT_THAT(r.out, ::testing::Not(HasSubstr("step 1/")));  // --quiet
-  const json v = last_line(r.out);
+  const std::optional<json> v_line = last_line(r.out);
+  ASSERT_TRUE(v_line) << r.out;
+  const json& v = *v_line;
   EXPECT_FALSE(v["success"]);
   EXPECT_TRUE(v["planning_failure"]);
   EXPECT_THAT(v["reasons"].dump(), HasSubstr("time limit"));
@@ -98,7 +107,9 @@ TEST(RunCli, AnInstructionDrivesTheEpisodeAndARecordingReplaysIt) {
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   EXPECT_THAT(r.out, HasSubstr("plan (offline"));
   EXPECT_THAT(r.out, HasSubstr("formulation: "));
-  const json v = last_line(r.out);
+  const std::optional<json> v_line = last_line(r.out);
+  ASSERT_TRUE(v_line) << r.out;
+  const json& v = *v_line;
   EXPECT_TRUE(v["success"]);
   EXPECT_EQ(v["query"], "write the letter L flat on the table with the red cube at the corner");
   EXPECT_GT(v["plan"].size(), 10u);
@@ -109,7 +120,9 @@ TEST(RunCli, AnInstructionDrivesTheEpisodeAndARecordingReplaysIt) {
       "--llm replay --cassette " +
       cassette.string() + " --json --quiet");
   ASSERT_EQ(again.code, 0) << again.err;
-  const json w = last_line(again.out);
+  const std::optional<json> w_line = last_line(again.out);
+  ASSERT_TRUE(w_line) << again.out;
+  const json& w = *w_line;
   EXPECT_EQ(w["final_objects"], v["final_objects"]);
   EXPECT_THAT(w["designer"].get<std::string>(), HasSubstr("replay"));
   // A different seed asks different questions: the cassette says where they differ.
@@ -124,14 +137,18 @@ TEST(RunCli, TheOfflinePlannerCleansThePanAndCooksTheSteak) {
     const CliRun r =
         testing::run_narrate(std::string("run --task ") + task + " --seed 6 --json --quiet");
     ASSERT_EQ(r.code, 0) << task << ": " << r.err << r.out;
-    const json v = last_line(r.out);
+    const std::optional<json> v_line = last_line(r.out);
+    ASSERT_TRUE(v_line) << r.out;
+    const json& v = *v_line;
     EXPECT_TRUE(v["success"]) << task;
     EXPECT_FALSE(v["collision"]) << task;
   }
   // Move Wet is planned and run; the judge's drip limit is not met yet (see the README).
   const CliRun w = testing::run_narrate("run --task wet --seed 1 --json --quiet");
   EXPECT_NE(w.code, 2) << w.err;
-  const json v = last_line(w.out);
+  const std::optional<json> v_line = last_line(w.out);
+  ASSERT_TRUE(v_line) << w.out;
+  const json& v = *v_line;
   EXPECT_THAT(v["plan"].dump(), HasSubstr("sink"));
   EXPECT_FALSE(v["code_failure"]);
 }

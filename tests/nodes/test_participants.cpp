@@ -5,15 +5,22 @@
 #include <fcntl.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
+extern "C" {  // glibc 2.36's <sys/pidfd.h> lacks its own extern "C"
+#include <sys/pidfd.h>
+}
 
 #include <chrono>
 #include <fstream>
 #include <future>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
 #include <thread>
 
 #include <narrate_msgs/EpisodePubSubTypes.h>
@@ -33,29 +40,46 @@ using ::testing::HasSubstr;
 
 const std::string kLaunch = std::string(NARRATE_SOURCE_DIR) + "/components/launch/";
 
-json last_line(const std::string& out) {
+// The last stdout line of a run as JSON (its verdict); nullopt when there is none.
+std::optional<json> verdict_of(const std::string& out) {
   const auto end = out.find_last_not_of('\n');
+  if (end == std::string::npos) return std::nullopt;
   const auto start = out.rfind('\n', end);
-  return json::parse(out.substr(start == std::string::npos ? 0 : start + 1, end - start));
+  const std::string line = out.substr(start == std::string::npos ? 0 : start + 1, end - start);
+  if (!json::accept(line)) return std::nullopt;
+  return json::parse(line);
 }
 
 std::string unique_partition(const std::string& what) {
   return "test-" + what + "-" + std::to_string(getpid());
 }
 
-void expect_same_episode(const json& multi, const json& single) {
-  EXPECT_EQ(multi["success"], single["success"]);
-  EXPECT_EQ(multi["collision"], single["collision"]);
-  EXPECT_EQ(multi["code_failure"], single["code_failure"]);
-  EXPECT_EQ(multi["time_s"], single["time_s"]);
-  EXPECT_EQ(multi["steps_done"], single["steps_done"]);
-  ASSERT_EQ(multi["final_objects"].size(), single["final_objects"].size());
-  for (const auto& [name, p] : single["final_objects"].items())
-    for (int i = 0; i < 3; ++i)
-      EXPECT_NEAR(multi["final_objects"][name][i].get<double>(), p[i].get<double>(), 1e-9)
-          << name << "[" << i << "]";
-  EXPECT_EQ(multi["mpc"]["solves"], single["mpc"]["solves"]);
-  EXPECT_DOUBLE_EQ(multi["ee_distance_m"].get<double>(), single["ee_distance_m"].get<double>());
+// Whether two verdicts are the same episode: same outcome, same final poses (1e-9), same path.
+::testing::AssertionResult same_episode(const std::optional<json>& multi,
+                                        const std::optional<json>& single) {
+  if (!multi || !single)
+    return ::testing::AssertionFailure()
+           << (multi ? "" : "no multi-process verdict ") << (single ? "" : "no in-process verdict");
+  const json& m = *multi;
+  const json& s = *single;
+  std::ostringstream diff;
+  for (const char* key : {"success", "collision", "code_failure", "time_s", "steps_done"})
+    if (m[key] != s[key]) diff << key << ": " << m[key] << " vs " << s[key] << "; ";
+  if (m["mpc"]["solves"] != s["mpc"]["solves"])
+    diff << "mpc.solves: " << m["mpc"]["solves"] << " vs " << s["mpc"]["solves"] << "; ";
+  if (m["ee_distance_m"].get<double>() != s["ee_distance_m"].get<double>())
+    diff << "ee_distance_m: " << m["ee_distance_m"] << " vs " << s["ee_distance_m"] << "; ";
+  if (m["final_objects"].size() != s["final_objects"].size())
+    diff << "final_objects: " << m["final_objects"].size() << " vs " << s["final_objects"].size()
+         << "; ";
+  else
+    for (const auto& [name, p] : s["final_objects"].items())
+      for (int i = 0; i < 3; ++i)
+        if (!(std::abs(m["final_objects"][name][i].get<double>() - p[i].get<double>()) <= 1e-9))
+          diff << name << "[" << i << "]: " << m["final_objects"][name][i] << " vs " << p[i]
+               << "; ";
+  if (diff.str().empty()) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << diff.str();
 }
 
 // A launch file of the four Stack participants whose simulator takes `sim_args` too; returns
@@ -91,9 +115,10 @@ TEST(Participants, AMultiProcessRunIsTheInProcessRunAndConcurrentRunsStayApart) 
   EXPECT_THAT(ra.out, HasSubstr("plan (offline"));
   const CliRun sa = testing::run_narrate("run --task stack --seed 2 --json --quiet");
   const CliRun sb = testing::run_narrate("run --task stack --seed 3 --json --quiet");
-  expect_same_episode(last_line(ra.out), last_line(sa.out));
-  expect_same_episode(last_line(rb.out), last_line(sb.out));
-  EXPECT_TRUE(last_line(ra.out)["success"]);
+  EXPECT_TRUE(same_episode(verdict_of(ra.out), verdict_of(sa.out)));
+  EXPECT_TRUE(same_episode(verdict_of(rb.out), verdict_of(sb.out)));
+  ASSERT_TRUE(verdict_of(ra.out));
+  EXPECT_TRUE((*verdict_of(ra.out))["success"]);
 }
 
 TEST(Participants, AStreamThatLosesSamplesAsksAgainAndTheRunStaysTheInProcessRun) {
@@ -110,8 +135,9 @@ TEST(Participants, AStreamThatLosesSamplesAsksAgainAndTheRunStaysTheInProcessRun
   std::remove(file.c_str());
   ASSERT_EQ(m.code, 1) << m.err;  // 3 s are too short for the whole stack
   const CliRun s = testing::run_narrate("run --task stack --seed 2 --time-limit 3 --json --quiet");
-  expect_same_episode(last_line(m.out), last_line(s.out));
-  EXPECT_GT(last_line(m.out)["mpc"]["solves"].get<int>(), 20);
+  EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
+  ASSERT_TRUE(verdict_of(m.out));
+  EXPECT_GT((*verdict_of(m.out))["mpc"]["solves"].get<int>(), 20);
 }
 
 TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
@@ -165,7 +191,7 @@ TEST(Participants, TwoArmsRunAsParticipantsToo) {
       "launch " + kLaunch + "steak.yaml --seed 4 --json --partition " + unique_partition("steak"));
   const CliRun s = testing::run_narrate("run --task steak --seed 4 --json --quiet");
   ASSERT_NE(m.code, 2) << m.err;
-  expect_same_episode(last_line(m.out), last_line(s.out));
+  EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
 }
 
 TEST(Participants, TheMpcIsTheOneCompilerAndItsCompileErrorComesBackToTheRevision) {
@@ -199,8 +225,9 @@ TEST(Participants, TheMpcIsTheOneCompilerAndItsCompileErrorComesBackToTheRevisio
   std::remove(plan.c_str());
   ASSERT_EQ(m.code, 1) << m.err;
   ASSERT_EQ(s.code, 1) << s.err;
-  expect_same_episode(last_line(m.out), last_line(s.out));
-  EXPECT_TRUE(last_line(m.out)["code_failure"]);
+  EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
+  ASSERT_TRUE(verdict_of(m.out));
+  EXPECT_TRUE((*verdict_of(m.out))["code_failure"]);
   for (const std::string& out : {m.out, s.out}) {
     EXPECT_THAT(out, HasSubstr("formulation rejected, asking again: the formulation does not "
                                "compile: objective"));
@@ -233,17 +260,18 @@ pid_t spawn_node(std::vector<std::string> args, const std::string& log) {
   return spawn_narrate(args, log);
 }
 
+// Waits for `pid` to exit (a pidfd becomes readable then: no polling); returns its exit code
+// (128 + signal when killed), or -1 when it was still running after `timeout_s` (it is killed).
 int wait_exit(pid_t pid, double timeout_s) {
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   int status = 0;
-  while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      return -1;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  const int fd = pidfd_open(pid, 0);
+  if (fd < 0) return -2;
+  pollfd p{fd, POLLIN, 0};
+  const int ready = poll(&p, 1, static_cast<int>(timeout_s * 1000.0));
+  close(fd);
+  if (ready <= 0) kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  if (ready <= 0) return -1;
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
@@ -254,18 +282,34 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-// The four participants of a Stack episode as separate processes, logging to `dir`_KIND.log;
-// returns once the episode is under way (the simulator printed the second sub-task).
+// The four participants of a Stack episode as separate processes, logging to `dir`_KIND.log.
 struct Episode {
   std::string dir;
   pid_t sim, language, mpc, tracker;
 };
 
-Episode start_episode(const std::string& what) {
-  Episode e;
+// Starts them; `under_way` tells whether the episode got going: the language participant
+// reported its first sub-task done on /episode/status (read here by a participant of the test's
+// own, so no log is polled).
+struct Started {
+  Episode episode;
+  bool under_way = false;
+  std::string why;  // when not
+};
+
+Started start_episode(const std::string& what) {
+  Started s;
+  Episode& e = s.episode;
   e.dir = ::testing::TempDir() + "narrate_" + what + "_" + std::to_string(getpid());
+  const std::string partition = unique_partition(what);
+  dds::BusOptions b;
+  b.partition = partition;
+  b.name = "test_watcher";
+  dds::Bus bus(b);
+  dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> statuses(bus, "/episode/status",
+                                                                         dds::TopicKind::Events);
   const std::vector<std::string> common = {"--task", "stack",       "--seed",
-                                           "1",      "--partition", unique_partition(what)};
+                                           "1",      "--partition", partition};
   auto with = [&](std::string kind, std::vector<std::string> extra = {}) {
     std::vector<std::string> a = {kind};
     a.insert(a.end(), common.begin(), common.end());
@@ -276,49 +320,96 @@ Episode start_episode(const std::string& what) {
   e.language = spawn_node(with("language"), e.dir + "_language.log");
   e.mpc = spawn_node(with("mpc"), e.dir + "_mpc.log");
   e.tracker = spawn_node(with("tracker"), e.dir + "_tracker.log");
-  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(90);
-  while (read_file(e.dir + "_sim.log").find("step 2/") == std::string::npos &&
-         std::chrono::steady_clock::now() < until)
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  return e;
+  try {
+    s.under_way = statuses
+                      .wait_for(
+                          [](const msg::EpisodeStatus& m) {
+                            return m.source() == "language" && m.steps_done() >= 1;
+                          },
+                          {}, "the language participant", 90.0)
+                      .has_value();
+  } catch (const dds::PeerLost& lost) {
+    s.why = lost.what();
+  }
+  return s;
 }
 
-// Kills `victim` (one of `e`'s participants, `who` in messages) without a word; the simulator
-// must end the episode with exit 3. Returns its verdict.
-json kill_and_judge(const Episode& e, pid_t victim, const std::string& who) {
-  EXPECT_EQ(waitpid(victim, nullptr, WNOHANG), 0)
-      << who << " ended early: " << read_file(e.dir + "_" + who + ".log.err");
-  kill(victim, SIGKILL);
-  waitpid(victim, nullptr, 0);
-  EXPECT_EQ(wait_exit(e.sim, 60.0), 3) << read_file(e.dir + "_sim.log.err");
-  return last_line(read_file(e.dir + "_sim.log"));
+// An episode whose participant `victim` was killed without a word once the episode was under
+// way: what the simulator did then, for the caller to assert.
+struct Vanished {
+  Started started;
+  bool victim_was_running = false;
+  int sim_exit = -1;
+  std::optional<json> verdict;  // the simulator's last stdout line
+  std::string log(const std::string& name) const {
+    return read_file(started.episode.dir + "_" + name);
+  }
+};
+
+Vanished kill_once_under_way(const std::string& what, pid_t Episode::*victim) {
+  Vanished v;
+  v.started = start_episode(what);
+  const Episode& e = v.started.episode;
+  const pid_t pid = e.*victim;
+  v.victim_was_running = waitpid(pid, nullptr, WNOHANG) == 0;
+  kill(pid, SIGKILL);
+  waitpid(pid, nullptr, 0);
+  v.sim_exit = wait_exit(e.sim, 60.0);
+  v.verdict = verdict_of(read_file(e.dir + "_sim.log"));
+  return v;
 }
 
 TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
   // Once the episode is under way the MPC dies without a word.
-  const Episode e = start_episode("vanish");
-  const std::string dir = e.dir;
-  const json v = kill_and_judge(e, e.mpc, "mpc");
-  EXPECT_FALSE(v["success"]);
-  EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("MPC participant vanished"));
+  const Vanished r = kill_once_under_way("vanish", &Episode::mpc);
+  ASSERT_TRUE(r.started.under_way) << r.started.why << r.log("sim.log.err");
+  ASSERT_TRUE(r.victim_was_running) << r.log("mpc.log.err");
+  EXPECT_EQ(r.sim_exit, 3) << r.log("sim.log.err");
+  ASSERT_TRUE(r.verdict) << r.log("sim.log");
+  EXPECT_FALSE((*r.verdict)["success"]);
+  EXPECT_THAT((*r.verdict)["reasons"][0].get<std::string>(), HasSubstr("MPC participant vanished"));
   // Whoever noticed first holds the arms: the tracker (waiting for a plan) or the language
   // participant (waiting for a solve; it then sends holding decisions).
-  const std::string held =
-      read_file(dir + "_tracker.log.err") + read_file(dir + "_language.log.err");
-  EXPECT_THAT(held, ::testing::AnyOf(HasSubstr("holding the arms"), HasSubstr("the arms hold")));
-  for (pid_t p : {e.language, e.tracker}) EXPECT_GE(wait_exit(p, 30.0), 0);
+  EXPECT_THAT(r.log("tracker.log.err") + r.log("language.log.err"),
+              ::testing::AnyOf(HasSubstr("holding the arms"), HasSubstr("the arms hold")));
+  for (pid_t p : {r.started.episode.language, r.started.episode.tracker})
+    EXPECT_GE(wait_exit(p, 30.0), 0);
 }
 
 TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
   // The tracker answers most ticks from the middleware's thread of the simulator; when it dies
   // mid-motion the simulator notices within the lease, holds the arms itself and names it.
-  const Episode e = start_episode("vanish-tracker");
-  const std::string dir = e.dir;
-  const json v = kill_and_judge(e, e.tracker, "tracker");
-  EXPECT_FALSE(v["success"]);
-  EXPECT_THAT(v["reasons"][0].get<std::string>(), HasSubstr("tracker participant vanished"));
-  EXPECT_THAT(read_file(dir + "_sim.log.err"), HasSubstr("the arms hold"));
-  for (pid_t p : {e.language, e.mpc}) EXPECT_GE(wait_exit(p, 30.0), 0);
+  const Vanished r = kill_once_under_way("vanish-tracker", &Episode::tracker);
+  ASSERT_TRUE(r.started.under_way) << r.started.why << r.log("sim.log.err");
+  ASSERT_TRUE(r.victim_was_running) << r.log("tracker.log.err");
+  EXPECT_EQ(r.sim_exit, 3) << r.log("sim.log.err");
+  ASSERT_TRUE(r.verdict) << r.log("sim.log");
+  EXPECT_FALSE((*r.verdict)["success"]);
+  EXPECT_THAT((*r.verdict)["reasons"][0].get<std::string>(),
+              HasSubstr("tracker participant vanished"));
+  EXPECT_THAT(r.log("sim.log.err"), HasSubstr("the arms hold"));
+  for (pid_t p : {r.started.episode.language, r.started.episode.mpc})
+    EXPECT_GE(wait_exit(p, 30.0), 0);
+}
+
+// True once a recorder in `partition` reads /clock and /episode/verdict (it subscribes to the run
+// topics in that order): writers of the test see its readers, within 60 s.
+bool recorder_joined(const std::string& partition) {
+  dds::BusOptions b;
+  b.partition = partition;
+  b.name = "test_recorder_probe";
+  dds::Bus bus(b);
+  dds::Writer<msg::Clock, msg::ClockPubSubType> first(bus, "/clock", dds::TopicKind::Sampled);
+  dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> last(bus, "/episode/verdict",
+                                                                     dds::TopicKind::Events);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  // Matching is told by the middleware's threads, which wake nobody: look every 20 ms until it
+  // holds (the wait is for the premise itself, not for a time).
+  while (first.matched() < 1 || last.matched() < 1) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
 }
 
 TEST(Participants, ARecorderThatJoinedFirstKeepsTheRunAndDoesNotChangeIt) {
@@ -329,14 +420,16 @@ TEST(Participants, ARecorderThatJoinedFirstKeepsTheRunAndDoesNotChangeIt) {
   std::remove(bag.c_str());
   const pid_t recorder =
       spawn_narrate({"bag", "record", bag, "--partition", partition}, bag + ".log");
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // it joins first
+  // The premise: the recorder joined first. Its readers of the first and the last run topic it
+  // subscribes to are matched by writers of the test's own, which leave before the run starts.
+  ASSERT_TRUE(recorder_joined(partition)) << read_file(bag + ".log.err");
   const CliRun m = testing::run_narrate("launch " + kLaunch +
                                         "stack.yaml --seed 6 --json --partition " + partition);
   kill(recorder, SIGINT);  // it writes what came and ends
   EXPECT_EQ(wait_exit(recorder, 30.0), 0) << read_file(bag + ".log.err");
   ASSERT_EQ(m.code, 0) << m.err;
   const CliRun s = testing::run_narrate("run --task stack --seed 6 --json --quiet");
-  expect_same_episode(last_line(m.out), last_line(s.out));
+  EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
   const CliRun info = testing::run_narrate("bag info " + bag + " --json");
   ASSERT_EQ(info.code, 0) << info.err;
   std::map<std::string, long> count;
@@ -346,7 +439,8 @@ TEST(Participants, ARecorderThatJoinedFirstKeepsTheRunAndDoesNotChangeIt) {
   EXPECT_EQ(count["/episode/verdict"], 1);
   EXPECT_EQ(count["/language/plan"], 1);
   // Every MPC tick's decision (reliable): one per 50 ticks of the episode.
-  const double t_end = last_line(m.out)["time_s"].get<double>();
+  ASSERT_TRUE(verdict_of(m.out));
+  const double t_end = (*verdict_of(m.out))["time_s"].get<double>();
   EXPECT_GE(count["/episode/decision"], static_cast<long>(t_end / 0.05));
   EXPECT_GT(count["/tracker/command"], 1000);
   std::remove(bag.c_str());
