@@ -119,6 +119,45 @@ TEST_F(Offline, BuildsAPyramidAndKeepsTheNamedCube) {
   formulate_all(p);
 }
 
+TEST_F(Offline, PlansThePapersRealWorldQueries) {
+  // Fig. "Real World Examples" (b): the green cube stays, the blue one joins it, red on top.
+  const Plan p = plan(
+      "build a pyramid with the green and blue cubes at the base and red cube at the top. keep "
+      "the green cube at its original position");
+  const auto t = texts(p);
+  EXPECT_EQ(count(t, "close_gripper()"), 2);
+  EXPECT_EQ(count(t, "move the blue cube 8 cm above the table"), 1) << "blue joins green";
+  EXPECT_EQ(count(t, "move the red cube 8 cm above the green cube and the blue cube"), 1);
+  for (const auto& s : t)
+    if (s.find("move the green cube") != std::string::npos) ADD_FAILURE() << s;
+  formulate_all(p);
+  // (a) names a yellow cube, which these scenes do not have: the cubes there are are named.
+  try {
+    plan("make a stack of cubes on top of the yellow cube");
+    FAIL();
+  } catch (const LlmError& e) {
+    EXPECT_EQ(e.kind(), LlmError::Kind::NotUnderstood);
+    EXPECT_THAT(e.what(), HasSubstr("there is no yellow cube in the scene; its cubes are blue, "
+                                    "red, green and orange"));
+  }
+}
+
+TEST_F(Offline, StacksAListOfCubesInTheOrderNamed) {
+  const auto t = texts(plan("put the red, green and orange cubes on top of the blue cube"));
+  EXPECT_EQ(count(t, "close_gripper()"), 3);
+  const auto at = [&](const std::string& s) {
+    return std::find(t.begin(), t.end(), s) - t.begin();
+  };
+  const auto red = at("move the red cube down until it rests on the blue cube avoiding the green "
+                      "cube and the orange cube");
+  const auto green = at("move the green cube down until it rests on the red cube avoiding the "
+                        "orange cube");
+  const auto orange = at("move the orange cube down until it rests on the green cube");
+  EXPECT_LT(red, green);
+  EXPECT_LT(green, orange);
+  EXPECT_LT(orange, static_cast<long>(t.size()));
+}
+
 TEST_F(Offline, WritesTheLetterLWithTheNamedCorner) {
   const Plan p = plan("write the letter L flat on the table with the orange cube at the corner");
   const auto t = texts(p);

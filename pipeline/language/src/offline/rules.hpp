@@ -38,6 +38,8 @@ struct SceneText {
   bool two_arms() const { return robots.size() > 1; }
   /// Names of the objects that end in "_cube", in scene order.
   std::vector<std::string> cubes() const;
+  /// Names of every object, in scene order.
+  std::vector<std::string> names() const;
 };
 
 /// Reads a scene description back; unknown lines are skipped.

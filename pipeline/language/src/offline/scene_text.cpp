@@ -21,6 +21,12 @@ std::vector<std::string> SceneText::cubes() const {
   return c;
 }
 
+std::vector<std::string> SceneText::names() const {
+  std::vector<std::string> n;
+  for (const auto& o : objects) n.push_back(o.name);
+  return n;
+}
+
 namespace {
 
 // "[0.420, 0.080, 0.020]" at or after `from`; false when absent.

@@ -5,9 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <regex>
 #include <set>
 
+#include "narrate/core/instruction.hpp"
 #include "offline/rules.hpp"
 
 namespace narrate::language::offline {
@@ -16,10 +16,8 @@ std::string resolve_object(const std::string& phrase, const SceneText& scene);
 
 namespace {
 
-bool has(const std::string& s, const std::string& w) { return s.find(w) != std::string::npos; }
-
-bool has_word(const std::string& s, const std::string& w) {
-  return (" " + s + " ").find(" " + w + " ") != std::string::npos;
+bool contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
 }
 
 std::string spoken(const std::string& name) {
@@ -48,57 +46,6 @@ std::vector<std::string> without(std::vector<std::string> v, const std::vector<s
                          }),
           v.end());
   return v;
-}
-
-// The cubes named in the text, in the order they are mentioned ("red" -> red_cube).
-std::vector<std::string> cubes_mentioned(const std::string& text, const SceneText& scene) {
-  std::vector<std::pair<std::size_t, std::string>> found;
-  for (const auto& c : scene.cubes()) {
-    const std::string colour = c.substr(0, c.size() - 5);
-    std::size_t at = 0;
-    const std::string padded = " " + text + " ";
-    while ((at = padded.find(" " + colour + " ", at)) != std::string::npos) {
-      found.emplace_back(at, c);
-      ++at;
-    }
-  }
-  std::sort(found.begin(), found.end());
-  std::vector<std::string> out;
-  for (const auto& [pos, c] : found)
-    if (std::find(out.begin(), out.end(), c) == out.end()) out.push_back(c);
-  return out;
-}
-
-// A colour word that names no cube of the scene ("yellow") is an error, not a silent default.
-void check_colours(const std::string& text, const SceneText& scene) {
-  static const std::vector<std::string> colours = {"blue",   "red",    "green", "orange",
-                                                   "yellow", "purple", "black", "white",
-                                                   "pink",   "brown",  "grey",  "gray"};
-  std::vector<std::string> present;
-  for (const auto& c : scene.cubes()) present.push_back(c.substr(0, c.size() - 5));
-  for (const auto& c : colours)
-    if (has_word(text, c) && std::find(present.begin(), present.end(), c) == present.end()) {
-      std::string list;
-      for (const auto& p : present) list += (list.empty() ? "" : ", ") + p;
-      throw NotUnderstood("there is no " + c + " cube in the scene (cubes: " + list + ")");
-    }
-}
-
-// "keep the blue cube at its original position" -> blue_cube.
-std::string kept_cube(const std::string& text, const SceneText& scene) {
-  static const std::regex keep(
-      R"(keep (?:the )?([a-z]+)(?: cube)? (?:at its original position|where it is|in place|still|fixed|in its place|at its place))");
-  std::smatch m;
-  if (std::regex_search(text, m, keep)) {
-    const std::string c = std::string(m[1]) + "_cube";
-    if (scene.find(c)) return c;
-  }
-  static const std::regex dont(R"((?:don't|do not|never) move (?:the )?([a-z]+)(?: cube)?)");
-  if (std::regex_search(text, m, dont)) {
-    const std::string c = std::string(m[1]) + "_cube";
-    if (scene.find(c)) return c;
-  }
-  return "";
 }
 
 struct Planner {
@@ -164,24 +111,15 @@ double clearance(const Vec3& spot, const std::vector<std::string>& standing,
   return best;
 }
 
-std::vector<std::string> stack_plan(const std::string& text, const SceneText& scene) {
+std::vector<std::string> stack_plan(const Instruction& ins, const SceneText& scene) {
   const auto cubes = scene.cubes();
   if (cubes.size() < 2) throw NotUnderstood("stacking needs at least two cubes in the scene");
-  auto named = cubes_mentioned(text, scene);
-  std::string base;
-  static const std::regex on(R"((?:on top of|onto|on) (?:the )?([a-z]+)(?: one| cube)?)");
-  std::smatch m;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), on); it != std::sregex_iterator();
-       ++it)
-    if (scene.find(std::string((*it)[1]) + "_cube")) base = std::string((*it)[1]) + "_cube";
+  std::string base = ins.base;
   if (base.empty())
     base = std::find(cubes.begin(), cubes.end(), "blue_cube") != cubes.end() ? "blue_cube"
                                                                              : cubes.front();
-  std::vector<std::string> order = without(named, {base});
-  if (order.empty() || has(text, "all")) {
-    for (const auto& c : cubes)
-      if (c != base && std::find(order.begin(), order.end(), c) == order.end()) order.push_back(c);
-  }
+  std::vector<std::string> order = without(ins.on_top, {base});
+  if (order.empty()) order = without(without(cubes, ins.keep), {base});
   Planner p{scene, {}};
   std::vector<std::string> stack = {base};
   for (const auto& c : order) {
@@ -193,16 +131,14 @@ std::vector<std::string> stack_plan(const std::string& text, const SceneText& sc
   return p.steps;
 }
 
-std::vector<std::string> put_plan(const std::string& text, const SceneText& scene) {
+std::vector<std::string> put_plan(const Instruction& ins, const SceneText& scene) {
   // "put the red cube on the blue cube (and the green cube on the red cube)".
-  static const std::regex pair(
-      R"(([a-z]+)(?: cube)? (?:on top of|onto|on) (?:the )?([a-z]+)(?: cube| one)?)");
   Planner p{scene, {}};
   std::vector<std::string> placed;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), pair); it != std::sregex_iterator();
-       ++it) {
-    const std::string c = std::string((*it)[1]) + "_cube", b = std::string((*it)[2]) + "_cube";
-    if (!scene.find(c) || !scene.find(b)) continue;
+  for (const Placement& pair : ins.placements) {
+    const std::string &c = pair.object, &b = pair.support;
+    if (!contains(scene.cubes(), c) || !contains(scene.cubes(), b))
+      throw NotUnderstood("the offline planner puts cubes on cubes, not " + c + " on " + b);
     p.pick(c);
     std::vector<std::string> avoid = without(scene.cubes(), {c, b});
     for (const auto& under : placed) avoid = without(avoid, {under});
@@ -210,34 +146,28 @@ std::vector<std::string> put_plan(const std::string& text, const SceneText& scen
     placed.push_back(c);
     placed.push_back(b);
   }
-  if (p.steps.empty()) throw NotUnderstood("");
+  if (p.steps.empty()) throw NotUnderstood("the instruction puts no cube anywhere");
   return p.steps;
 }
 
-std::vector<std::string> pyramid_plan(const std::string& text, const SceneText& scene) {
+std::vector<std::string> pyramid_plan(const Instruction& ins, const SceneText& scene) {
   const auto cubes = scene.cubes();
   if (cubes.size() < 3) throw NotUnderstood("a pyramid needs three cubes in the scene");
-  std::vector<std::string> base, top;
-  static const std::regex base_re(
-      R"(((?:[a-z]+ (?:cube )?and (?:the )?[a-z]+)(?: cubes?)?) (?:cubes? )?(?:at|as|for|on) the (?:base|bottom))");
-  std::smatch m;
-  if (std::regex_search(text, m, base_re)) base = cubes_mentioned(m[1], scene);
-  static const std::regex top_re(R"(([a-z]+)(?: cube)? (?:at|on) (?:the )?top)");
-  if (std::regex_search(text, m, top_re) && scene.find(std::string(m[1]) + "_cube"))
-    top = {std::string(m[1]) + "_cube"};
-  if (base.size() != 2) {
-    const auto named = without(cubes_mentioned(text, scene), top);
-    if (named.size() >= 2) base = {named[0], named[1]};
-  }
+  std::vector<std::string> base = ins.pyramid_base, top;
+  if (!ins.top.empty()) top = {ins.top};
   if (base.size() != 2) {
     base = {"red_cube", "blue_cube"};  // the paper's pyramid
-    if (!scene.find(base[0]) || !scene.find(base[1])) base = {cubes[0], cubes[1]};
+    if (!scene.find(base[0]) || !scene.find(base[1]) || ins.top == base[0] || ins.top == base[1])
+      base = without(cubes, top);
+    base.resize(2);
   }
-  if (top.empty()) top = {without(cubes, base).front()};
+  if (top.empty()) {
+    const auto free = without(without(cubes, base), ins.keep);
+    top = {free.empty() ? without(cubes, base).front() : free.front()};
+  }
   // The cube that stays (kept, or the second named) and the one that joins it.
   std::string anchor = base[1], mover = base[0];
-  const std::string keep = kept_cube(text, scene);
-  if (keep == base[0]) std::swap(anchor, mover);
+  if (contains(ins.keep, base[0])) std::swap(anchor, mover);
   const TextObject* a = scene.find(anchor);
   const double edge = a->size;
   // The free side of the anchor: left/right first, then front/behind.
@@ -262,15 +192,13 @@ std::vector<std::string> pyramid_plan(const std::string& text, const SceneText& 
   return p.steps;
 }
 
-std::vector<std::string> l_plan(const std::string& text, const SceneText& scene) {
+std::vector<std::string> l_plan(const Instruction& ins, const SceneText& scene) {
   const auto cubes = scene.cubes();
   if (cubes.size() < 4) throw NotUnderstood("the letter L needs four cubes in the scene");
-  std::string corner = kept_cube(text, scene);
-  static const std::regex corner_re(R"(([a-z]+)(?: cube)? (?:at|in|as) the corner)");
-  std::smatch m;
-  if (corner.empty() && std::regex_search(text, m, corner_re) &&
-      scene.find(std::string(m[1]) + "_cube"))
-    corner = std::string(m[1]) + "_cube";
+  // The corner stays where it is: the one named, else a cube to keep in place.
+  std::string corner = ins.corner;
+  for (const auto& k : ins.keep)
+    if (corner.empty() && contains(cubes, k)) corner = k;
   if (corner.empty())
     corner = std::find(cubes.begin(), cubes.end(), "blue_cube") != cubes.end() ? "blue_cube"
                                                                                : cubes.front();
@@ -311,12 +239,11 @@ std::vector<std::string> l_plan(const std::string& text, const SceneText& scene)
 
 // "clean the pan with the sponge": pick the sponge, set it on the pan's base and scrub back and
 // forth across the pan (the judge wants contact, travel and reversals).
-std::vector<std::string> clean_plan(const std::string& text, const SceneText& scene) {
-  const std::string surface = scene.find("pan") ? "pan" : resolve_object("pan", scene);
-  std::string tool = "sponge";
-  static const std::regex with(R"(with (?:the |a )?([a-z_]+))");
-  std::smatch m;
-  if (std::regex_search(text, m, with) && scene.find(m[1].str())) tool = m[1].str();
+std::vector<std::string> clean_plan(const Instruction& ins, const SceneText& scene) {
+  const std::string surface = !ins.object.empty() ? ins.object
+                              : scene.find("pan") ? "pan"
+                                                  : resolve_object("pan", scene);
+  const std::string tool = ins.tool.empty() ? "sponge" : ins.tool;
   if (!scene.find(tool)) throw NotUnderstood("there is no " + tool + " in the scene to clean with");
   const std::string s = spoken(surface), t = spoken(tool);
   std::vector<std::string> steps = {"open_gripper()",
@@ -346,7 +273,7 @@ std::string both(const std::string& left, const std::string& right) {
 
 // "cook the steak": both arms carry the pan by its handles onto the burner, keeping their
 // distance so the pan neither drops nor tilts; then the arm on the steak's side puts it in.
-std::vector<std::string> steak_plan(const std::string&, const SceneText& scene) {
+std::vector<std::string> steak_plan(const Instruction&, const SceneText& scene) {
   for (const char* n : {"pan", "pan_handle_left", "pan_handle_right", "steak"})
     if (!scene.find(n))
       throw NotUnderstood(std::string("cooking the steak needs a ") + n + " in the scene");
@@ -386,12 +313,12 @@ std::vector<std::string> steak_plan(const std::string&, const SceneText& scene) 
 // hovering low it dragged and dipped into the sink): the sponge's uncovered flight is the lift
 // over the rim. Both then travel together with the grippers' offset fixed, and over the sink the
 // pan backs away while the sponge goes down into the basin.
-std::vector<std::string> wet_plan(const std::string& text, const SceneText& scene) {
+std::vector<std::string> wet_plan(const Instruction& ins, const SceneText& scene) {
   for (const char* n : {"sponge", "pan", "pan_handle", "sink"})
     if (!scene.find(n))
       throw NotUnderstood(std::string("moving the wet sponge needs a ") + n + " in the scene");
   if (!scene.two_arms()) throw NotUnderstood("moving the wet sponge needs two robots");
-  const bool sponge_right = has(text, "right robot") || has(text, "right arm");
+  const bool sponge_right = ins.arm == "right";
   auto two = [&](const std::string& sponge_arm, const std::string& pan_arm) {
     return sponge_right ? both(pan_arm, sponge_arm) : both(sponge_arm, pan_arm);
   };
@@ -415,44 +342,35 @@ std::vector<std::string> wet_plan(const std::string& text, const SceneText& scen
 }  // namespace
 
 std::string understood_instructions() {
-  return "The offline planner is a rule-based planner, not an LLM. It understands the paper's task "
-         "families: \"stack all cubes on top of the blue one\" (any base cube, or a list of "
-         "cubes), "
-         "\"put the red cube on the blue cube\", \"build a pyramid with red and blue cube at the "
-         "base\" "
-         "(any two base cubes, \"... and the green cube on top\", \"keep the blue cube at its "
-         "original "
-         "position\"), \"write the letter L flat on the table\" (\"with the red cube at the "
-         "corner\"), "
-         "\"clean the pan with the sponge\", \"move the sponge to the sink with the left robot ... "
-         "using "
-         "the pan\" (left or right robot), and \"cook the steak\". For anything else use an LLM: "
-         "--llm openai --model MODEL --base-url URL (any OpenAI-compatible server).";
+  return "The offline planner is a rule-based planner, not an LLM. " + instruction_forms() +
+         " For anything else use an LLM: --llm openai --model MODEL --base-url URL (any "
+         "OpenAI-compatible server).";
 }
 
 std::vector<std::string> plan_task(const std::string& instruction, const SceneText& scene) {
-  const std::string text = normalize(instruction);
-  if (text.empty()) throw NotUnderstood("the instruction is empty. " + understood_instructions());
+  Instruction ins;
   try {
-    if (!scene.cubes().empty()) check_colours(text, scene);
-    if (has(text, "pyramid")) return pyramid_plan(text, scene);
-    if (has_word(text, "l") || has(text, "letter l") || has(text, "l shape") ||
-        has(text, "l-shape"))
-      return l_plan(text, scene);
-    if (has(text, "stack") || has(text, "tower") || has(text, "pile"))
-      return stack_plan(text, scene);
-    if ((has(text, "put ") || has(text, "place ")) && !scene.cubes().empty())
-      return put_plan(text, scene);
-    if ((has(text, "clean") || has(text, "scrub") || has(text, "wipe")) && scene.find("pan"))
-      return clean_plan(text, scene);
-    if (has(text, "steak") && (has(text, "cook") || has(text, "fry")))
-      return steak_plan(text, scene);
-    if (has(text, "sponge") && has(text, "sink")) return wet_plan(text, scene);
-  } catch (const NotUnderstood& e) {
-    if (std::string(e.what()).empty())
-      throw NotUnderstood("\"" + instruction + "\" is not understood. " +
-                          understood_instructions());
-    throw;
+    ins = read_instruction(instruction, scene.names());
+  } catch (const InstructionError& e) {
+    throw NotUnderstood(std::string(e.what()) +
+                        " (The offline planner is a rule-based planner, not an LLM: for other "
+                        "instructions use --llm openai --model MODEL --base-url URL.)");
+  }
+  switch (ins.family) {
+    case TaskFamily::Stack:
+      return stack_plan(ins, scene);
+    case TaskFamily::Put:
+      return put_plan(ins, scene);
+    case TaskFamily::Pyramid:
+      return pyramid_plan(ins, scene);
+    case TaskFamily::L:
+      return l_plan(ins, scene);
+    case TaskFamily::Clean:
+      return clean_plan(ins, scene);
+    case TaskFamily::MoveWet:
+      return wet_plan(ins, scene);
+    case TaskFamily::CookSteak:
+      return steak_plan(ins, scene);
   }
   throw NotUnderstood("\"" + instruction + "\" is not understood. " + understood_instructions());
 }
