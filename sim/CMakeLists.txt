@@ -10,6 +10,7 @@ add_library(narrate_sim STATIC
   src/mesh_io.cpp
   src/robot_description.cpp
   src/world.cpp
+  src/bounds.cpp
   src/scenes.cpp
   src/checkers.cpp
   src/render.cpp

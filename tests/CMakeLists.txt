@@ -24,6 +24,10 @@ target_link_libraries(test_kkt PRIVATE narrate_kkt Eigen3::Eigen)
 
 narrate_test(test_idl idl/test_cdr_roundtrip.cpp)
 target_link_libraries(test_idl PRIVATE narrate_msgs)
+# The scene conversion of the participants (components/nodes/src/convert.cpp) over the wire.
+narrate_test(test_scene_convert idl/test_scene_convert.cpp)
+target_link_libraries(test_scene_convert PRIVATE narrate_nodes narrate_msgs)
+target_include_directories(test_scene_convert PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
 
 narrate_test(test_mpc mpc/test_trajectory_generator.cpp)
 target_link_libraries(test_mpc PRIVATE narrate_mpc)
@@ -41,7 +45,8 @@ target_link_libraries(test_perception PRIVATE narrate_perception)
 # test runs OpenCV's ArUco detector on the images.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs aruco)
 narrate_test(test_sim sim/test_robot.cpp sim/test_grasp.cpp sim/test_scenes.cpp
-             sim/test_checkers.cpp sim/test_render.cpp sim/test_video.cpp)
+             sim/test_checkers.cpp sim/test_render.cpp sim/test_video.cpp
+             sim/test_scene_geometry.cpp)
 target_link_libraries(test_sim PRIVATE narrate_sim ${OpenCV_LIBS})
 narrate_test(test_sim_cli sim/test_sim_cli.cpp)
 target_link_libraries(test_sim_cli PRIVATE nlohmann_json::nlohmann_json)
@@ -64,7 +69,7 @@ target_compile_definitions(narrate_bench_tracker PRIVATE NARRATE_SOURCE_DIR="${P
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 narrate_test(test_language language/test_backends.cpp language/test_plan.cpp
              language/test_designers.cpp language/test_prompts.cpp language/test_offline.cpp
-             language/test_instruction.cpp)
+             language/test_instruction.cpp language/test_scene_description.cpp)
 target_link_libraries(test_language PRIVATE narrate_language narrate_prompts PkgConfig::CPP_HTTPLIB
                                             nlohmann_json::nlohmann_json)
 # The offline planner's rules are tested directly too (they are private to the library).

@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "narrate/core/error.hpp"
+#include "narrate/sim/bounds.hpp"
 
 namespace narrate::sim {
 namespace {
@@ -146,6 +147,10 @@ ObjectSpec pan(const Pose& pose, bool two_handles, SceneGeometry& g) {
     handle("handle", kPi);
   }
   p.pose = pose;
+  p.geometry.rim_height = base + wall_h;
+  p.geometry.floor_height = base;
+  p.geometry.inner_radius = r - wall_t;
+  p.geometry.outer_radius = r;
   g.pan_inner_radius = r - wall_t;
   g.pan_outer_radius = r;
   g.pan_wall_height = base + wall_h;
@@ -199,7 +204,8 @@ ObjectSpec stove(const Pose& pose, SceneGeometry& g) {
       part("plate", Shape::box(Vec3(0.26, 0.26, h)), at(0, 0, h / 2), Rgba{0.12, 0.12, 0.13, 1.0}));
   s.parts.push_back(part("burner", Shape::cylinder(burner_r, burner_h), at(0, 0, h + burner_h / 2),
                          Rgba{0.55, 0.08, 0.05, 1.0}));
-  s.frames.push_back({"burner", at(0, 0, h + burner_h), 2 * burner_r});
+  s.frames.push_back({"burner", at(0, 0, h + burner_h), 2 * burner_r, {}});
+  s.frames.back().geometry.outer_radius = burner_r;
   s.pose = pose;
   g.burner_radius = burner_r;
   return s;
@@ -224,9 +230,10 @@ ObjectSpec sink(const Pose& pose, const Vec3& outer_half, double depth, SceneGeo
   }
   s.parts.push_back(part("drain", Shape::cylinder(0.02, 0.001), at(0, 0, -depth + 0.0005),
                          Rgba{0.3, 0.3, 0.32, 1.0}, -1, false));
-  s.frames.push_back({"basin", at(0, 0, -depth), 2 * outer_half.x()});
+  s.frames.push_back({"basin", at(0, 0, -depth), 2 * outer_half.x(), {}});
   s.pose = pose;
   g.sink_inner_half = Vec3(outer_half.x() - t, outer_half.y() - t, depth / 2);
+  s.geometry.basin = {Vec3(0, 0, -depth / 2), g.sink_inner_half};
   g.sink_depth = depth;
   return s;
 }
@@ -436,6 +443,7 @@ SceneSpec make_scene(Task task, std::uint64_t seed) {
   }
   s.objects = fixtures;
   s.objects.insert(s.objects.end(), movable.begin(), movable.end());
+  for (auto& o : s.objects) o.geometry.box = parts_box(o.parts);  // told to the planner
   s.cameras = cameras_for(Vec3(0.05, 0.0, 0.0), is_dual_arm(task));
   return s;
 }

@@ -20,6 +20,7 @@
 #include <set>
 
 #include "narrate/core/error.hpp"
+#include "narrate/sim/bounds.hpp"
 
 namespace narrate::sim {
 namespace {
@@ -1055,6 +1056,7 @@ SceneState World::scene_state() const {
       qd[static_cast<Eigen::Index>(k)] = r.mb->getJointVel(r.arm_links[k]);
     a.velocity = (J * qd).head<3>();
     a.gripper_width = gripper(r.name).width;
+    a.hand = hand_box(r.spec);
     s.arms.push_back(std::move(a));
   }
   for (const auto& o : impl_->objects) {
@@ -1066,6 +1068,7 @@ SceneState World::scene_state() const {
     st.psi = p.yaw();
     st.orientation =
         Eigen::Vector4d(p.orientation.x(), p.orientation.y(), p.orientation.z(), p.orientation.w());
+    st.geometry = o.spec.geometry;
     s.objects.push_back(st);
     for (const auto& f : o.spec.frames) {
       const Pose fp = p * f.pose;
@@ -1076,6 +1079,8 @@ SceneState World::scene_state() const {
       fs.psi = fp.yaw();
       fs.orientation = Eigen::Vector4d(fp.orientation.x(), fp.orientation.y(), fp.orientation.z(),
                                        fp.orientation.w());
+      fs.parent = o.spec.name;
+      fs.geometry = f.geometry;
       s.objects.push_back(fs);
     }
   }

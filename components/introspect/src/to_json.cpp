@@ -23,13 +23,26 @@ json row(const Row& r, std::size_t n) {
   return json(std::vector<double>(r.begin(), r.begin() + static_cast<long>(std::min(n, r.size()))));
 }
 
+json box(const msg::BoxShape& b) {
+  return {{"centre", vec3(b.centre())}, {"half_extents", vec3(b.half_extents())}};
+}
+
 json object(const msg::ObjectState& o) {
+  const msg::ObjectGeometry& g = o.geometry();
   return {{"name", o.name()},
           {"position", vec3(o.position())},
           {"orientation", quat(o.orientation())},
           {"size", o.size()},
           {"yaw", o.yaw()},
-          {"linear_velocity", vec3(o.linear_velocity())}};
+          {"linear_velocity", vec3(o.linear_velocity())},
+          {"parent", o.parent()},
+          {"geometry",
+           {{"box", box(g.box())},
+            {"rim_height", g.rim_height()},
+            {"floor_height", g.floor_height()},
+            {"inner_radius", g.inner_radius()},
+            {"outer_radius", g.outer_radius()},
+            {"basin", box(g.basin())}}}};
 }
 
 json objects(const std::vector<msg::ObjectState>& v) {

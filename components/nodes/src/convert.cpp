@@ -88,6 +88,43 @@ std::vector<episode::ArmInput> from_msg(const msg::RobotStates& s,
   return in;
 }
 
+namespace {
+
+msg::BoxShape box_to_msg(const Box& b) {
+  msg::BoxShape m;
+  m.centre(to_msg(b.centre));
+  m.half_extents(to_msg(b.half_extents));
+  return m;
+}
+
+Box box_from_msg(const msg::BoxShape& m) {
+  return {from_msg(m.centre()), from_msg(m.half_extents())};
+}
+
+msg::ObjectGeometry geometry_to_msg(const ObjectGeometry& g) {
+  msg::ObjectGeometry m;
+  m.box(box_to_msg(g.box));
+  m.rim_height(g.rim_height);
+  m.floor_height(g.floor_height);
+  m.inner_radius(g.inner_radius);
+  m.outer_radius(g.outer_radius);
+  m.basin(box_to_msg(g.basin));
+  return m;
+}
+
+ObjectGeometry geometry_from_msg(const msg::ObjectGeometry& m) {
+  ObjectGeometry g;
+  g.box = box_from_msg(m.box());
+  g.rim_height = m.rim_height();
+  g.floor_height = m.floor_height();
+  g.inner_radius = m.inner_radius();
+  g.outer_radius = m.outer_radius();
+  g.basin = box_from_msg(m.basin());
+  return g;
+}
+
+}  // namespace
+
 msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects) {
   msg::SceneSample s;
   s.tick(tick);
@@ -102,6 +139,8 @@ msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>&
     m.orientation().w(o.orientation[3]);
     m.size(o.size);
     m.yaw(o.psi);
+    m.parent(o.parent);
+    m.geometry(geometry_to_msg(o.geometry));
     s.objects().push_back(m);
   }
   return s;
@@ -117,6 +156,8 @@ ObjectState object_from_msg(const msg::ObjectState& m) {
                    m.orientation().w()};
   o.size = m.size();
   o.psi = m.yaw();
+  o.parent = m.parent();
+  o.geometry = geometry_from_msg(m.geometry());
   return o;
 }
 

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "narrate/core/error.hpp"
+#include "narrate/sim/bounds.hpp"
 
 namespace narrate::runner {
 
@@ -26,10 +27,11 @@ std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene) {
     chain.tip_link = r.spec.tcp_link;
     chain.world_to_base = r.base.isometry();  // where the world puts the robot's base
     episode::ArmSetup a{
-        single ? "" : r.name, tracker::RobotModel::from_urdf_file(d.source, chain), {}, {}};
+        single ? "" : r.name, tracker::RobotModel::from_urdf_file(d.source, chain), {}, {}, {}};
     a.tracker.rest_posture = Eigen::Map<const Eigen::VectorXd>(
         r.spec.home.data(), static_cast<Eigen::Index>(r.spec.home.size()));
     a.gripper.grasp_force = std::min(a.gripper.grasp_force, r.spec.max_grasp_force);
+    a.hand = sim::hand_box(r.spec);  // the planner is told the hand's size
     arms.push_back(std::move(a));
   }
   return arms;
@@ -185,8 +187,10 @@ bool EpisodePlan::start(const std::string& query, const SceneState& scene,
                         episode::Executive& executive) {
   std::vector<episode::Step> steps = options_.plan;
   if (steps.empty() && options_.llm) {
-    language_ =
-        std::make_shared<episode::LanguageDesigner>(*options_.llm, arms_, options_.design_attempts);
+    // The language blocks are told the MPC's bounds, so no rule copies them.
+    language_ = std::make_shared<episode::LanguageDesigner>(
+        *options_.llm, arms_, options_.design_attempts,
+        MotionLimits{options_.mpc.max_speed, options_.mpc.max_yaw_rate});
     designer_ = language_;
     try {
       steps = language_->plan(query, scene, std::vector<std::string>(scene.arms.size(), "open"));

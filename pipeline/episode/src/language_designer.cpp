@@ -33,34 +33,37 @@ dialect::OdAnswer guarded(F&& f) {
 }  // namespace
 
 LanguageDesigner::LanguageDesigner(language::LlmBackend& backend, std::vector<std::string> arms,
-                                   int max_attempts)
+                                   int max_attempts, MotionLimits limits)
     : backend_(backend),
       arms_(std::move(arms)),
+      limits_(limits),
       tp_(backend, prompt("task_planner", arms_), max_attempts),
       od_(backend, prompt("optimization_designer", arms_), max_attempts) {}
 
 std::vector<Step> LanguageDesigner::plan(const std::string& instruction, const SceneState& scene,
                                          const std::vector<std::string>& grippers) {
-  return steps_of(tp_.plan(instruction, {&scene, grippers}, arms_));
+  return steps_of(tp_.plan(instruction, {&scene, grippers, limits_}, arms_));
 }
 
 std::vector<Step> LanguageDesigner::replan(const std::string& feedback, const SceneState& scene,
                                            const std::vector<std::string>& grippers,
                                            int steps_done) {
-  return steps_of(
-      tp_.replan(feedback, {&scene, grippers}, arms_, static_cast<std::size_t>(steps_done)));
+  return steps_of(tp_.replan(feedback, {&scene, grippers, limits_}, arms_,
+                             static_cast<std::size_t>(steps_done)));
 }
 
 dialect::OdAnswer LanguageDesigner::design(const StepContext& ctx) {
-  return guarded([&] { return od_.design(ctx.step.task.text, {&ctx.scene, ctx.grippers}); });
+  return guarded([&] {
+    return od_.design(ctx.step.task.text, {&ctx.scene, ctx.grippers, limits_});
+  });
 }
 
 dialect::OdAnswer LanguageDesigner::revise(const StepContext& ctx, const std::string& problem) {
-  return guarded([&] { return od_.revise(problem, {&ctx.scene, ctx.grippers}); });
+  return guarded([&] { return od_.revise(problem, {&ctx.scene, ctx.grippers, limits_}); });
 }
 
 dialect::OdAnswer LanguageDesigner::feedback(const StepContext& ctx, const std::string& text) {
-  return guarded([&] { return od_.redesign(text, {&ctx.scene, ctx.grippers}); });
+  return guarded([&] { return od_.redesign(text, {&ctx.scene, ctx.grippers, limits_}); });
 }
 
 std::string LanguageDesigner::describe() const { return backend_.describe(); }

@@ -50,6 +50,7 @@ DecisionStage::DecisionStage(const std::vector<ArmSetup>& arms, Progression prog
     observers_.emplace_back(a.model);
     ArmState s;
     s.name = a.name;
+    s.hand = a.hand;
     scene_.arms.push_back(s);
   }
 }

@@ -9,12 +9,6 @@
 namespace narrate::language {
 namespace {
 
-std::string vec(const Vec3& v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "[%.3f, %.3f, %.3f]", v.x(), v.y(), v.z());
-  return buf;
-}
-
 // The paper's retry: ask, check the answer with `parse`; a rejected answer goes back to the
 // model with the error, up to `max_attempts` answers. `errors` collects every rejection.
 template <class Parse>
@@ -45,25 +39,6 @@ auto ask_until_valid(LlmBackend& backend, std::vector<ChatMessage>& messages, co
 }
 
 }  // namespace
-
-std::string describe_scene(const SceneFacts& f) {
-  if (!f.scene) return {};
-  std::string s = "Objects (centre position [x, y, z] in m, size in m, yaw psi in rad):\n";
-  for (const auto& o : f.scene->objects) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, ", size %.3f, psi %.2f", o.size, o.psi);
-    s += "- " + o.name + ": " + vec(o.position) + buf + "\n";
-  }
-  s += f.scene->arms.size() > 1 ? "Robots:\n" : "Robot:\n";
-  for (std::size_t i = 0; i < f.scene->arms.size(); ++i) {
-    const ArmState& a = f.scene->arms[i];
-    char buf[48];
-    std::snprintf(buf, sizeof buf, ", yaw %.2f", a.psi);
-    s += "- " + (a.name.empty() ? std::string("gripper") : a.name + " gripper") + " at " +
-         vec(a.position) + buf + ", " + (i < f.grippers.size() ? f.grippers[i] : std::string("open")) + "\n";
-  }
-  return s;
-}
 
 TaskPlanner::TaskPlanner(LlmBackend& backend, std::string system_prompt, int max_attempts)
     : backend_(backend), max_attempts_(std::max(1, max_attempts)) {

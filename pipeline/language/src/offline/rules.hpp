@@ -14,12 +14,14 @@
 
 namespace narrate::language::offline {
 
-/// An object line of the scene description.
+/// An object line of the scene description (e.g. `scene.find("pan")->geometry.rim_height`).
 struct TextObject {
   std::string name;
   Vec3 position = Vec3::Zero();
   double size = 0.0;
   double psi = 0.0;
+  std::string parent;       ///< the object this is a frame of, else ""
+  ObjectGeometry geometry;  ///< what the line tells of its shape (zero: not told)
 };
 
 /// A gripper line of the scene description.
@@ -28,12 +30,14 @@ struct TextRobot {
   Vec3 position = Vec3::Zero();
   double yaw = 0.0;
   std::string gripper;  ///< "open", "holding red_cube", ...
+  Box hand;             ///< the hand's box in the gripper frame (zero: not told)
 };
 
 /// The scene as describe_scene() wrote it.
 struct SceneText {
   std::vector<TextObject> objects;
   std::vector<TextRobot> robots;
+  MotionLimits limits;  ///< the controller's bounds the description tells (0: not told)
   const TextObject* find(std::string_view name) const;
   bool two_arms() const { return robots.size() > 1; }
   /// Names of the objects that end in "_cube", in scene order.
@@ -42,7 +46,8 @@ struct SceneText {
   std::vector<std::string> names() const;
 };
 
-/// Reads a scene description back; unknown lines are skipped.
+/// Reads a scene description back (describe_scene's text); unknown lines and segments are
+/// skipped.
 SceneText parse_scene_text(std::string_view text);
 
 /// An instruction or sub-task outside what the rules cover; the message says what they cover.

@@ -36,7 +36,8 @@ struct SurfaceMaterial {
 struct ObjectFrame {
   std::string name;
   Pose pose;
-  double size = 0.02;  ///< reported to the planner as `<object>_<frame>.size`
+  double size = 0.02;       ///< reported to the planner as `<object>_<frame>.size`
+  ObjectGeometry geometry;  ///< what the planner is told of its shape (a burner's radius)
 };
 
 /// A rigid object: movable when `mass` > 0 (mass spread over the parts by volume), otherwise a
@@ -49,6 +50,7 @@ struct ObjectSpec {
   Pose pose;          ///< initial pose of the object frame, world
   double size = 0.0;  ///< characteristic size reported to the planner (cube edge, pan diameter)
   std::vector<ObjectFrame> frames;
+  ObjectGeometry geometry;  ///< what the planner is told of its shape (box, a pan's rim, a basin)
   bool fixed() const { return mass <= 0.0; }
 };
 

@@ -17,9 +17,9 @@ namespace narrate::episode {
 class LanguageDesigner : public Designer {
  public:
   /// `arms`: {""} or {"left", "right"}; `max_attempts`: answers per request the parsers may
-  /// reject before the request fails.
+  /// reject before the request fails; `limits`: the controller's bounds, told with the scene.
   LanguageDesigner(language::LlmBackend& backend, std::vector<std::string> arms,
-                   int max_attempts = 2);
+                   int max_attempts = 2, MotionLimits limits = {});
 
   /// The Task Planner's plan for an instruction. Throws InputError (no usable plan after the
   /// retries) or language::LlmError (the backend failed, or the offline rules do not cover it).
@@ -40,6 +40,7 @@ class LanguageDesigner : public Designer {
  private:
   language::LlmBackend& backend_;
   std::vector<std::string> arms_;
+  MotionLimits limits_;
   language::TaskPlanner tp_;
   language::OptimizationDesigner od_;
 };

@@ -25,6 +25,7 @@ struct ArmSetup {
   tracker::RobotModel model;
   tracker::TrackerConfig tracker;
   tracker::GripperConfig gripper;
+  Box hand;  ///< the hand's box in the tool frame, as the planner is told it
 };
 
 /// Measured state of one arm at a tick.

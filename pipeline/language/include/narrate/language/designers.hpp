@@ -11,17 +11,9 @@
 #include "narrate/dialect/formulation.hpp"
 #include "narrate/language/llm.hpp"
 #include "narrate/language/plan.hpp"
+#include "narrate/language/scene_description.hpp"
 
 namespace narrate::language {
-
-/// What the language blocks are told about the scene (appended to each user message).
-struct SceneFacts {
-  const SceneState* scene = nullptr;
-  std::vector<std::string> grippers;  ///< per arm, e.g. "open", "closed, empty", "holding red_cube"
-};
-
-/// The scene as the prompts describe it: objects with positions and sizes, the grippers.
-std::string describe_scene(const SceneFacts& facts);
 
 /// Instruction -> plan. Retries a malformed plan with the error, up to max_attempts.
 class TaskPlanner {
