@@ -15,6 +15,7 @@ add_library(narrate_sim STATIC
   src/objects.cpp
   src/arm_control.cpp
   src/world_views.cpp
+  src/bounds.cpp
   src/scenes.cpp
   src/thresholds.cpp
   src/task_query.cpp

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 
+#include "narrate/sim/bounds.hpp"
 #include "world_impl.hpp"
 
 namespace narrate::sim {
@@ -91,9 +92,12 @@ Snapshot World::snapshot() const {
 
 namespace {
 
-ObjectState object_state(const std::string& name, const Pose& p, double size) {
+ObjectState object_state(const std::string& name, const Pose& p, double size,
+                         const ObjectGeometry& geometry, const std::string& parent = {}) {
   ObjectState st;
   st.name = name;
+  st.parent = parent;
+  st.geometry = geometry;
   st.position = p.position;
   st.size = size;
   st.psi = p.yaw();
@@ -122,13 +126,16 @@ SceneState World::scene_state() const {
       qd[static_cast<Eigen::Index>(k)] = r.mb->getJointVel(r.arm_links[k]);
     a.velocity = (J * qd).head<3>();
     a.gripper_width = gripper(r.name).width;
+    a.hand = hand_box(r.spec);
     s.arms.push_back(std::move(a));
   }
   for (const auto& o : impl_->objects) {
     const Pose p = Pose::from(impl_->object_world(o));
-    s.objects.push_back(object_state(o.spec.name, p, o.spec.size > 0.0 ? o.spec.size : 0.01));
+    s.objects.push_back(object_state(o.spec.name, p, o.spec.size > 0.0 ? o.spec.size : 0.01,
+                                     o.spec.geometry));
     for (const auto& f : o.spec.frames)
-      s.objects.push_back(object_state(o.spec.name + "_" + f.name, p * f.pose, f.size));
+      s.objects.push_back(object_state(o.spec.name + "_" + f.name, p * f.pose, f.size, f.geometry,
+                                       o.spec.name));
   }
   return s;
 }

@@ -33,38 +33,40 @@ dialect::OdAnswer guarded(F&& f) {
 }  // namespace
 
 LanguageDesigner::LanguageDesigner(language::LlmBackend& backend, std::vector<std::string> arms,
-                                   int max_attempts, CompiledBy by)
+                                   int max_attempts, CompiledBy by, MotionLimits limits)
     : backend_(backend),
       arms_(std::move(arms)),
       by_(by),
+      limits_(limits),
       tp_(backend, prompt("task_planner", arms_), max_attempts),
       od_(backend, prompt("optimization_designer", arms_), max_attempts,
           language::AnswerCheck::Syntax) {}
 
 std::vector<Step> LanguageDesigner::plan(const std::string& instruction, const SceneState& scene,
                                          const std::vector<std::string>& grippers) {
-  return steps_of(tp_.plan(instruction, {&scene, grippers}, arms_));
+  return steps_of(tp_.plan(instruction, {&scene, grippers, limits_}, arms_));
 }
 
 std::vector<Step> LanguageDesigner::replan(const std::string& feedback, const SceneState& scene,
                                            const std::vector<std::string>& grippers,
                                            int steps_done) {
-  return steps_of(
-      tp_.replan(feedback, {&scene, grippers}, arms_, static_cast<std::size_t>(steps_done)));
+  return steps_of(tp_.replan(feedback, {&scene, grippers, limits_}, arms_,
+                             static_cast<std::size_t>(steps_done)));
 }
 
 Formulated LanguageDesigner::design(const StepContext& ctx) {
-  auto answer = guarded([&] { return od_.design(ctx.step.task.text, {&ctx.scene, ctx.grippers}); });
+  auto answer = guarded(
+      [&] { return od_.design(ctx.step.task.text, {&ctx.scene, ctx.grippers, limits_}); });
   return compiled_by(by_, std::move(answer), ctx.scene);
 }
 
 Formulated LanguageDesigner::revise(const StepContext& ctx, const std::string& problem) {
-  auto answer = guarded([&] { return od_.revise(problem, {&ctx.scene, ctx.grippers}); });
+  auto answer = guarded([&] { return od_.revise(problem, {&ctx.scene, ctx.grippers, limits_}); });
   return compiled_by(by_, std::move(answer), ctx.scene);
 }
 
 Formulated LanguageDesigner::feedback(const StepContext& ctx, const std::string& text) {
-  auto answer = guarded([&] { return od_.redesign(text, {&ctx.scene, ctx.grippers}); });
+  auto answer = guarded([&] { return od_.redesign(text, {&ctx.scene, ctx.grippers, limits_}); });
   return compiled_by(by_, std::move(answer), ctx.scene);
 }
 

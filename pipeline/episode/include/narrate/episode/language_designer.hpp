@@ -19,9 +19,10 @@ class LanguageDesigner : public Designer {
   /// `arms`: {""} or {"left", "right"}; `max_attempts`: answers per request the parsers may
   /// reject before the request fails; `by`: who compiles the answers (the Optimization Designer
   /// checks their syntax only, so a compile error takes the executive's retry in every
-  /// composition).
+  /// composition); `limits`: the controller's bounds, told with the scene.
   LanguageDesigner(language::LlmBackend& backend, std::vector<std::string> arms,
-                   int max_attempts = 2, CompiledBy by = CompiledBy::Designer);
+                   int max_attempts = 2, CompiledBy by = CompiledBy::Designer,
+                   MotionLimits limits = {});
 
   /// The Task Planner's plan for an instruction. Throws InputError (no usable plan after the
   /// retries) or language::LlmError (the backend failed, or the offline rules do not cover it).
@@ -43,6 +44,7 @@ class LanguageDesigner : public Designer {
   language::LlmBackend& backend_;
   std::vector<std::string> arms_;
   CompiledBy by_;
+  MotionLimits limits_;
   language::TaskPlanner tp_;
   language::OptimizationDesigner od_;
 };
