@@ -53,11 +53,14 @@ add_dependencies(test_sim_cli narrate)
 add_executable(narrate_bench_sim bench/bench_sim.cpp)
 target_link_libraries(narrate_bench_sim PRIVATE narrate_sim narrate_warnings)
 
-narrate_test(test_tracker tracker/test_tracker.cpp)
-target_link_libraries(test_tracker PRIVATE narrate_tracker)
+# The tracker: model, controller, and the 1 kHz path's allocations (test_realtime.cpp replaces
+# malloc and operator new in this binary with counting versions).
+narrate_test(test_tracker tracker/test_tracker.cpp tracker/test_realtime.cpp)
+target_link_libraries(test_tracker PRIVATE narrate_tracker narrate_episode)
 target_compile_definitions(test_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(narrate_bench_tracker bench/bench_tracker.cpp)
+target_include_directories(narrate_bench_tracker PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(narrate_bench_tracker PRIVATE narrate_tracker narrate_warnings)
 target_compile_definitions(narrate_bench_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -13,6 +13,7 @@
 #include "narrate/tracker/gripper.hpp"
 #include "narrate/tracker/trajectory_tracker.hpp"
 #include "tracker/line_plan.hpp"
+#include "tracker/reference_controller.hpp"
 
 namespace narrate::tracker {
 namespace {
@@ -242,8 +243,9 @@ TEST(TrajectoryTracker, TorqueRateAndSingularities) {
   const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
   TrajectoryTracker tt(m);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(7);  // stretched straight up: singular
-  q[3] = -0.07;
+  q[3] = -0.003;
   const Eigen::VectorXd qd = Eigen::VectorXd::Zero(7);
+  ASSERT_LT(testing::smallest_lambda_inverse_eigenvalue(m, q), tt.config().singular_value_floor);
   Eigen::VectorXd prev = tt.update(0.0, q, qd).torque;
   // A far target demands large forces: the output stays finite, bounded and rate-limited.
   ASSERT_EQ(tt.set_plan(line_plan(0.0, {0.6, 0.3, 0.1}, 1.0, {0.6, 0.3, 0.1}, 1.0, 0.2)), "");
@@ -279,6 +281,73 @@ TEST(TrajectoryTracker, AJumpOfTheReferenceIsApproachedWithoutDiverging) {
   EXPECT_LT(farthest, 0.40);  // never moved away first
   EXPECT_LT((out.position - target).norm(), 0.005);
   EXPECT_NEAR(out.yaw, 0.3, 0.02);
+}
+
+// The torques of one update from a fresh tracker (no rate limit) against the textbook formula
+// (M^-1 by inverse(), Lambda by eigen-decomposition, the null-space projector as a matrix).
+// Returns the relative error; `clamped` counts the joints at their effort limit (compared there
+// after the same clamp).
+double torque_error_against_reference(const RobotModel& m, const Eigen::VectorXd& q,
+                                      const Eigen::VectorXd& qd, const Vec3& offset, int& clamped) {
+  TrackerConfig config;
+  config.torque_rate_limit = 1e12;  // compare the control law, not the rate limit
+  TrajectoryTracker tt(m, config);
+  const Vec3 x = m.forward(q).translation();
+  const ReferencePlan plan = line_plan(0.0, x + offset, 0.1, x + 3 * offset, -0.2, 0.1);
+  if (!tt.set_plan(plan).empty()) return INFINITY;
+  const double t = 0.012;
+  const Eigen::VectorXd tau = tt.update(t, q, qd).torque;
+  Eigen::VectorXd expected = testing::reference_torque(m, tt.config(), sample(plan, t), q, qd);
+  for (int i = 0; i < m.dof(); ++i) {
+    const double effort = m.limits()[i].effort;
+    if (std::fabs(expected[i]) >= effort) ++clamped;
+    expected[i] = std::clamp(expected[i], -effort, effort);
+  }
+  return (tau - expected).norm() / expected.norm();
+}
+
+TEST(TrajectoryTracker, TorquesMatchTheTextbookFormulaAwayFromSingularities) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  const double floor = TrackerConfig{}.singular_value_floor;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int clamped = 0;
+  const int samples = 200;
+  for (int k = 0; k < samples; ++k) {
+    Eigen::VectorXd q = home(), qd(7);
+    for (int i = 0; i < 7; ++i) {
+      q[i] += 0.6 * u(rng);
+      qd[i] = 0.5 * u(rng);
+    }
+    q[3] = std::min(q[3], -0.3);  // keep the elbow bent
+    // Premise: away from singularities, Lambda is the exact inverse (no damping).
+    ASSERT_GT(testing::smallest_lambda_inverse_eigenvalue(m, q), 2.0 * floor) << q.transpose();
+    const Vec3 offset(0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng));
+    EXPECT_LT(torque_error_against_reference(m, q, qd, offset, clamped), 1e-9) << q.transpose();
+  }
+  EXPECT_LT(clamped, samples * 7 / 10);  // premise: most joints compared unclamped
+}
+
+TEST(TrajectoryTracker, TorquesMatchTheTextbookFormulaNearSingularities) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  const double floor = TrackerConfig{}.singular_value_floor;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int clamped = 0, damped = 0;
+  for (int k = 0; k < 50; ++k) {
+    // Stretched straight up, the elbow within 5 mrad of straight (past its joint limit: only
+    // there is an eigenvalue of Lambda^-1 below the floor).
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(7), qd(7);
+    for (int i = 0; i < 7; ++i) {
+      q[i] = 0.01 * u(rng);
+      qd[i] = 0.2 * u(rng);
+    }
+    q[3] = -0.0025 * (1.0 + u(rng));
+    damped += testing::smallest_lambda_inverse_eigenvalue(m, q) < floor;
+    EXPECT_LT(torque_error_against_reference(m, q, qd, Vec3(0.01, 0, 0), clamped), 1e-9)
+        << q.transpose();
+  }
+  EXPECT_EQ(damped, 50);  // premise: every state used the damped inverse
 }
 
 TEST(GripperMonitor, DetectsAGraspFromTheFingerWidth) {

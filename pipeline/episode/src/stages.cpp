@@ -108,9 +108,12 @@ struct TrackingStage::Arm {
   explicit Arm(ArmSetup s) : setup(std::move(s)), controller(setup.model, setup.tracker) {}
 };
 
-TrackingStage::TrackingStage(std::vector<ArmSetup> arms) {
+TrackingStage::TrackingStage(std::vector<ArmSetup> arms) : outputs_(arms.size()) {
   arms_.reserve(arms.size());
-  for (auto& a : arms) arms_.emplace_back(std::move(a));
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    outputs_[i].torque = Eigen::VectorXd::Zero(arms[i].model.dof());
+    arms_.emplace_back(std::move(arms[i]));
+  }
 }
 TrackingStage::~TrackingStage() = default;
 TrackingStage::TrackingStage(TrackingStage&&) noexcept = default;
@@ -150,16 +153,15 @@ void TrackingStage::hold_all(const std::string& reason) {
   for (auto& a : arms_) a.controller.hold(reason);
 }
 
-std::vector<ArmOutput> TrackingStage::update(double t, const std::vector<ArmInput>& in) {
+const std::vector<ArmOutput>& TrackingStage::update(double t, const std::vector<ArmInput>& in) {
   if (in.size() != arms_.size())
     throw std::invalid_argument("TrackingStage::update: " + std::to_string(in.size()) +
                                 " arm states for " + std::to_string(arms_.size()) + " arms");
-  std::vector<ArmOutput> out(arms_.size());
   for (std::size_t i = 0; i < arms_.size(); ++i) {
     Arm& a = arms_[i];
-    const tracker::TrackerOutput o = a.controller.update(t, in[i].q, in[i].qd);
-    out[i].torque = o.torque;
-    out[i].gripper = a.pending;
+    const tracker::TrackerOutput& o = a.controller.update(t, in[i].q, in[i].qd);
+    outputs_[i].torque = o.torque;  // same size: copied in place
+    outputs_[i].gripper = a.pending;
     a.pending.reset();
     if (moving_ && !o.holding) {
       const double e = (o.position - o.reference_position).norm();
@@ -168,7 +170,7 @@ std::vector<ArmOutput> TrackingStage::update(double t, const std::vector<ArmInpu
       stats_.tracking_max = std::max(stats_.tracking_max, e);
     }
   }
-  return out;
+  return outputs_;
 }
 
 }  // namespace narrate::episode

@@ -1,14 +1,12 @@
 #include "narrate/tracker/robot_model.hpp"
 
-#include <kdl/chain.hpp>
-#include <kdl/chaindynparam.hpp>
-#include <kdl/chainfdsolver_recursive_newton_euler.hpp>
-#include <kdl/chainfksolverpos_recursive.hpp>
-#include <kdl/chainjnttojacdotsolver.hpp>
-#include <kdl/chainjnttojacsolver.hpp>
 #include <console_bridge/console.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
+#include <kdl/chain.hpp>
+#include <kdl/chaindynparam.hpp>
+#include <kdl/chainfdsolver_recursive_newton_euler.hpp>
+#include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -91,35 +89,157 @@ KDL::RigidBodyInertia inertia(const urdf::Link& link, const std::string& source)
                              in.origin.rotation.z);
   const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
   const Eigen::Matrix3d ic = r * i * r.transpose();
-  return KDL::RigidBodyInertia(in.mass, kdl(in.origin.position),
-                               KDL::RotationalInertia(ic(0, 0), ic(1, 1), ic(2, 2), ic(0, 1),
-                                                      ic(0, 2), ic(1, 2)));
+  return KDL::RigidBodyInertia(
+      in.mass, kdl(in.origin.position),
+      KDL::RotationalInertia(ic(0, 0), ic(1, 1), ic(2, 2), ic(0, 1), ic(0, 2), ic(1, 2)));
 }
 
-}  // namespace
-
-struct RobotModel::Impl {
+// The immutable description every copy of a model shares.
+struct Description {
   ChainSpec spec;
   KDL::Chain chain;
   std::vector<std::string> names;
   std::vector<JointLimits> limits;
   KDL::Frame world_to_base, tip_to_tcp;
-  // Solvers keep internal buffers: one set per model, guarded for safe sharing of copies.
-  std::mutex mutex;
-  std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk;
-  std::unique_ptr<KDL::ChainJntToJacSolver> jac;
-  std::unique_ptr<KDL::ChainJntToJacDotSolver> jacdot;
-  std::unique_ptr<KDL::ChainDynParam> dyn;
-  std::unique_ptr<KDL::ChainFdSolver_RNE> fd;
+  KDL::Vector gravity;  // in the base frame
+  Eigen::Matrix3d base_rotation;
+};
 
-  KDL::JntArray arr(const Eigen::VectorXd& v) const {
-    if (v.size() != static_cast<Eigen::Index>(chain.getNrOfJoints()))
-      throw std::invalid_argument("RobotModel: expected " + std::to_string(chain.getNrOfJoints()) +
+// KDL solvers and their scratch for one user, made once and reused by every evaluation. The
+// solvers keep a reference to the description's chain, which outlives them.
+class Workspace {
+ public:
+  explicit Workspace(const Description& d)
+      : d_(d),
+        dyn_(d.chain, d.gravity),
+        rne_(d.chain, d.gravity),
+        q_(d.chain.getNrOfJoints()),
+        qd_(d.chain.getNrOfJoints()),
+        zero_(d.chain.getNrOfJoints()),
+        out_(d.chain.getNrOfJoints()),
+        mass_(d.chain.getNrOfJoints()),
+        no_wrenches_(d.chain.getNrOfSegments(), KDL::Wrench::Zero()),
+        unit_twists_(d.chain.getNrOfJoints()),
+        twist_points_(d.chain.getNrOfJoints()) {}
+
+  int dof() const { return static_cast<int>(d_.chain.getNrOfJoints()); }
+
+  void check(const Eigen::Ref<const Eigen::VectorXd>& v) const {
+    if (v.size() != dof())
+      throw std::invalid_argument("RobotModel: expected " + std::to_string(dof()) +
                                   " joint values, got " + std::to_string(v.size()));
-    KDL::JntArray a(chain.getNrOfJoints());
-    a.data = v;
-    return a;
   }
+
+  // One pass over the chain: the TCP's world pose and, when asked, its Jacobian. Each moving
+  // joint's unit twist is taken in the base frame at the end of its segment, then moved to the
+  // TCP once the TCP is known (KDL's JntToJac moves every column at every segment instead).
+  Eigen::Isometry3d kinematics(const Eigen::Ref<const Eigen::VectorXd>& q, TaskJacobian* jacobian) {
+    check(q);
+    KDL::Frame frame = KDL::Frame::Identity();
+    for (unsigned int i = 0, j = 0; i < d_.chain.getNrOfSegments(); ++i) {
+      const KDL::Segment& segment = d_.chain.getSegment(i);
+      if (segment.getJoint().getType() == KDL::Joint::None) {
+        frame = frame * segment.pose(0.0);
+        continue;
+      }
+      const KDL::Frame end = frame * segment.pose(q[j]);
+      unit_twists_[j] = frame.M * segment.twist(q[j], 1.0);
+      twist_points_[j] = end.p;
+      frame = end;
+      ++j;
+    }
+    const KDL::Vector tcp = frame * d_.tip_to_tcp.p;
+    if (jacobian) {
+      jacobian->resize(6, dof());
+      for (int j = 0; j < dof(); ++j) {
+        const KDL::Twist t = unit_twists_[j].RefPoint(tcp - twist_points_[j]);
+        jacobian->col(j) << d_.base_rotation * vec3(t.vel), d_.base_rotation * vec3(t.rot);
+      }
+    }
+    return eigen(d_.world_to_base * frame * d_.tip_to_tcp);
+  }
+
+  void mass(const Eigen::Ref<const Eigen::VectorXd>& q, JointMatrix& out) {
+    load(q_, q);
+    dyn_.JntToMass(q_, mass_);
+    out = mass_.data;
+  }
+
+  // Inverse dynamics at zero acceleration: C(q, qd) qd + g(q).
+  void bias(const Eigen::Ref<const Eigen::VectorXd>& q, const Eigen::Ref<const Eigen::VectorXd>& qd,
+            JointVector& out) {
+    load(q_, q);
+    load(qd_, qd);
+    rne_.CartToJnt(q_, qd_, zero_, no_wrenches_, out_);
+    out = out_.data;
+  }
+
+  void gravity(const Eigen::Ref<const Eigen::VectorXd>& q, JointVector& out) {
+    load(q_, q);
+    dyn_.JntToGravity(q_, out_);
+    out = out_.data;
+  }
+
+  void coriolis(const Eigen::Ref<const Eigen::VectorXd>& q,
+                const Eigen::Ref<const Eigen::VectorXd>& qd, JointVector& out) {
+    load(q_, q);
+    load(qd_, qd);
+    dyn_.JntToCoriolis(q_, qd_, out_);
+    out = out_.data;
+  }
+
+ private:
+  static Eigen::Vector3d vec3(const KDL::Vector& v) { return {v.x(), v.y(), v.z()}; }
+  void load(KDL::JntArray& a, const Eigen::Ref<const Eigen::VectorXd>& v) const {
+    check(v);
+    a.data = v;
+  }
+
+  const Description& d_;
+  KDL::ChainDynParam dyn_;      // M(q); C qd and g(q) apart for the queries
+  KDL::ChainIdSolver_RNE rne_;  // C qd + g in one pass
+  KDL::JntArray q_, qd_, zero_, out_;
+  KDL::JntSpaceInertiaMatrix mass_;
+  KDL::Wrenches no_wrenches_;
+  std::vector<KDL::Twist> unit_twists_;    // per moving joint, base frame
+  std::vector<KDL::Vector> twist_points_;  // where each was taken
+};
+
+// d(J)/dt qd from the Jacobian's own columns, O(n): with column i = (v_i, w_i) at the TCP,
+// d(col i)/dq_j is (w_j x v_i, w_j x w_i) for j < i, (w_i x v_i, 0) for j = i and
+// (-v_j x w_i, 0) for j > i (KDL's hybrid partial derivatives, summed with prefix sums).
+Vector6 bias_acceleration(const TaskJacobian& J, const Eigen::Ref<const Eigen::VectorXd>& qd) {
+  Eigen::Vector3d w_before = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v_after = J.topRows<3>() * qd;
+  Vector6 out = Vector6::Zero();
+  for (Eigen::Index i = 0; i < J.cols(); ++i) {
+    const Eigen::Vector3d v = J.col(i).head<3>(), w = J.col(i).tail<3>();
+    v_after -= qd[i] * v;
+    out.tail<3>() += qd[i] * w_before.cross(w);
+    w_before += qd[i] * w;
+    out.head<3>() += qd[i] * (w_before.cross(v) - v_after.cross(w));
+  }
+  return out;
+}
+
+}  // namespace
+
+struct RobotModel::Impl {
+  Description d;
+  // The queries of every copy share one workspace; the lock makes copies usable from any
+  // thread. The 1 kHz path never takes it (it has its own Evaluator).
+  std::mutex mutex;
+  std::unique_ptr<Workspace> shared;
+  std::unique_ptr<KDL::ChainFdSolver_RNE> fd;
+  KDL::JntArray fd_q, fd_qd, fd_tau, fd_qdd;
+  KDL::Wrenches fd_wrenches;
+};
+
+struct RobotModel::Evaluator::Impl {
+  std::shared_ptr<const RobotModel::Impl> model;  // keeps the chain alive
+  Workspace workspace;
+  explicit Impl(std::shared_ptr<const RobotModel::Impl> m)
+      : model(std::move(m)), workspace(model->d) {}
 };
 
 RobotModel RobotModel::from_urdf_file(const std::string& path, const ChainSpec& spec) {
@@ -147,8 +267,8 @@ RobotModel RobotModel::from_urdf(const std::string& xml, const ChainSpec& spec,
       std::string file = mesh->filename;
       if (file.rfind("file://", 0) == 0) file = file.substr(7);
       if (file.rfind("package://", 0) == 0 || !std::filesystem::exists(file))
-        fail(source, "link '" + name + "' " + what + " mesh '" + mesh->filename +
-                         "' cannot be found");
+        fail(source,
+             "link '" + name + "' " + what + " mesh '" + mesh->filename + "' cannot be found");
     };
     if (link->visual) check(link->visual->geometry, "visual");
     if (link->collision) check(link->collision->geometry, "collision");
@@ -165,7 +285,8 @@ RobotModel RobotModel::from_urdf(const std::string& xml, const ChainSpec& spec,
   std::reverse(links.begin(), links.end());
 
   auto impl = std::make_shared<Impl>();
-  impl->spec = spec;
+  Description& d = impl->d;
+  d.spec = spec;
   for (std::size_t i = 1; i < links.size(); ++i) {
     const urdf::Link& link = *links[i];
     const urdf::JointSharedPtr& j = link.parent_joint;
@@ -180,9 +301,9 @@ RobotModel RobotModel::from_urdf(const std::string& xml, const ChainSpec& spec,
       case urdf::Joint::PRISMATIC: {
         const KDL::Vector axis = origin.M * kdl(j->axis);
         if (axis.Norm() < 1e-9) fail(source, "joint '" + j->name + "' has a zero axis");
-        joint = KDL::Joint(j->name, origin.p, axis,
-                           j->type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis
-                                                             : KDL::Joint::RotAxis);
+        joint = KDL::Joint(
+            j->name, origin.p, axis,
+            j->type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
         JointLimits lim;
         if (j->type != urdf::Joint::CONTINUOUS) {
           if (!j->limits) fail(source, "joint '" + j->name + "' has no <limit>");
@@ -200,117 +321,120 @@ RobotModel RobotModel::from_urdf(const std::string& xml, const ChainSpec& spec,
         }
         if (!(lim.velocity > 0.0) || !(lim.effort > 0.0))
           fail(source, "joint '" + j->name + "' needs velocity and effort limits > 0");
-        impl->names.push_back(j->name);
-        impl->limits.push_back(lim);
+        d.names.push_back(j->name);
+        d.limits.push_back(lim);
         break;
       }
       default:
         fail(source, "joint '" + j->name + "' is of a type a serial arm chain cannot use");
     }
-    impl->chain.addSegment(KDL::Segment(link.name, joint, origin, inertia(link, source)));
+    d.chain.addSegment(KDL::Segment(link.name, joint, origin, inertia(link, source)));
   }
-  if (impl->names.empty()) fail(source, "the chain to '" + spec.tip_link + "' has no moving joint");
+  if (d.names.empty()) fail(source, "the chain to '" + spec.tip_link + "' has no moving joint");
+  if (d.names.size() > static_cast<std::size_t>(kMaxJoints))
+    fail(source, "the chain to '" + spec.tip_link + "' has " + std::to_string(d.names.size()) +
+                     " moving joints; the tracker controls at most " + std::to_string(kMaxJoints));
 
-  impl->world_to_base = kdl(spec.world_to_base);
-  impl->tip_to_tcp = kdl(spec.tip_to_tcp);
+  d.world_to_base = kdl(spec.world_to_base);
+  d.tip_to_tcp = kdl(spec.tip_to_tcp);
+  d.base_rotation = spec.world_to_base.linear();
   const Eigen::Vector3d g = spec.world_to_base.linear().transpose() * spec.gravity;
-  const KDL::Vector grav(g.x(), g.y(), g.z());
-  impl->fk = std::make_unique<KDL::ChainFkSolverPos_recursive>(impl->chain);
-  impl->jac = std::make_unique<KDL::ChainJntToJacSolver>(impl->chain);
-  impl->jacdot = std::make_unique<KDL::ChainJntToJacDotSolver>(impl->chain);
-  impl->jacdot->setRepresentation(KDL::ChainJntToJacDotSolver::HYBRID);
-  impl->dyn = std::make_unique<KDL::ChainDynParam>(impl->chain, grav);
-  impl->fd = std::make_unique<KDL::ChainFdSolver_RNE>(impl->chain, grav);
+  d.gravity = KDL::Vector(g.x(), g.y(), g.z());
+  impl->shared = std::make_unique<Workspace>(d);
+  const unsigned int n = d.chain.getNrOfJoints();
+  impl->fd = std::make_unique<KDL::ChainFdSolver_RNE>(d.chain, d.gravity);
+  impl->fd_q.resize(n);
+  impl->fd_qd.resize(n);
+  impl->fd_tau.resize(n);
+  impl->fd_qdd.resize(n);
+  impl->fd_wrenches.assign(d.chain.getNrOfSegments(), KDL::Wrench::Zero());
   RobotModel m;
   m.impl_ = std::move(impl);
   return m;
 }
 
-int RobotModel::dof() const { return static_cast<int>(impl_->chain.getNrOfJoints()); }
-const std::vector<std::string>& RobotModel::joint_names() const { return impl_->names; }
-const std::vector<JointLimits>& RobotModel::limits() const { return impl_->limits; }
-const ChainSpec& RobotModel::spec() const { return impl_->spec; }
+int RobotModel::dof() const { return static_cast<int>(impl_->d.chain.getNrOfJoints()); }
+const std::vector<std::string>& RobotModel::joint_names() const { return impl_->d.names; }
+const std::vector<JointLimits>& RobotModel::limits() const { return impl_->d.limits; }
+const ChainSpec& RobotModel::spec() const { return impl_->d.spec; }
 
 Eigen::Isometry3d RobotModel::forward(const Eigen::VectorXd& q) const {
   std::lock_guard lock(impl_->mutex);
-  KDL::Frame f;
-  impl_->fk->JntToCart(impl_->arr(q), f);
-  return eigen(impl_->world_to_base * f * impl_->tip_to_tcp);
+  return impl_->shared->kinematics(q, nullptr);
 }
 
 Eigen::Matrix<double, 6, Eigen::Dynamic> RobotModel::jacobian(const Eigen::VectorXd& q) const {
   std::lock_guard lock(impl_->mutex);
-  const KDL::JntArray a = impl_->arr(q);
-  KDL::Jacobian j(impl_->chain.getNrOfJoints());
-  impl_->jac->JntToJac(a, j);
-  // KDL's reference point is the chain tip; move it to the TCP, then rotate into the world.
-  KDL::Frame tip;
-  impl_->fk->JntToCart(a, tip);
-  j.changeRefPoint(tip.M * impl_->tip_to_tcp.p);
-  j.changeBase(impl_->world_to_base.M);
-  return j.data;
+  TaskJacobian J;
+  impl_->shared->kinematics(q, &J);
+  return J;
 }
 
 Eigen::Matrix<double, 6, 1> RobotModel::jacobian_dot_qdot(const Eigen::VectorXd& q,
                                                           const Eigen::VectorXd& qd) const {
   std::lock_guard lock(impl_->mutex);
-  const KDL::JntArray a = impl_->arr(q);
-  KDL::JntArrayVel qv(a, impl_->arr(qd));
-  // At the TCP: J_tcp = [I, -[r]x; 0, I] J_tip with r = R p_tcp, so
-  // d/dt(J_tcp) qd = Jdot_tip qd - r x (wdot) - (w x r) x w.
-  KDL::Twist tip_acc;
-  impl_->jacdot->JntToJacDot(qv, tip_acc);
-  KDL::Frame tip;
-  impl_->fk->JntToCart(a, tip);
-  KDL::Jacobian j(impl_->chain.getNrOfJoints());
-  impl_->jac->JntToJac(a, j);
-  Eigen::Matrix<double, 6, 1> twist = j.data * qd;
-  const Eigen::Vector3d w = twist.tail<3>();
-  const KDL::Vector rk = tip.M * impl_->tip_to_tcp.p;
-  const Eigen::Vector3d r(rk.x(), rk.y(), rk.z());
-  Eigen::Matrix<double, 6, 1> out;
-  for (int i = 0; i < 3; ++i) {
-    out[i] = tip_acc.vel[i];
-    out[3 + i] = tip_acc.rot[i];
-  }
-  out.head<3>() += out.tail<3>().cross(r) + w.cross(w.cross(r));
-  // Into the world frame.
-  Eigen::Matrix3d rb;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k < 3; ++k) rb(i, k) = impl_->world_to_base.M(i, k);
-  out.head<3>() = rb * out.head<3>().eval();
-  out.tail<3>() = rb * out.tail<3>().eval();
-  return out;
+  impl_->shared->check(qd);
+  TaskJacobian J;
+  impl_->shared->kinematics(q, &J);
+  return bias_acceleration(J, qd);
 }
 
 Eigen::MatrixXd RobotModel::mass_matrix(const Eigen::VectorXd& q) const {
   std::lock_guard lock(impl_->mutex);
-  KDL::JntSpaceInertiaMatrix h(impl_->chain.getNrOfJoints());
-  impl_->dyn->JntToMass(impl_->arr(q), h);
-  return h.data;
+  JointMatrix M;
+  impl_->shared->mass(q, M);
+  return M;
 }
 
 Eigen::VectorXd RobotModel::coriolis(const Eigen::VectorXd& q, const Eigen::VectorXd& qd) const {
   std::lock_guard lock(impl_->mutex);
-  KDL::JntArray c(impl_->chain.getNrOfJoints());
-  impl_->dyn->JntToCoriolis(impl_->arr(q), impl_->arr(qd), c);
-  return c.data;
+  JointVector c;
+  impl_->shared->coriolis(q, qd, c);
+  return c;
 }
 
 Eigen::VectorXd RobotModel::gravity(const Eigen::VectorXd& q) const {
   std::lock_guard lock(impl_->mutex);
-  KDL::JntArray g(impl_->chain.getNrOfJoints());
-  impl_->dyn->JntToGravity(impl_->arr(q), g);
-  return g.data;
+  JointVector g;
+  impl_->shared->gravity(q, g);
+  return g;
 }
 
 Eigen::VectorXd RobotModel::forward_dynamics(const Eigen::VectorXd& q, const Eigen::VectorXd& qd,
                                              const Eigen::VectorXd& tau) const {
   std::lock_guard lock(impl_->mutex);
-  KDL::JntArray qdd(impl_->chain.getNrOfJoints());
-  KDL::Wrenches ext(impl_->chain.getNrOfSegments(), KDL::Wrench::Zero());
-  impl_->fd->CartToJnt(impl_->arr(q), impl_->arr(qd), impl_->arr(tau), ext, qdd);
-  return qdd.data;
+  Impl& m = *impl_;
+  m.shared->check(q);
+  m.shared->check(qd);
+  m.shared->check(tau);
+  m.fd_q.data = q;
+  m.fd_qd.data = qd;
+  m.fd_tau.data = tau;
+  m.fd->CartToJnt(m.fd_q, m.fd_qd, m.fd_tau, m.fd_wrenches, m.fd_qdd);
+  return m.fd_qdd.data;
+}
+
+// ---- Evaluator -------------------------------------------------------------------------------
+
+RobotModel::Evaluator::Evaluator(const RobotModel& model)
+    : impl_(std::make_unique<Impl>(model.impl_)) {}
+RobotModel::Evaluator::~Evaluator() = default;
+RobotModel::Evaluator::Evaluator(Evaluator&&) noexcept = default;
+RobotModel::Evaluator& RobotModel::Evaluator::operator=(Evaluator&&) noexcept = default;
+
+void RobotModel::Evaluator::evaluate(const Eigen::Ref<const Eigen::VectorXd>& q,
+                                     const Eigen::Ref<const Eigen::VectorXd>& qd,
+                                     ArmDynamics& out) {
+  Workspace& w = impl_->workspace;
+  w.check(qd);
+  out.tcp = w.kinematics(q, &out.jacobian);
+  out.jdot_qdot = bias_acceleration(out.jacobian, qd);
+  w.mass(q, out.mass);
+  w.bias(q, qd, out.bias);
+}
+
+void RobotModel::Evaluator::gravity(const Eigen::Ref<const Eigen::VectorXd>& q, JointVector& out) {
+  impl_->workspace.gravity(q, out);
 }
 
 }  // namespace narrate::tracker

@@ -119,7 +119,8 @@ class TrackingStage {
   void apply(double t, const Decision& decision, const SceneState& scene,
              const mpc::MpcSolution* solution, double dt);
   /// Every tick: torques for the measured joint states, and gripper commands that changed.
-  std::vector<ArmOutput> update(double t, const std::vector<ArmInput>& arms);
+  /// Allocates nothing: the result lives in the stage and is overwritten by the next call.
+  const std::vector<ArmOutput>& update(double t, const std::vector<ArmInput>& arms);
   /// Holds every arm (a participant vanished, the episode was stopped).
   void hold_all(const std::string& reason);
   /// Tracking figures over the motion steps so far (mpc left empty).
@@ -128,6 +129,7 @@ class TrackingStage {
  private:
   struct Arm;
   std::vector<Arm> arms_;
+  std::vector<ArmOutput> outputs_;  // one per arm, torques sized once
   bool moving_ = false;
   Statistics stats_;
 };

@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "narrate/tracker/reference.hpp"
 #include "narrate/tracker/robot_model.hpp"
@@ -29,13 +30,13 @@ struct TrackerConfig {
   Eigen::VectorXd rest_posture;   ///< empty: the middle of each joint's range
   /// Errors fed to the PD are clipped, so a jump of the reference (a new plan far from the arm)
   /// gives a bounded pull instead of torques that saturate and fight each other.
-  double max_position_error = 0.05;     ///< m
-  double max_orientation_error = 0.35;  ///< rad
-  double period = 0.001;          ///< s between updates
-  double stale_timeout = 0.25;    ///< s without a new plan before the arm holds
-  double torque_rate_limit = 1000.0;  ///< N m / s (Franka's published value)
-  double joint_limit_margin = 0.12;   ///< rad: pushed back inside within this distance
-  double joint_limit_gain = 400.0;    ///< 1/s^2 for that push
+  double max_position_error = 0.05;       ///< m
+  double max_orientation_error = 0.35;    ///< rad
+  double period = 0.001;                  ///< s between updates
+  double stale_timeout = 0.25;            ///< s without a new plan before the arm holds
+  double torque_rate_limit = 1000.0;      ///< N m / s (Franka's published value)
+  double joint_limit_margin = 0.12;       ///< rad: pushed back inside within this distance
+  double joint_limit_gain = 400.0;        ///< 1/s^2 for that push
   double velocity_limit_fraction = 0.85;  ///< damp joints faster than this share of their limit
   /// Eigenvalues of Lambda^-1 (1/kg, 1/(kg m^2)) below this are damped: effective masses are
   /// capped near singularities; the Panda's are a few kg (and 0.01-0.1 kg m^2) elsewhere.
@@ -59,7 +60,8 @@ Eigen::Matrix3d gripper_down(double yaw);
 /// Yaw of a gripper orientation (the MPC's psi).
 double gripper_yaw(const Eigen::Matrix3d& rotation);
 
-/// The controller for one arm. Not thread-safe.
+/// The controller for one arm. Not thread-safe. update() allocates nothing and takes no lock:
+/// the model's solvers, every vector and the output are made in the constructor.
 class TrajectoryTracker {
  public:
   explicit TrajectoryTracker(RobotModel model, TrackerConfig config = {});
@@ -67,25 +69,35 @@ class TrajectoryTracker {
   /// A new plan from the MPC; returns the reason when rejected (then the old one stays).
   std::string set_plan(ReferencePlan plan);
   /// Holds the current pose until the next plan.
-  void hold(const std::string& reason);
-  /// One control step at time t with the measured joint state.
-  TrackerOutput update(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+  void hold(std::string_view reason);
+  /// One control step at time t with the measured joint state. The result lives in the tracker
+  /// and is overwritten by the next call.
+  const TrackerOutput& update(double t, const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
 
   const RobotModel& model() const { return model_; }
   const TrackerConfig& config() const { return config_; }
 
  private:
-  Eigen::VectorXd limit(Eigen::VectorXd tau);
-  Eigen::VectorXd fallback_torque() const;
+  void task_acceleration(const CartesianReference& ref, const Vector6& twist, Vector6& wdot) const;
+  bool impedance_torque(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const Vector6& wdot);
+  void apply_lambda(const Eigen::Matrix<double, 6, 6>& lambda_inv, const Vector6& rhs,
+                    Vector6& out) const;
+  void joint_safety(const Eigen::VectorXd& q, const Eigen::VectorXd& qd);
+  void fallback_torque();
+  void limit_torque();
 
   RobotModel model_;
   TrackerConfig config_;
+  RobotModel::Evaluator evaluator_;  // this tracker's own solvers: no lock per tick
+  ArmDynamics dynamics_;
   std::optional<ReferencePlan> plan_;
   bool holding_ = true;
   std::string hold_reason_ = "no plan yet";
+  std::string stale_reason_;                     // formatted once from the config
   std::optional<CartesianReference> hold_pose_;  // captured when the hold began
-  Eigen::VectorXd last_torque_, last_q_;
+  JointVector last_torque_, last_q_, rest_posture_, tau_;
   bool have_valid_state_ = false;
+  TrackerOutput out_;
 };
 
 }  // namespace narrate::tracker
