@@ -1,5 +1,6 @@
 # DDS-free core libraries of the method. Nothing here includes Fast DDS headers.
 add_subdirectory(core)
+add_subdirectory(urdf)
 add_subdirectory(symbolic)
 add_subdirectory(dialect)
 add_subdirectory(kkt)

@@ -19,6 +19,11 @@ add_executable(narrate_bench_mpc bench/bench_mpc.cpp)
 target_include_directories(narrate_bench_mpc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(narrate_bench_mpc PRIVATE narrate_mpc benchmark::benchmark narrate_warnings)
 
+# The one URDF validator (pipeline/urdf).
+narrate_test(test_urdf urdf/test_validator.cpp)
+target_link_libraries(test_urdf PRIVATE narrate_urdf)
+target_compile_definitions(test_urdf PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 narrate_test(test_kkt kkt/test_sparse_ldl.cpp)
 target_link_libraries(test_kkt PRIVATE narrate_kkt Eigen3::Eigen)
 
@@ -53,10 +58,11 @@ add_dependencies(test_sim_cli narrate)
 add_executable(narrate_bench_sim bench/bench_sim.cpp)
 target_link_libraries(narrate_bench_sim PRIVATE narrate_sim narrate_warnings)
 
-# The tracker: model, controller, and the 1 kHz path's allocations (test_realtime.cpp replaces
-# malloc and operator new in this binary with counting versions).
+# The tracker: model (its URDF errors against the simulator's), controller, and the 1 kHz path's
+# allocations (test_realtime.cpp replaces malloc and operator new in this binary with counting
+# versions).
 narrate_test(test_tracker tracker/test_tracker.cpp tracker/test_realtime.cpp)
-target_link_libraries(test_tracker PRIVATE narrate_tracker narrate_episode)
+target_link_libraries(test_tracker PRIVATE narrate_tracker narrate_episode narrate_sim)
 target_compile_definitions(test_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(narrate_bench_tracker bench/bench_tracker.cpp)

@@ -13,11 +13,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-bool exists_file(const fs::path& p) {
-  std::error_code ec;
-  return fs::is_regular_file(p, ec);
-}
-
 // Merges identical vertices so that the mesh is a connected surface (STL repeats them).
 class VertexPool {
  public:
@@ -34,36 +29,6 @@ class VertexPool {
 };
 
 }  // namespace
-
-std::string resolve_mesh(const std::string& filename, const std::string& base_dir,
-                         const UrdfOptions& options, std::string* looked) {
-  std::vector<fs::path> candidates;
-  if (filename.rfind("package://", 0) == 0) {
-    const std::string rest = filename.substr(10);
-    const auto slash = rest.find('/');
-    const std::string package = rest.substr(0, slash);
-    const std::string inside = slash == std::string::npos ? "" : rest.substr(slash + 1);
-    for (fs::path dir = fs::absolute(base_dir); !dir.empty(); dir = dir.parent_path()) {
-      if (dir.filename() == package) candidates.push_back(dir / inside);
-      if (dir == dir.parent_path()) break;
-    }
-    for (const auto& p : options.package_paths)
-      candidates.push_back(fs::path(p) / package / inside);
-  } else if (filename.rfind("file://", 0) == 0) {
-    candidates.push_back(filename.substr(7));
-  } else if (fs::path(filename).is_absolute()) {
-    candidates.push_back(filename);
-  } else {
-    candidates.push_back(fs::path(base_dir) / filename);
-  }
-  std::string tried;
-  for (const auto& c : candidates) {
-    if (exists_file(c)) return c.string();
-    tried += (tried.empty() ? "" : ", ") + c.string();
-  }
-  if (looked) *looked = tried.empty() ? "nothing: no package directory named in it" : tried;
-  return "";
-}
 
 Mesh read_mesh(const std::string& path, const std::string& owner) {
   std::string ext = fs::path(path).extension().string();

@@ -8,8 +8,8 @@
 #include <fstream>
 #include <limits>
 #include <random>
-#include <regex>
 
+#include "common/bad_urdfs.hpp"
 #include "helpers.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/sim/robot_description.hpp"
@@ -23,15 +23,21 @@ using testing::JointPd;
 
 std::string panda_text() { return read_text_file(robots_dir() + "/panda.urdf"); }
 
-// Expects parse_urdf to throw an InputError whose message contains every fragment.
-void expect_rejected(const std::string& xml, const std::vector<std::string>& fragments,
-                     const std::string& base_dir = robots_dir()) {
+// Whether parse_urdf (source "bad.urdf") throws an InputError whose message contains every
+// fragment; the caller asserts it.
+::testing::AssertionResult rejected_with(const std::string& xml,
+                                         const std::vector<std::string>& fragments,
+                                         const std::string& base_dir = robots_dir()) {
   try {
     parse_urdf(xml, base_dir, "bad.urdf");
-    FAIL() << "accepted a bad URDF; expected a message with " << fragments.front();
   } catch (const InputError& e) {
-    for (const auto& f : fragments) EXPECT_THAT(e.what(), HasSubstr(f));
+    const std::string m = e.what();
+    for (const auto& f : fragments)
+      if (m.find(f) == std::string::npos)
+        return ::testing::AssertionFailure() << "'" << m << "' lacks '" << f << "'";
+    return ::testing::AssertionSuccess();
   }
+  return ::testing::AssertionFailure() << "accepted a bad URDF; expected " << fragments.front();
 }
 
 World panda_world(const std::vector<double>& q0 = {}) {
@@ -234,56 +240,53 @@ TEST(Determinism, SameCommandsGiveBitIdenticalTrajectories) {
 
 // ---- bad descriptions ----------------------------------------------------------------------
 
-TEST(UrdfErrors, MissingJointNamesTheLooseLink) {
-  std::string xml = panda_text();
-  xml = std::regex_replace(xml, std::regex(R"(<joint name="panda_joint3"[\s\S]*?</joint>)"), "");
-  expect_rejected(xml, {"panda_link3", "not connected", "missing joint"});
-}
-
-TEST(UrdfErrors, NegativeMassNamesTheLink) {
-  std::string xml = panda_text();
-  xml =
-      std::regex_replace(xml, std::regex(R"(<mass value="3.228604"/>)"), R"(<mass value="-3.2"/>)");
-  expect_rejected(xml, {"panda_link3", "mass must be > 0", "-3.2", "bad.urdf:"});
-}
-
-TEST(UrdfErrors, UnknownMeshNamesTheFileAndTheLink) {
-  std::string xml = panda_text();
-  xml = std::regex_replace(
-      xml, std::regex(R"(<geometry><box size="0.06 0.2 0.053"/></geometry></collision>)"),
-      R"(<geometry><mesh filename="package://franka_description/meshes/hand.stl"/></geometry></collision>)");
-  expect_rejected(
-      xml, {"panda_hand", "collision[0]", "franka_description/meshes/hand.stl", "not found"});
-}
-
-TEST(UrdfErrors, DanglingChildLinkIsNamed) {
-  std::string xml = panda_text();
-  xml = std::regex_replace(xml, std::regex(R"(<child link="panda_link5"/>)"),
-                           R"(<child link="panda_link55"/>)");
-  expect_rejected(xml, {"panda_joint5", "panda_link55", "not defined"});
-}
-
 TEST(UrdfErrors, OtherMistakesAreNamed) {
-  expect_rejected("<robot name='r'><link name='a'/></robot", {"not well-formed"});
-  expect_rejected(
-      "<robot name='r'><link name='a'/><link name='b'/>"
-      "<joint name='j' type='floating'><parent link='a'/><child link='b'/></joint>"
-      "</robot>",
-      {"joint 'j'", "floating", "not supported"});
-  expect_rejected(
-      "<robot name='r'><link name='a'/><link name='b'/>"
-      "<joint name='j' type='revolute'><parent link='a'/><child link='b'/></joint>"
-      "</robot>",
-      {"joint 'j'", "<limit>"});
-  expect_rejected(
-      "<robot name='r'><link name='a'><inertial><mass value='1'/>"
-      "<inertia ixx='1' iyy='1' izz='5' ixy='0' ixz='0' iyz='0'/></inertial></link>"
-      "</robot>",
-      {"link 'a'", "not physical"});
-  expect_rejected(
-      "<robot name='r'><link name='a'><visual><geometry><box size='1 x 1'/>"
-      "</geometry></visual></link></robot>",
-      {"link 'a' visual[0]", "'x'"});
+  EXPECT_TRUE(rejected_with("<robot name='r'><link name='a'/></robot", {"not well-formed"}));
+  EXPECT_TRUE(
+      rejected_with("<robot name='r'><link name='a'/><link name='b'/>"
+                    "<joint name='j' type='floating'><parent link='a'/><child link='b'/></joint>"
+                    "</robot>",
+                    {"joint 'j'", "floating", "not supported"}));
+  EXPECT_TRUE(
+      rejected_with("<robot name='r'><link name='a'/><link name='b'/>"
+                    "<joint name='j' type='revolute'><parent link='a'/><child link='b'/></joint>"
+                    "</robot>",
+                    {"joint 'j'", "<limit>"}));
+  EXPECT_TRUE(
+      rejected_with("<robot name='r'><link name='a'><inertial><mass value='1'/>"
+                    "<inertia ixx='1' iyy='1' izz='5' ixy='0' ixz='0' iyz='0'/></inertial></link>"
+                    "</robot>",
+                    {"link 'a'", "not physical"}));
+  EXPECT_TRUE(
+      rejected_with("<robot name='r'><link name='a'><visual><geometry><box size='1 x 1'/>"
+                    "</geometry></visual></link></robot>",
+                    {"link 'a' visual[0]", "'x'"}));
+}
+
+// The shared list of bad Panda URDFs (the tracker's model gets the same messages: see
+// tests/tracker): each named by the one validator with the file and the line.
+TEST(UrdfErrors, SharedBadUrdfsAreNamedWithTheLine) {
+  const std::string panda = panda_text();
+  for (const auto& bad : narrate::testing::bad_urdfs(panda)) {
+    ASSERT_NE(bad.xml, panda) << bad.name << ": the edit no longer matches panda.urdf";
+    std::vector<std::string> expected = bad.fragments;
+    expected.push_back("bad.urdf:");
+    EXPECT_TRUE(rejected_with(bad.xml, expected));
+  }
+}
+
+TEST(UrdfErrors, UnsupportedMeshFormatNamesTheFileLineAndLink) {
+  const auto dir = std::filesystem::temp_directory_path() / "narrate_sim_dae_test";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "bob.dae") << "<COLLADA/>";
+  const std::string xml =
+      "<robot name='pendulum'>\n<link name='base'/>\n"
+      "<link name='bob'><visual><geometry><mesh filename='bob.dae'/></geometry></visual></link>\n"
+      "<joint name='swing' type='continuous'><parent link='base'/><child link='bob'/></joint>"
+      "</robot>";
+  EXPECT_TRUE(rejected_with(xml, {"bad.urdf:3: link 'bob' visual[0]", "format '.dae'", "only STL"},
+                            dir.string()));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(UrdfErrors, MasslessMovingLinkIsRejectedByTheWorld) {

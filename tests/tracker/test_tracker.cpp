@@ -7,9 +7,13 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
+#include "common/bad_urdfs.hpp"
 #include "narrate/core/error.hpp"
+#include "narrate/sim/robot_description.hpp"
 #include "narrate/tracker/gripper.hpp"
 #include "narrate/tracker/trajectory_tracker.hpp"
 #include "tracker/line_plan.hpp"
@@ -93,27 +97,81 @@ std::string urdf_error(const std::string& xml, const ChainSpec& spec) {
   return {};
 }
 
-TEST(RobotModel, RejectsBadUrdfsNamingTheElement) {
+TEST(RobotModel, RejectsChainsItCannotControlNamingTheElement) {
   const std::string panda = read_text_file(kPanda);
   ChainSpec missing = panda_spec();
   missing.tip_link = "panda_hand_tcpx";
-  EXPECT_THAT(urdf_error(panda, missing),
-              HasSubstr("tip link 'panda_hand_tcpx' is not in the URDF"));
-  std::string neg = panda;
-  neg.replace(neg.find("<mass value=\""), 13, "<mass value=\"-");
-  EXPECT_THAT(urdf_error(neg, panda_spec()), HasSubstr("mass"));
-  std::string mesh = panda;
-  mesh.replace(mesh.find("<cylinder radius=\"0.075\" length=\"0.14\"/>"), 40,
-               "<mesh filename=\"/nonexistent/link0.stl\"/>");
-  EXPECT_THAT(urdf_error(mesh, panda_spec()),
-              HasSubstr("mesh '/nonexistent/link0.stl' cannot be found"));
-  EXPECT_THAT(urdf_error("<robot name='x'><link name='a'/>", panda_spec()),
-              HasSubstr("not a valid URDF"));
-  std::string nolimit = panda;
-  const auto p = nolimit.find("<limit lower=\"-2.8973\"");
-  nolimit.erase(p, nolimit.find("/>", p) + 2 - p);
-  EXPECT_THAT(urdf_error(nolimit, panda_spec()), HasSubstr("panda_joint1"));
-  EXPECT_THAT(urdf_error(nolimit, panda_spec()), HasSubstr("limit"));
+  EXPECT_EQ(urdf_error(panda, missing), "test.urdf: tip link 'panda_hand_tcpx' is not in the URDF");
+  ChainSpec no_base = panda_spec();
+  no_base.base_link = "panda_link00";
+  EXPECT_EQ(urdf_error(panda, no_base), "test.urdf: base link 'panda_link00' is not in the URDF");
+  ChainSpec sideways = panda_spec();
+  sideways.base_link = "panda_leftfinger";
+  EXPECT_THAT(
+      urdf_error(panda, sideways),
+      ::testing::MatchesRegex("test\\.urdf:[0-9]+: link 'panda_hand_tcp' is not below base link "
+                              "'panda_leftfinger'"));
+  ChainSpec to_finger = panda_spec();
+  to_finger.tip_link = "panda_leftfinger";  // through a finger joint with no effort limit
+  const std::string strong = "velocity=\"0.05\" effort=\"70\"";
+  std::string weak = panda;
+  ASSERT_NE(weak.find(strong), std::string::npos);
+  weak.replace(weak.find(strong), strong.size(), "velocity=\"0.05\" effort=\"0\"");
+  EXPECT_THAT(urdf_error(weak, to_finger),
+              ::testing::MatchesRegex("test\\.urdf:[0-9]+: joint 'panda_finger_joint1' of the arm "
+                                      "chain needs velocity and effort limits > 0"));
+  EXPECT_EQ(urdf_error(weak, panda_spec()), "");  // the simulator may drive such a joint
+}
+
+TEST(RobotModel, ContinuousJointsNeedLimitsToBeControlled) {
+  const std::string arm =
+      "<robot name='r'><link name='a'/>"
+      "<link name='b'><inertial><mass value='1'/>"
+      "<inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>"
+      "<joint name='spin' type='continuous'><parent link='a'/><child link='b'/>"
+      "<axis xyz='0 0 1'/>LIMIT</joint></robot>";
+  ChainSpec spec;
+  spec.tip_link = "b";
+  std::string with_limit = arm;
+  with_limit.replace(with_limit.find("LIMIT"), 5, "<limit effort='5' velocity='2'/>");
+  const RobotModel m = RobotModel::from_urdf(with_limit, spec, "spin.urdf");
+  EXPECT_EQ(m.dof(), 1);
+  EXPECT_DOUBLE_EQ(m.limits()[0].effort, 5.0);
+  EXPECT_LT(m.limits()[0].lower, -1e6);  // unbounded
+  std::string without = arm;
+  without.replace(without.find("LIMIT"), 5, "");
+  EXPECT_THAT(urdf_error(without, spec),
+              HasSubstr("joint 'spin' of the arm chain has no <limit>: the tracker needs its "
+                        "effort and velocity"));
+}
+
+// Every bad URDF of the shared list, written to a file, read by the tracker and by the
+// simulator: one validator, so the same message with the file and the line.
+TEST(RobotModel, BadUrdfsGetTheSimulatorsMessageWithFileAndLine) {
+  const std::string panda = read_text_file(kPanda);
+  const auto dir = std::filesystem::temp_directory_path() / "narrate_tracker_bad_urdfs";
+  std::filesystem::create_directories(dir);
+  for (const auto& bad : narrate::testing::bad_urdfs(panda)) {
+    ASSERT_NE(bad.xml, panda) << bad.name << ": the edit no longer matches panda.urdf";
+    const std::string path = (dir / (bad.name + ".urdf")).string();
+    std::ofstream(path) << bad.xml;
+    std::string tracker, simulator;
+    try {
+      RobotModel::from_urdf_file(path, panda_spec());
+    } catch (const InputError& e) {
+      tracker = e.what();
+    }
+    try {
+      sim::load_urdf(path);
+    } catch (const InputError& e) {
+      simulator = e.what();
+    }
+    EXPECT_EQ(tracker, simulator) << bad.name;
+    EXPECT_THAT(tracker, ::testing::StartsWith(path + ":")) << bad.name;
+    EXPECT_THAT(tracker.substr(path.size()), ::testing::MatchesRegex(":[0-9]+: .*")) << bad.name;
+    for (const auto& f : bad.fragments) EXPECT_THAT(tracker, HasSubstr(f)) << bad.name;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // Closed loop with the model's own dynamics as the plant.

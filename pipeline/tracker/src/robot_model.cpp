@@ -1,6 +1,5 @@
 #include "narrate/tracker/robot_model.hpp"
 
-#include <console_bridge/console.h>
 #include <urdf_model/model.h>
 #include <urdf_parser/urdf_parser.h>
 #include <kdl/chain.hpp>
@@ -8,13 +7,11 @@
 #include <kdl/chainfdsolver_recursive_newton_euler.hpp>
 #include <kdl/chainidsolver_recursive_newton_euler.hpp>
 
-#include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <cmath>
-#include <filesystem>
 #include <mutex>
 
 #include "narrate/core/error.hpp"
+#include "narrate/urdf/validator.hpp"
 
 namespace narrate::tracker {
 namespace {
@@ -37,52 +34,12 @@ Eigen::Isometry3d eigen(const KDL::Frame& f) {
   return t;
 }
 
-[[noreturn]] void fail(const std::string& source, const std::string& what) {
-  throw InputError(source + ": " + what);
-}
-
-// urdfdom reports why a URDF is invalid through console_bridge's (process-wide) output
-// handler; collect those messages while parsing so the error can name the element.
-class CollectErrors : public console_bridge::OutputHandler {
- public:
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN)
-      messages += (messages.empty() ? "" : "; ") + text;
-  }
-  std::string messages;
-};
-
-urdf::ModelInterfaceSharedPtr parse(const std::string& xml, std::string& errors) {
-  static std::mutex mutex;
-  std::lock_guard lock(mutex);
-  CollectErrors collect;
-  console_bridge::useOutputHandler(&collect);
-  urdf::ModelInterfaceSharedPtr model;
-  try {
-    model = urdf::parseURDF(xml);
-  } catch (...) {
-    model.reset();
-  }
-  console_bridge::restorePreviousOutputHandler();
-  errors = collect.messages;
-  return model;
-}
-
-// The link's inertia in KDL form, after checking it is physical.
-KDL::RigidBodyInertia inertia(const urdf::Link& link, const std::string& source) {
+// The link's inertia in KDL form (the validator has checked it is physical).
+KDL::RigidBodyInertia inertia(const urdf::Link& link) {
   if (!link.inertial) return KDL::RigidBodyInertia::Zero();
   const urdf::Inertial& in = *link.inertial;
-  const std::string where = "link '" + link.name + "' inertial";
-  if (!(std::isfinite(in.mass) && in.mass >= 0.0))
-    fail(source, where + ": mass must be >= 0, found " + std::to_string(in.mass));
   Eigen::Matrix3d i;
   i << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  if (!i.allFinite()) fail(source, where + ": inertia is not finite");
-  if (in.mass > 0.0) {
-    const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(i).eigenvalues();
-    if (ev.minCoeff() < -1e-12)
-      fail(source, where + ": inertia tensor is not positive semi-definite");
-  }
   // URDF gives the tensor about the centre of mass in the inertial frame; KDL wants it about
   // the centre of mass in the link frame.
   const Eigen::Quaterniond q(in.origin.rotation.w, in.origin.rotation.x, in.origin.rotation.y,
@@ -243,97 +200,98 @@ struct RobotModel::Evaluator::Impl {
 };
 
 RobotModel RobotModel::from_urdf_file(const std::string& path, const ChainSpec& spec) {
-  return from_urdf(read_text_file(path), spec, path);
+  return from_urdf(read_text_file(path), spec, UrdfOrigin::of_file(path));
 }
 
 RobotModel RobotModel::from_urdf(const std::string& xml, const ChainSpec& spec,
                                  const std::string& source) {
-  std::string errors;
-  const urdf::ModelInterfaceSharedPtr model = parse(xml, errors);
-  if (!model) fail(source, "not a valid URDF: " + (errors.empty() ? "parse error" : errors));
-  if (spec.tip_link.empty()) fail(source, "no tip link given for the arm chain");
-  const urdf::LinkConstSharedPtr tip = model->getLink(spec.tip_link);
-  if (!tip) fail(source, "tip link '" + spec.tip_link + "' is not in the URDF");
-  const std::string base_name = spec.base_link.empty() ? model->getRoot()->name : spec.base_link;
-  if (!model->getLink(base_name)) fail(source, "base link '" + base_name + "' is not in the URDF");
+  UrdfOrigin origin;
+  origin.source = source;
+  return from_urdf(xml, spec, origin);
+}
 
-  // Every link must be physical and every mesh it names must exist, chain or not: the
-  // simulator loads the whole model.
-  for (const auto& [name, link] : model->links_) {
-    inertia(*link, source);
-    auto check = [&](const urdf::GeometrySharedPtr& g, const char* what) {
-      if (!g || g->type != urdf::Geometry::MESH) return;
-      const auto* mesh = static_cast<const urdf::Mesh*>(g.get());
-      std::string file = mesh->filename;
-      if (file.rfind("file://", 0) == 0) file = file.substr(7);
-      if (file.rfind("package://", 0) == 0 || !std::filesystem::exists(file))
-        fail(source,
-             "link '" + name + "' " + what + " mesh '" + mesh->filename + "' cannot be found");
-    };
-    if (link->visual) check(link->visual->geometry, "visual");
-    if (link->collision) check(link->collision->geometry, "collision");
-  }
+namespace {
 
-  // Walk from the tip to the base, then build the chain base -> tip.
+// What is wrong with the chain or the spec, in the validator's form: "file:line: what".
+[[noreturn]] void fail(const UrdfIndex& index, int line, const std::string& what) {
+  throw InputError(index.message(line, what));
+}
+
+// The links from `base` down to `tip`, base first.
+std::vector<urdf::LinkConstSharedPtr> chain_links(const urdf::ModelInterface& model,
+                                                  const ChainSpec& spec, const UrdfIndex& index) {
+  if (spec.tip_link.empty()) fail(index, 0, "no tip link given for the arm chain");
+  const urdf::LinkConstSharedPtr tip = model.getLink(spec.tip_link);
+  if (!tip) fail(index, 0, "tip link '" + spec.tip_link + "' is not in the URDF");
+  const std::string base = spec.base_link.empty() ? model.getRoot()->name : spec.base_link;
+  if (!model.getLink(base)) fail(index, 0, "base link '" + base + "' is not in the URDF");
   std::vector<urdf::LinkConstSharedPtr> links;
   for (urdf::LinkConstSharedPtr l = tip; l; l = l->getParent()) {
     links.push_back(l);
-    if (l->name == base_name) break;
+    if (l->name == base) break;
   }
-  if (links.back()->name != base_name)
-    fail(source, "link '" + spec.tip_link + "' is not below base link '" + base_name + "'");
+  if (links.back()->name != base)
+    fail(index, index.link_line(spec.tip_link),
+         "link '" + spec.tip_link + "' is not below base link '" + base + "'");
   std::reverse(links.begin(), links.end());
+  return links;
+}
+
+// The limits a controlled joint needs; the validator has checked what URDF itself requires.
+JointLimits controlled_limits(const urdf::Joint& j, const UrdfIndex& index) {
+  const int line = index.joint_line(j.name);
+  const std::string owner = "joint '" + j.name + "' of the arm chain";
+  if (!j.limits)
+    fail(index, line, owner + " has no <limit>: the tracker needs its effort and velocity");
+  JointLimits lim;
+  lim.velocity = j.limits->velocity;
+  lim.effort = j.limits->effort;
+  if (!(lim.velocity > 0.0) || !(lim.effort > 0.0))
+    fail(index, line, owner + " needs velocity and effort limits > 0");
+  if (j.type == urdf::Joint::CONTINUOUS) {
+    lim.lower = -1e9;
+    lim.upper = 1e9;
+    return lim;
+  }
+  lim.lower = j.limits->lower;
+  lim.upper = j.limits->upper;
+  if (!(lim.lower < lim.upper))
+    fail(index, line, owner + ": limit lower must be below upper to be controlled");
+  return lim;
+}
+
+}  // namespace
+
+RobotModel RobotModel::from_urdf(const std::string& xml, const ChainSpec& spec,
+                                 const UrdfOrigin& origin) {
+  const UrdfIndex index = validate_urdf(xml, origin);
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  if (!model) throw InputError(index.message(0, "urdfdom rejected the description (see its log)"));
+  const std::vector<urdf::LinkConstSharedPtr> links = chain_links(*model, spec, index);
 
   auto impl = std::make_shared<Impl>();
   Description& d = impl->d;
   d.spec = spec;
   for (std::size_t i = 1; i < links.size(); ++i) {
     const urdf::Link& link = *links[i];
-    const urdf::JointSharedPtr& j = link.parent_joint;
-    if (!j) fail(source, "link '" + link.name + "' has no parent joint");
-    const KDL::Frame origin = kdl(j->parent_to_joint_origin_transform);
-    KDL::Joint joint(j->name, KDL::Joint::None);
-    switch (j->type) {
-      case urdf::Joint::FIXED:
-        break;
-      case urdf::Joint::REVOLUTE:
-      case urdf::Joint::CONTINUOUS:
-      case urdf::Joint::PRISMATIC: {
-        const KDL::Vector axis = origin.M * kdl(j->axis);
-        if (axis.Norm() < 1e-9) fail(source, "joint '" + j->name + "' has a zero axis");
-        joint = KDL::Joint(
-            j->name, origin.p, axis,
-            j->type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
-        JointLimits lim;
-        if (j->type != urdf::Joint::CONTINUOUS) {
-          if (!j->limits) fail(source, "joint '" + j->name + "' has no <limit>");
-          lim.lower = j->limits->lower;
-          lim.upper = j->limits->upper;
-          if (!(lim.lower < lim.upper))
-            fail(source, "joint '" + j->name + "' limit lower >= upper");
-        } else {
-          lim.lower = -1e9;
-          lim.upper = 1e9;
-        }
-        if (j->limits) {
-          lim.velocity = j->limits->velocity;
-          lim.effort = j->limits->effort;
-        }
-        if (!(lim.velocity > 0.0) || !(lim.effort > 0.0))
-          fail(source, "joint '" + j->name + "' needs velocity and effort limits > 0");
-        d.names.push_back(j->name);
-        d.limits.push_back(lim);
-        break;
-      }
-      default:
-        fail(source, "joint '" + j->name + "' is of a type a serial arm chain cannot use");
+    const urdf::Joint& j = *link.parent_joint;
+    const KDL::Frame origin_frame = kdl(j.parent_to_joint_origin_transform);
+    KDL::Joint joint(j.name, KDL::Joint::None);
+    if (j.type != urdf::Joint::FIXED) {
+      // The validator admits revolute, continuous, prismatic and fixed joints only.
+      joint = KDL::Joint(
+          j.name, origin_frame.p, origin_frame.M * kdl(j.axis),
+          j.type == urdf::Joint::PRISMATIC ? KDL::Joint::TransAxis : KDL::Joint::RotAxis);
+      d.names.push_back(j.name);
+      d.limits.push_back(controlled_limits(j, index));
     }
-    d.chain.addSegment(KDL::Segment(link.name, joint, origin, inertia(link, source)));
+    d.chain.addSegment(KDL::Segment(link.name, joint, origin_frame, inertia(link)));
   }
-  if (d.names.empty()) fail(source, "the chain to '" + spec.tip_link + "' has no moving joint");
+  if (d.names.empty()) fail(index, 0, "the chain to '" + spec.tip_link + "' has no moving joint");
   if (d.names.size() > static_cast<std::size_t>(kMaxJoints))
-    fail(source, "the chain to '" + spec.tip_link + "' has " + std::to_string(d.names.size()) +
-                     " moving joints; the tracker controls at most " + std::to_string(kMaxJoints));
+    fail(index, 0,
+         "the chain to '" + spec.tip_link + "' has " + std::to_string(d.names.size()) +
+             " moving joints; the tracker controls at most " + std::to_string(kMaxJoints));
 
   d.world_to_base = kdl(spec.world_to_base);
   d.tip_to_tcp = kdl(spec.tip_to_tcp);

@@ -85,8 +85,9 @@ struct UrdfOptions {
   std::vector<std::string> package_paths;
 };
 
-/// Parses and checks a URDF file. Throws narrate::InputError naming the element (and line) on a
-/// malformed file, a dangling or missing joint, a non-positive mass, an impossible inertia, an
+/// Parses and checks a URDF file with the one URDF validator (narrate/urdf/validator.hpp).
+/// Throws narrate::InputError naming the element and line on a malformed file, an unknown
+/// element, a dangling or missing joint, a non-positive mass, an impossible inertia, an
 /// unsupported joint type, or a mesh that cannot be found or read (STL meshes are supported).
 RobotDescription load_urdf(const std::string& path, const UrdfOptions& options = {});
 

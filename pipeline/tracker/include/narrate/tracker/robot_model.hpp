@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "narrate/urdf/validator.hpp"
+
 namespace narrate::tracker {
 
 /// Most moving joints an arm chain may have: the 1 kHz path keeps its vectors and matrices in
@@ -54,10 +56,18 @@ struct ArmDynamics {
 /// 1 kHz path uses its own Evaluator instead.
 class RobotModel {
  public:
-  /// Parses URDF text; throws InputError naming the element (missing link/joint, negative
-  /// mass, non-positive inertia, bad limits, a mesh that does not exist, ...).
+  /// Checks the URDF text with the one URDF validator (narrate/urdf/validator.hpp: the same
+  /// message, file and line as the simulator's loader gives), then builds the chain from
+  /// `spec`; throws InputError naming what is wrong (a malformed file, a bad mass or inertia, a
+  /// missing limit or mesh, a tip link that is absent or not below the base, a controlled joint
+  /// without effort and velocity limits, ...).
+  static RobotModel from_urdf(const std::string& urdf_xml, const ChainSpec& spec,
+                              const UrdfOrigin& origin);
+  /// The same with `source` naming the text in messages; meshes resolve against the working
+  /// directory.
   static RobotModel from_urdf(const std::string& urdf_xml, const ChainSpec& spec,
                               const std::string& source = "urdf");
+  /// The same from a file; its meshes resolve against its directory.
   static RobotModel from_urdf_file(const std::string& path, const ChainSpec& spec);
 
   int dof() const;
