@@ -10,6 +10,7 @@
 #include <random>
 
 #include "common/bad_urdfs.hpp"
+#include "common/finite_difference.hpp"
 #include "helpers.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/sim/robot_description.hpp"
@@ -120,17 +121,21 @@ TEST(PandaWorld, JacobianMatchesFiniteDifferences) {
   const std::vector<double> q = {0.3, -0.5, 0.2, -2.0, 0.4, 1.8, 0.1};
   w.set_joint_positions("panda", q);
   const Eigen::MatrixXd J = w.jacobian("panda", "panda_hand_tcp");
-  const Pose p0 = w.tcp_pose("panda");
-  for (int k = 0; k < 7; ++k) {
-    auto qk = q;
-    qk[k] += 1e-7;
-    w.set_joint_positions("panda", qk);
-    const Pose p1 = w.tcp_pose("panda");
-    const Vec3 dv = (p1.position - p0.position) / 1e-7;
-    EXPECT_LT((dv - J.block<3, 1>(0, k)).norm(), 1e-5) << "joint " << k;
-    const Eigen::AngleAxisd aa(p1.orientation * p0.orientation.conjugate());
-    EXPECT_LT((aa.axis() * aa.angle() / 1e-7 - J.block<3, 1>(3, k)).norm(), 1e-5);
-  }
+  const Pose at_q = w.tcp_pose("panda");
+  // The TCP's position and its rotation away from the pose at q (a rotation vector), from
+  // Bullet: their derivatives at q are the Jacobian's rows.
+  const narrate::testing::VectorFunction motion = [&](const Eigen::VectorXd& x) {
+    w.set_joint_positions("panda", std::vector<double>(x.data(), x.data() + x.size()));
+    const Pose p = w.tcp_pose("panda");
+    const Eigen::AngleAxisd turn(p.orientation * at_q.orientation.conjugate());
+    Eigen::VectorXd out(6);
+    out << p.position, turn.angle() * turn.axis();
+    return out;
+  };
+  const Eigen::MatrixXd fd = narrate::testing::central_jacobian(
+      motion, Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size())));
+  ASSERT_EQ(J.cols(), fd.cols());
+  EXPECT_LT((J - fd).cwiseAbs().maxCoeff(), 1e-7);
 }
 
 TEST(PandaWorld, GravityCompensationHoldsAnyPosture) {

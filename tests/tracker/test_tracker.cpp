@@ -12,6 +12,7 @@
 #include <random>
 
 #include "common/bad_urdfs.hpp"
+#include "common/finite_difference.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/sim/robot_description.hpp"
 #include "narrate/tracker/gripper.hpp"
@@ -64,22 +65,25 @@ TEST(RobotModel, JacobianAndBiasAccelerationMatchFiniteDifferences) {
       q[i] += u(rng);
       qd[i] = 2 * u(rng);
     }
-    const auto J = m.jacobian(q);
-    const double h = 1e-6;
-    for (int i = 0; i < 7; ++i) {
-      Eigen::VectorXd qp = q, qm = q;
-      qp[i] += h;
-      qm[i] -= h;
-      const Eigen::Vector3d dp =
-          (m.forward(qp).translation() - m.forward(qm).translation()) / (2 * h);
-      EXPECT_LT((J.col(i).head<3>() - dp).norm(), 1e-6);
-      const Eigen::AngleAxisd dr(m.forward(qp).linear() * m.forward(qm).linear().transpose());
-      EXPECT_LT((J.col(i).tail<3>() - dr.angle() * dr.axis() / (2 * h)).norm(), 1e-6);
-    }
+    // The TCP's position and its rotation away from the pose at q (a rotation vector): their
+    // derivatives at q are the Jacobian's rows.
+    const Eigen::Isometry3d at_q = m.forward(q);
+    const narrate::testing::VectorFunction motion = [&](const Eigen::VectorXd& x) {
+      const Eigen::Isometry3d p = m.forward(x);
+      const Eigen::AngleAxisd turn(p.linear() * at_q.linear().transpose());
+      Eigen::VectorXd out(6);
+      out << p.translation(), turn.angle() * turn.axis();
+      return out;
+    };
+    EXPECT_LT((m.jacobian(q) - narrate::testing::central_jacobian(motion, q)).cwiseAbs().maxCoeff(),
+              1e-6);
     // d/dt (J qd) along q(t) = q + t qd, at constant qd, equals Jdot qd.
-    const Eigen::Matrix<double, 6, 1> fd =
-        (m.jacobian(q + h * qd) * qd - m.jacobian(q - h * qd) * qd) / (2 * h);
-    EXPECT_LT((m.jacobian_dot_qdot(q, qd) - fd).norm(), 1e-5);
+    const narrate::testing::VectorFunction twist = [&](const Eigen::VectorXd& x) {
+      return Eigen::VectorXd(m.jacobian(x) * qd);
+    };
+    EXPECT_LT(
+        (m.jacobian_dot_qdot(q, qd) - narrate::testing::central_directional(twist, q, qd)).norm(),
+        1e-5);
     const Eigen::MatrixXd M = m.mass_matrix(q);
     EXPECT_LT((M - M.transpose()).norm(), 1e-12);
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff(), 0.0);
