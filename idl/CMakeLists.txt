@@ -7,24 +7,24 @@ set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(gen_dir ${gen_root}/narrate_msgs)
 
 set(generated_sources)
+set(generated_outputs)
 set(idl_paths)
 foreach(name IN LISTS NARRATE_IDL_FILES)
   list(APPEND idl_paths ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)
-endforeach()
-foreach(name IN LISTS NARRATE_IDL_FILES)
-  set(outputs ${gen_dir}/${name}.h ${gen_dir}/${name}.cxx
+  list(APPEND generated_outputs ${gen_dir}/${name}.h ${gen_dir}/${name}.cxx
               ${gen_dir}/${name}PubSubTypes.h ${gen_dir}/${name}PubSubTypes.cxx)
-  add_custom_command(
-    OUTPUT ${outputs}
-    # fastddsgen needs its output directory to exist before it runs.
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
-    COMMAND ${FASTDDSGEN} -d ${gen_dir} -I ${CMAKE_CURRENT_SOURCE_DIR} -replace
-            ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl
-    DEPENDS ${idl_paths}
-    COMMENT "fastddsgen ${name}.idl"
-    VERBATIM)
   list(APPEND generated_sources ${gen_dir}/${name}.cxx ${gen_dir}/${name}PubSubTypes.cxx)
 endforeach()
+# One fastddsgen run for every file: two runs at once preprocess a shared include (Common.idl)
+# into the same temporary file, and one of them then reads it empty (seen with -j2).
+add_custom_command(
+  OUTPUT ${generated_outputs}
+  # fastddsgen needs its output directory to exist before it runs.
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
+  COMMAND ${FASTDDSGEN} -d ${gen_dir} -I ${CMAKE_CURRENT_SOURCE_DIR} -replace ${idl_paths}
+  DEPENDS ${idl_paths}
+  COMMENT "fastddsgen ${NARRATE_IDL_FILES}"
+  VERBATIM)
 
 add_library(narrate_msgs STATIC ${generated_sources})
 target_include_directories(narrate_msgs PUBLIC ${gen_root} PRIVATE ${gen_dir})
