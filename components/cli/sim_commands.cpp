@@ -150,7 +150,8 @@ int sim_check(const std::vector<std::string>& args) {
     throw InputError("sim check judges the cube tasks (stack, pyramid, l); \"" + task_name +
                      "\" needs a whole episode");
   if (!p.given("--query")) query = sim::default_query(task);
-  const sim::TaskQuery q = sim::parse_query(task, query);
+  const sim::SceneSpec scene = sim::make_scene(task, 1);  // the names are every seed's
+  const sim::TaskQuery q = sim::parse_query(scene, query);
 
   const std::string text = state_path == "-"
                                ? std::string(std::istreambuf_iterator<char>(std::cin), {})
@@ -164,7 +165,7 @@ int sim_check(const std::vector<std::string>& args) {
   if (!doc.is_object() || !doc.contains("objects"))
     throw InputError(state_path + ": expected {\"objects\": [...]}");
   std::set<std::string> known;
-  for (const auto& o : sim::make_scene(task, 0).objects)
+  for (const auto& o : scene.objects)
     if (!o.fixed()) known.insert(o.name);
   sim::StaticState state;
   state.objects = parse_poses(doc["objects"], state_path + ": objects", known);
@@ -179,6 +180,7 @@ int sim_check(const std::vector<std::string>& args) {
            {"planning_failure", v.planning}};
   if (task == sim::Task::Stack) out["base"] = q.stack_base;
   if (task == sim::Task::Pyramid) out["pyramid_base"] = q.pyramid_base;
+  if (task == sim::Task::Pyramid && !q.pyramid_top.empty()) out["pyramid_top"] = q.pyramid_top;
   out["keep"] = q.keep;
   out["measures"] = measures_json(v);
   out["reasons"] = v.reasons;

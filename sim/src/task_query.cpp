@@ -1,107 +1,82 @@
-// The judges' reading of a task's query (parse_query): the cubes it names, in order, and the
-// "keep X at its original position" clauses.
+// The judges' reading of a task's query: the shared instruction reader's answer, checked
+// against what the task's judge needs.
 
 #include "narrate/sim/task_query.hpp"
 
-#include <algorithm>
-#include <cctype>
-#include <optional>
-#include <utility>
-
 #include "narrate/core/error.hpp"
+#include "narrate/core/instruction.hpp"
 
 namespace narrate::sim {
 namespace {
 
-const std::vector<std::string> kColours = {"blue", "red", "green", "orange"};
-
-// Colour words in order of appearance, with their positions.
-std::vector<std::pair<std::size_t, std::string>> colours_in(const std::string& text) {
-  std::vector<std::pair<std::size_t, std::string>> out;
-  for (const auto& c : kColours) {
-    for (std::size_t p = text.find(c); p != std::string::npos; p = text.find(c, p + 1)) {
-      const bool start = p == 0 || !std::isalpha(static_cast<unsigned char>(text[p - 1]));
-      const std::size_t e = p + c.size();
-      const bool end = e >= text.size() || !std::isalpha(static_cast<unsigned char>(text[e]));
-      if (start && end) out.emplace_back(p, c);
-    }
-  }
-  std::sort(out.begin(), out.end());
-  return out;
+bool cube_task(Task task) {
+  return task == Task::Stack || task == Task::Pyramid || task == Task::L;
 }
 
-// The clause after each "keep": up to a clause break.
-std::vector<std::pair<std::size_t, std::size_t>> keep_clauses(const std::string& text) {
-  std::vector<std::pair<std::size_t, std::size_t>> out;
-  for (std::size_t p = text.find("keep"); p != std::string::npos; p = text.find("keep", p + 4)) {
-    std::size_t end = text.size();
-    for (const char* brk : {".", ";", ",", " but ", " while ", " then ", " build ", " stack ",
-                            " write ", " put ", " place "}) {
-      const std::size_t b = text.find(brk, p + 4);
-      if (b != std::string::npos) end = std::min(end, b);
-    }
-    out.emplace_back(p, end);
+// The families a task's judge can judge: "put the red cube on the blue cube" builds a stack too.
+bool judged_by(Task task, TaskFamily family) {
+  switch (task) {
+    case Task::Stack:
+      return family == TaskFamily::Stack || family == TaskFamily::Put;
+    case Task::Pyramid:
+      return family == TaskFamily::Pyramid;
+    case Task::L:
+      return family == TaskFamily::L;
+    case Task::Clean:
+      return family == TaskFamily::Clean;
+    case Task::MoveWet:
+      return family == TaskFamily::MoveWet;
+    case Task::CookSteak:
+      return family == TaskFamily::CookSteak;
   }
-  return out;
+  return false;
 }
 
-bool contains(const std::vector<std::string>& v, const std::string& s) {
-  return std::find(v.begin(), v.end(), s) != v.end();
+std::string quoted(std::string_view query) { return "the query \"" + std::string(query) + "\""; }
+
+TaskQuery from_instruction(Task task, std::string_view query, const Instruction& in) {
+  if (!judged_by(task, in.family))
+    throw InputError(quoted(query) + " asks for " + in.describe() + ", not the " + task_name(task) +
+                     " task");
+  TaskQuery q;
+  q.keep = in.keep;
+  if (task == Task::Stack) {
+    if (in.base.empty())
+      throw InputError(quoted(query) +
+                       " does not say which cube is the base (e.g. \"on top of the blue one\")");
+    q.stack_base = in.base;
+  } else if (task == Task::Pyramid) {
+    if (in.pyramid_base.size() != 2)
+      throw InputError(quoted(query) + " names " + std::to_string(in.pyramid_base.size()) +
+                       " cube(s) for the pyramid's base; it needs two (e.g. \"red and blue cube "
+                       "at the base\")");
+    q.pyramid_base = in.pyramid_base;
+    q.pyramid_top = in.top;
+  }
+  return q;
 }
 
 }  // namespace
 
-TaskQuery parse_query(Task task, std::string_view query) {
-  std::string text;
-  for (char c : query) text += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  TaskQuery q;
-  const auto keeps = keep_clauses(text);
-  auto in_keep = [&](std::size_t p) {
-    return std::any_of(keeps.begin(), keeps.end(),
-                       [&](const auto& k) { return p >= k.first && p < k.second; });
-  };
-  std::vector<std::pair<std::size_t, std::string>> free;  // colours outside keep clauses
-  for (const auto& [p, c] : colours_in(text)) {
-    if (in_keep(p)) {
-      if (!contains(q.keep, c + "_cube")) q.keep.push_back(c + "_cube");
-    } else {
-      free.emplace_back(p, c);
-    }
+TaskQuery parse_query(Task task, std::string_view query, const std::vector<std::string>& objects) {
+  try {
+    return from_instruction(task, query, read_instruction(query, objects));
+  } catch (const InstructionError& e) {
+    // A cube task's judge needs the query's answer (which base), so it cannot judge without it.
+    if (cube_task(task))
+      throw InputError("the " + task_name(task) +
+                       " task's judge cannot read its query: " + e.what());
+    return TaskQuery{};
   }
-  // The dual-arm and kitchen tasks have no cube to decide; "keep" may still name objects.
-  for (const auto& [a, b] : keeps)
-    for (const char* o : {"sponge", "pan", "steak"})
-      if (text.substr(a, b - a).find(o) != std::string::npos) q.keep.push_back(o);
-  if (task == Task::Stack) {
-    // The base follows the last "on" / "onto" / "on top of" with a colour after it.
-    std::optional<std::string> base;
-    for (const char* marker : {" on ", " onto ", " on top of "}) {
-      for (std::size_t p = text.find(marker); p != std::string::npos;
-           p = text.find(marker, p + 1)) {
-        for (const auto& [cp, c] : free)
-          if (cp > p) {
-            base = c;
-            break;
-          }
-      }
-    }
-    if (!base && free.size() == 1) base = free[0].second;
-    if (!base)
-      throw InputError("the query \"" + std::string(query) +
-                       "\" does not say which cube is the base (e.g. \"on top of the blue one\")");
-    q.stack_base = *base + "_cube";
-  } else if (task == Task::Pyramid) {
-    std::vector<std::string> base;
-    for (const auto& [p, c] : free)
-      if (!contains(base, c + "_cube")) base.push_back(c + "_cube");
-    if (base.size() != 2)
-      throw InputError("the query \"" + std::string(query) + "\" names " +
-                       std::to_string(base.size()) +
-                       " cube(s) for the pyramid's base; it needs two (e.g. \"red and blue cube "
-                       "at the base\")");
-    q.pyramid_base = base;
+}
+
+TaskQuery parse_query(const SceneSpec& scene, std::string_view query) {
+  std::vector<std::string> names;
+  for (const auto& o : scene.objects) {
+    names.push_back(o.name);
+    for (const auto& f : o.frames) names.push_back(o.name + "_" + f.name);  // as the planner sees
   }
-  return q;
+  return parse_query(scene.task, query, names);
 }
 
 }  // namespace narrate::sim

@@ -25,7 +25,7 @@ double seconds_since(Clock::time_point t0) {
 double real_time_factor(Task task, double sim_seconds, bool judge = false) {
   const narrate::sim::SceneSpec scene = narrate::sim::make_scene(task, 1);
   narrate::sim::World w = narrate::sim::build_world(scene);
-  narrate::sim::EpisodeMonitor monitor(scene, narrate::sim::parse_query(task, scene.query));
+  narrate::sim::EpisodeMonitor monitor(scene, narrate::sim::parse_query(scene, scene.query));
   const auto robots = w.robot_names();
   const int ticks = static_cast<int>(sim_seconds / w.time_step());
   const auto t0 = Clock::now();

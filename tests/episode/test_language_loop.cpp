@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "narrate/core/error.hpp"
 #include "narrate/dialect/formulation.hpp"
 #include "narrate/language/cassette.hpp"
 #include "narrate/language/offline_backend.hpp"
@@ -151,10 +152,21 @@ TEST(LanguageLoop, GarbageMathIsACodeFailureAndTheArmHolds) {
 TEST(LanguageLoop, AnInstructionTheOfflinePlannerCannotReadIsAnError) {
   language::OfflineBackend offline;
   RunOptions o;
-  o.task = "stack";
-  o.query = "juggle the red cube on top of the blue one";  // the judge reads it, the rules do not
+  // A kitchen task's judge has fixed criteria, so the query reaches the planner, which cannot
+  // read it and says it is no LLM.
+  o.task = "clean";
+  o.query = "juggle the sponge over the pan";
   o.llm = &offline;
   EXPECT_THROW(run_episode(o), language::LlmError);
+  // A cube task's judge needs the query's answer: the judge refuses it first, naming itself.
+  o.task = "stack";
+  o.query = "juggle the red cube on top of the blue one";
+  try {
+    run_episode(o);
+    ADD_FAILURE() << "an unreadable stack query ran";
+  } catch (const InputError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("stack task's judge cannot read its query"));
+  }
 }
 
 TEST(LanguageLoop, FeedbackReachesTheDesignerAndThePlanner) {

@@ -82,6 +82,9 @@ TEST(RunCli, BadInputIsNamedWithExitTwo) {
   EXPECT_THAT(r.err, HasSubstr("soon"));
   r = testing::run_narrate("run --task stack --query 'juggle the red cube on top of the blue one'");
   EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("judge cannot read its query"));
+  r = testing::run_narrate("run --task clean --query 'juggle the sponge over the pan'");
+  EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("not an LLM"));
   // A two-arm plan for a one-arm task: the arm names do not fit.
   r = testing::run_narrate("run --task stack --plan " + kPlans + "steak_lift.json");

@@ -152,6 +152,16 @@ TEST(Stacks, KeptCubesStayOut) {
   EXPECT_THAT(i.keep, ElementsAre("orange_cube"));
 }
 
+TEST(Stacks, APossessiveNamesItsOwner) {
+  const Instruction i = cubes(
+      "put the red cube on the blue cube's top, keep the green cube's "
+      "place as it is");
+  EXPECT_EQ(i.base, "blue_cube");
+  EXPECT_THAT(i.keep, ElementsAre("green_cube"));
+  EXPECT_THAT(read_instruction("clean the pan, keep the sponge's box where it is", kClean).keep,
+              ElementsAre("sponge"));
+}
+
 TEST(Pairs, PutAndPlace) {
   const Instruction one = cubes("put the red cube on the blue cube");
   EXPECT_EQ(one.family, TaskFamily::Put);

@@ -42,7 +42,7 @@ std::vector<std::pair<std::string, Pose>> stacked(const SceneSpec& scene) {
 
 TEST(EpisodeMonitor, ACollisionFlagsCoButLeavesTheCriteriaMet) {
   const SceneSpec scene = make_scene(Task::Stack, 1);
-  EpisodeMonitor m(scene, parse_query(Task::Stack, scene.query));
+  EpisodeMonitor m(scene, parse_query(scene, scene.query));
   m.observe(snap(scene, 0.0, {}, {}));
   for (int i = 1; i <= 50; ++i)  // the hand presses on the base cube for 50 ms
     m.observe(snap(scene, i * 1e-3, stacked(scene),
@@ -57,7 +57,7 @@ TEST(EpisodeMonitor, ACollisionFlagsCoButLeavesTheCriteriaMet) {
   ASSERT_GE(v.measures.size(), 2u);
   EXPECT_EQ(v.measures[v.measures.size() - 2].name, "most displaced non-target (m)");
   EXPECT_EQ(v.measures.back().name, "collision events");
-  EpisodeMonitor clean(scene, parse_query(Task::Stack, scene.query));
+  EpisodeMonitor clean(scene, parse_query(scene, scene.query));
   clean.observe(snap(scene, 0.0, {}, {}));
   clean.observe(snap(scene, 2.0, stacked(scene), {}));
   EXPECT_TRUE(clean.verdict().success) << reasons(clean.verdict());
@@ -66,7 +66,7 @@ TEST(EpisodeMonitor, ACollisionFlagsCoButLeavesTheCriteriaMet) {
 TEST(EpisodeMonitor, WhatTheQueryKeepsIsNoTargetAndCountsAsKnocked) {
   const SceneSpec scene = make_scene(Task::Pyramid, 1);
   const TaskQuery q = parse_query(
-      Task::Pyramid,
+      scene,
       "build a pyramid with red and blue cube at the base, keep the blue cube at its original "
       "position");
   EpisodeMonitor m(scene, q);
@@ -104,7 +104,7 @@ TEST(EpisodeMonitor, KeepingAnObjectTheSceneLacksIsBadInput) {
 TEST(EpisodeMonitor, EveryTaskGetsItsJudgeAndTheContactMonitor) {
   for (const std::string& name : task_names()) {
     const SceneSpec scene = make_scene(parse_task(name), 1);
-    EpisodeMonitor m(scene, parse_query(scene.task, scene.query));
+    EpisodeMonitor m(scene, parse_query(scene, scene.query));
     m.observe(snap(scene, 0.0, {}, {}));
     const Verdict v = m.verdict();
     EXPECT_EQ(v.task, scene.task);
@@ -140,7 +140,7 @@ void run(World& w, EpisodeMonitor& m, const std::vector<std::string>& robots, do
 TEST(WorldEpisode, APlacedStackSettlesAndSucceeds) {
   const SceneSpec scene = make_scene(Task::Stack, 8);
   World w = build_world(scene);
-  EpisodeMonitor m(scene, parse_query(Task::Stack, scene.query));
+  EpisodeMonitor m(scene, parse_query(scene, scene.query));
   m.observe(w.snapshot());
   const Vec3 b = w.object_pose("blue_cube").position;
   const double yaw = w.object_pose("blue_cube").yaw();
@@ -160,7 +160,7 @@ TEST(WorldEpisode, APlacedStackSettlesAndSucceeds) {
 TEST(WorldEpisode, AnArmSweptThroughTheBaseCubeIsACollision) {
   const SceneSpec scene = make_scene(Task::Stack, 8);
   World w = build_world(scene);
-  EpisodeMonitor m(scene, parse_query(Task::Stack, scene.query));
+  EpisodeMonitor m(scene, parse_query(scene, scene.query));
   const testing::JointPd pd = testing::JointPd::panda();
   auto observe = [&] { m.observe(w.snapshot()); };
   observe();
@@ -189,7 +189,7 @@ TEST(WorldEpisode, AnArmSweptThroughTheBaseCubeIsACollision) {
 TEST(WorldEpisode, MovingThroughFreeSpaceIsNoCollision) {
   const SceneSpec scene = make_scene(Task::Stack, 8);
   World w = build_world(scene);
-  EpisodeMonitor m(scene, parse_query(Task::Stack, scene.query));
+  EpisodeMonitor m(scene, parse_query(scene, scene.query));
   const testing::JointPd pd = testing::JointPd::panda();
   auto observe = [&] { m.observe(w.snapshot()); };
   observe();
@@ -206,7 +206,7 @@ TEST(WorldEpisode, MovingThroughFreeSpaceIsNoCollision) {
 TEST(WorldEpisode, PickingAndPlacingACubeIsNoCollision) {
   const SceneSpec scene = make_scene(Task::Stack, 8);
   World w = build_world(scene);
-  EpisodeMonitor m(scene, parse_query(Task::Stack, scene.query));
+  EpisodeMonitor m(scene, parse_query(scene, scene.query));
   const testing::JointPd pd = testing::JointPd::panda();
   auto observe = [&] { m.observe(w.snapshot()); };
   observe();

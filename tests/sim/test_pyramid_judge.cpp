@@ -18,15 +18,15 @@ constexpr double kE = kEdge;
 TEST(PyramidJudge, TwoAdjacentBasesAndATopSucceed) {
   const auto st = cubes(at(0.0, 0.0, kE / 2), at(0.0, 0.042, kE / 2, 0.2),
                         at(0.002, 0.021, 1.5 * kE), at(0.2, 0.2, kE / 2));
-  const Verdict v =
-      check_static(Task::Pyramid, parse_query(Task::Pyramid, default_query(Task::Pyramid)), st);
+  const Verdict v = check_static(
+      Task::Pyramid, parse_query(make_scene(Task::Pyramid, 1), default_query(Task::Pyramid)), st);
   EXPECT_TRUE(v.success) << reasons(v);
   ASSERT_NE(measure(v, "(top)"), nullptr);
   EXPECT_THAT(measure(v, "(top)")->name, HasSubstr("green_cube"));
 }
 
 TEST(PyramidJudge, ApartBasesOrAnOffTopOrTheWrongBaseFail) {
-  const TaskQuery q = parse_query(Task::Pyramid, default_query(Task::Pyramid));
+  const TaskQuery q = parse_query(make_scene(Task::Pyramid, 1), default_query(Task::Pyramid));
   const auto apart =
       cubes(at(0, 0, kE / 2), at(0, 0.09, kE / 2), at(0, 0.045, 1.5 * kE), at(0.2, 0.2, kE / 2));
   const Verdict v = check_static(Task::Pyramid, q, apart);
@@ -41,8 +41,31 @@ TEST(PyramidJudge, ApartBasesOrAnOffTopOrTheWrongBaseFail) {
   EXPECT_FALSE(check_static(Task::Pyramid, q, other).success);
 }
 
+// The paper's real-world query names the top too: the judge checks that cube, not any cube.
+TEST(PyramidJudge, TheNamedTopMustBeTheOneOnTop) {
+  const TaskQuery q = parse_query(make_scene(Task::Pyramid, 1),
+                                  "build a pyramid with the green and blue cubes at the base and "
+                                  "red cube at the top. keep the green cube at its original "
+                                  "position");
+  ASSERT_THAT(q.pyramid_base, ::testing::UnorderedElementsAre("green_cube", "blue_cube"));
+  ASSERT_EQ(q.pyramid_top, "red_cube");
+  ASSERT_EQ(q.keep, std::vector<std::string>{"green_cube"});
+  // cubes(blue, red, green, orange): blue and green side by side, then red or orange on them.
+  StaticState red_top = cubes(at(0, 0, kE / 2), at(0.001, 0.021, 1.5 * kE), at(0, 0.042, kE / 2),
+                              at(0.2, 0.2, kE / 2));
+  red_top.initial = {{"green_cube", at(0, 0.042, kE / 2)}};
+  const Verdict ok = check_static(Task::Pyramid, q, red_top);
+  EXPECT_TRUE(ok.success) << reasons(ok);
+  StaticState orange_top = cubes(at(0, 0, kE / 2), at(0.2, 0.2, kE / 2), at(0, 0.042, kE / 2),
+                                 at(0.001, 0.021, 1.5 * kE));
+  orange_top.initial = red_top.initial;
+  const Verdict wrong = check_static(Task::Pyramid, q, orange_top);
+  EXPECT_FALSE(wrong.success);
+  EXPECT_THAT(reasons(wrong), HasSubstr("red_cube does not rest on both base cubes"));
+}
+
 TEST(PyramidJudge, KeepAtTheOriginalPositionIsEnforced) {
-  const TaskQuery q = parse_query(Task::Pyramid,
+  const TaskQuery q = parse_query(make_scene(Task::Pyramid, 1),
                                   "build a pyramid with red and blue cube at the base and keep the "
                                   "blue cube at its original position");
   ASSERT_EQ(q.keep, std::vector<std::string>{"blue_cube"});
@@ -60,7 +83,7 @@ TEST(PyramidJudge, KeepAtTheOriginalPositionIsEnforced) {
 TEST(PyramidJudge, AnEpisodeKeepsTheCubeFromItsFirstSnapshot) {
   const SceneSpec scene = make_scene(Task::Pyramid, 2);
   const TaskQuery q =
-      parse_query(Task::Pyramid,
+      parse_query(make_scene(Task::Pyramid, 1),
                   "build a pyramid with red and blue cube at the base, keep the blue cube at "
                   "its original position");
   const Vec3 blue = scene.object("blue_cube")->pose.position;

@@ -17,8 +17,8 @@ constexpr double kE = kEdge;
 TEST(StackJudge, ACorrectColumnOnTheNamedBaseSucceeds) {
   const auto st = cubes(at(0.0, 0.0, kE / 2), at(0.003, -0.002, 1.5 * kE, 0.3),
                         at(-0.004, 0.001, 2.5 * kE), at(0.002, 0.004, 3.5 * kE, 0.7));
-  const Verdict v =
-      check_static(Task::Stack, parse_query(Task::Stack, default_query(Task::Stack)), st);
+  const Verdict v = check_static(
+      Task::Stack, parse_query(make_scene(Task::Stack, 1), default_query(Task::Stack)), st);
   EXPECT_TRUE(v.success) << reasons(v);
   EXPECT_FALSE(v.planning);
   ASSERT_NE(measure(v, "red_cube over blue_cube: xy offset"), nullptr);
@@ -68,7 +68,7 @@ std::vector<std::pair<std::string, Pose>> column(const SceneSpec& scene, const s
 
 TEST(StackJudge, AnEpisodeEndsWithTheColumnAtRestAndReleased) {
   const SceneSpec scene = make_scene(Task::Stack, 1);
-  const TaskQuery q = parse_query(Task::Stack, scene.query);
+  const TaskQuery q = parse_query(scene, scene.query);
   const auto stacked = column(scene, "blue_cube");
   const Verdict ok = testing::judge_once(scene, q, testing::snap(scene, 5.0, stacked, {}));
   EXPECT_TRUE(ok.success) << reasons(ok);

@@ -52,7 +52,7 @@ SimulatedEpisode::SimulatedEpisode(const RunOptions& options)
       scene_(scene_of(options)),
       query_(options.query.empty() ? scene_.query : options.query),
       world_(sim::build_world(scene_)),
-      monitor_(scene_, sim::parse_query(scene_.task, query_)),
+      monitor_(scene_, sim::parse_query(scene_, query_)),
       limit_(options.time_limit > 0.0 ? options.time_limit : scene_.time_limit),
       wall0_(std::chrono::steady_clock::now()) {
   for (const auto& r : scene_.robots) robots_.push_back(r.name);

@@ -60,12 +60,15 @@ std::string listing(const std::vector<std::string>& items) {
 }
 
 // Lower-case words, and the punctuation that ends a sentence or separates a list. '_' and '-'
-// separate words ("blue_cube", "L-shape"); a typographic apostrophe is a plain one.
+// separate words ("blue_cube", "L-shape"); a typographic apostrophe is a plain one, and a
+// possessive "'s" is dropped.
 Words tokenize(std::string_view text) {
   Words out;
   std::string word;
   const auto flush = [&] {
     while (!word.empty() && word.back() == '\'') word.pop_back();
+    // A possessive names its owner: "the sponge's box" mentions the sponge.
+    if (word.size() > 2 && word.ends_with("'s")) word.resize(word.size() - 2);
     if (!word.empty()) out.push_back(word);
     word.clear();
   };

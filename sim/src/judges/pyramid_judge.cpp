@@ -19,6 +19,12 @@ class PyramidJudge : public CubeJudge {
     for (const auto& b : query_.pyramid_base) require_cube(b, "a base of the pyramid");
     if (query_.pyramid_base[0] == query_.pyramid_base[1])
       throw InputError("the pyramid's two base cubes are both " + query_.pyramid_base[0]);
+    if (!query_.pyramid_top.empty()) {
+      require_cube(query_.pyramid_top, "the pyramid's top");
+      for (const auto& b : query_.pyramid_base)
+        if (b == query_.pyramid_top)
+          throw InputError(b + " cannot be both a base cube and the top of the pyramid");
+    }
     if (cubes_.size() < 3)
       throw InputError("a pyramid needs three cubes, the scene has " +
                        std::to_string(cubes_.size()));
@@ -41,12 +47,17 @@ class PyramidJudge : public CubeJudge {
       v.reasons.push_back("the base cubes are " + cm(adj.value) + " apart, not adjacent");
     v.measures.push_back(adj);
     const Vec3 mid = 0.5 * (a.p + b.p);
-    const Cube& top = top_of(cubes, a, b, mid);
+    // The named top, or else whichever cube is nearest to where a top would rest.
+    const Cube& top = query_.pyramid_top.empty() ? top_of(cubes, a, b, mid)
+                                                 : find_cube(cubes, query_.pyramid_top);
     const Measure xy = limit(top.name + " (top) from the base midpoint: xy offset",
                              (top.p - mid).head<2>().norm(), kNone, th_.pyramid_top_xy * e);
     const Measure dz = limit(top.name + " (top) above the base: height step", top.p.z() - mid.z(),
                              th_.step_min * e, th_.step_max * e);
-    if (!xy.ok || !dz.ok) v.reasons.push_back("no cube rests on both base cubes");
+    if (!xy.ok || !dz.ok)
+      v.reasons.push_back(query_.pyramid_top.empty()
+                              ? "no cube rests on both base cubes"
+                              : top.name + " does not rest on both base cubes");
     v.measures.push_back(xy);
     v.measures.push_back(dz);
   }
