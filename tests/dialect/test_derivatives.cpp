@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <cmath>
 #include <random>
 
+#include "common/finite_difference.hpp"
 #include "helpers.hpp"
 #include "narrate/symbolic/tape.hpp"
 
@@ -36,8 +38,11 @@ std::uint32_t index_of(const Compiled& c, NodeId w) {
   return static_cast<std::uint32_t>((*c.f.graph)[w].value);
 }
 
-// Checks gradient and Hessian of `expr` at `points` random decision-variable vectors.
-void check_derivatives(const std::string& expr, int points = 20, double lo = -0.8, double hi = 0.8) {
+// Checks gradient and Hessian of `expr` at `points` random decision-variable vectors against
+// central differences (tests/common/finite_difference.hpp): the gradient against differences of
+// the value, the Hessian against differences of the exact gradient.
+void check_derivatives(const std::string& expr, int points = 20, double lo = -0.8,
+                       double hi = 0.8) {
   SCOPED_TRACE(expr);
   Compiled c = compile_expr(expr);
   auto& g = *c.f.graph;
@@ -48,43 +53,41 @@ void check_derivatives(const std::string& expr, int points = 20, double lo = -0.
   for (const auto& e : hess) outs.push_back(e.node);
   auto tape = std::make_shared<symbolic::Tape>(g, outs, c.f.layout.size());
   symbolic::Evaluator ev(tape, 1);
-  auto eval = [&](const std::vector<double>& in, std::vector<double>& out) {
+  const Eigen::Index n = static_cast<Eigen::Index>(c.wrt.size());
+  std::vector<double> in = c.base;
+  // The tape's outputs with the decision variables at w (the other inputs from the scene).
+  auto eval = [&](const Eigen::VectorXd& w) {
+    for (Eigen::Index j = 0; j < n; ++j) in[index_of(c, c.wrt[j])] = w[j];
     for (std::uint32_t i = 0; i < in.size(); ++i) ev.input(i)[0] = in[i];
     ev.run();
-    out.resize(outs.size());
+    Eigen::VectorXd out(static_cast<Eigen::Index>(outs.size()));
     for (std::uint32_t k = 0; k < outs.size(); ++k) out[k] = ev.output(k)[0];
+    return out;
+  };
+  const auto value = [&](const Eigen::VectorXd& w) { return eval(w)[0]; };
+  const narrate::testing::VectorFunction gradient = [&](const Eigen::VectorXd& w) {
+    return Eigen::VectorXd(eval(w).segment(1, n));
   };
   std::mt19937 rng(42);
   std::uniform_real_distribution<double> u(lo, hi);
-  const std::size_t n = c.wrt.size();
   for (int p = 0; p < points; ++p) {
-    std::vector<double> in = c.base;
-    for (NodeId w : c.wrt) in[index_of(c, w)] = u(rng);
-    std::vector<double> v;
-    eval(in, v);
+    Eigen::VectorXd w(n);
+    for (Eigen::Index j = 0; j < n; ++j) w[j] = u(rng);
+    const Eigen::VectorXd v = eval(w);
     // Reference: the tape and the graph's evaluator agree.
     ASSERT_NEAR(v[0], g.evaluate(c.f.objective, in), 1e-12 * (1 + std::fabs(v[0])));
-    std::vector<std::vector<double>> fd_grad_rows(n);
-    for (std::size_t j = 0; j < n; ++j) {
-      const double h = 1e-6;
-      std::vector<double> ip = in, im = in, vp, vm;
-      ip[index_of(c, c.wrt[j])] += h;
-      im[index_of(c, c.wrt[j])] -= h;
-      eval(ip, vp);
-      eval(im, vm);
-      const double fd = (vp[0] - vm[0]) / (2 * h);
-      EXPECT_NEAR(v[1 + j], fd, 1e-6 * (1 + std::fabs(fd))) << "d/d input " << j;
-      // Column j of the Hessian from finite differences of the exact gradient.
-      fd_grad_rows[j].resize(n);
-      for (std::size_t i = 0; i < n; ++i) fd_grad_rows[j][i] = (vp[1 + i] - vm[1 + i]) / (2 * h);
-    }
-    std::vector<std::vector<double>> H(n, std::vector<double>(n, 0.0));
-    for (std::size_t k = 0; k < hess.size(); ++k) H[hess[k].row][hess[k].col] = v[1 + n + k];
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j <= i; ++j) {
-        const double fd = fd_grad_rows[j][i];
-        EXPECT_NEAR(H[i][j], fd, 1e-5 * (1 + std::fabs(fd))) << "d2/d" << i << "d" << j;
-      }
+    EXPECT_LE(narrate::testing::relative_error(v.segment(1, n),
+                                               narrate::testing::central_gradient(value, w)),
+              1e-6)
+        << "gradient at point " << p;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+    for (std::size_t k = 0; k < hess.size(); ++k) H(hess[k].row, hess[k].col) = v[1 + n + k];
+    const Eigen::MatrixXd fd = narrate::testing::central_jacobian(gradient, w);
+    // Lower triangle (the exact Hessian's); the differences give the full, symmetric matrix.
+    const Eigen::MatrixXd fd_lower = fd.triangularView<Eigen::Lower>();
+    const Eigen::MatrixXd exact_lower = H.triangularView<Eigen::Lower>();
+    EXPECT_LE(narrate::testing::relative_error(exact_lower, fd_lower), 1e-5)
+        << "Hessian at point " << p;
   }
 }
 
@@ -124,14 +127,16 @@ TEST(Derivatives, Elementary) {
 TEST(Derivatives, PiecewiseFunctions) {
   check_derivatives("ca.fmax(x[0], x[1]) ** 2 + ca.fmin(x[2], psi) * x[0]");
   check_derivatives("np.maximum(x[0] ** 2, 0.1) + np.minimum(x[1], x[2] ** 3)");
-  check_derivatives("ca.if_else(x[0] > x[1], x[0] ** 2, ca.sin(x[1])) + ca.if_else(psi <= 0, psi, -psi)");
+  check_derivatives(
+      "ca.if_else(x[0] > x[1], x[0] ** 2, ca.sin(x[1])) + ca.if_else(psi <= 0, psi, -psi)");
   check_derivatives("ca.if_else(x[0] == 0.123, 1, x[2] ** 2) + ca.if_else(x[1] != 2, x[1], 0)");
   check_derivatives("ca.if_else(x[0] >= 0, x[0], 0) + ca.if_else(x[1] < 0, x[1] ** 2, 0)");
 }
 
 TEST(Derivatives, TimeVaryingObjective) {
   check_derivatives(
-      "ca.norm_2(x - (red_cube.position + 0.05 * np.array([ca.cos(2 * t + psi), ca.sin(2 * t), 0])))**2");
+      "ca.norm_2(x - (red_cube.position + 0.05 * np.array([ca.cos(2 * t + psi), ca.sin(2 * t), "
+      "0])))**2");
 }
 
 // At the non-smooth points, first and second derivatives are finite (not NaN or inf).
