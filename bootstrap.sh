@@ -9,8 +9,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   # DDS: Fast DDS 2.9 runtime + headers, the IDL code generator (Java) and the CLI tools
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
-  # optimization core
-  coinor-libipopt-dev libeigen3-dev
+  # optimization core: Ipopt, Eigen, SuiteSparse's AMD order for the KKT solver
+  coinor-libipopt-dev libeigen3-dev libsuitesparse-dev
   # trajectory tracker: URDF parsing, rigid-body dynamics
   liburdfdom-dev liborocos-kdl-dev
   # language module: HTTPS client (libcurl); the fake LLM server of the tests (cpp-httplib)

@@ -15,18 +15,25 @@ target_link_libraries(test_dialect PRIVATE narrate_dialect)
 target_compile_definitions(test_dialect PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Benchmarks print figures (never timed unit tests): make bench
+# It also compares the KKT solver's AMD order with its former own one, on captured KKT matrices
+# (the solver's internal steps, pipeline/kkt/src).
 add_executable(narrate_bench_mpc bench/bench_mpc.cpp)
-target_include_directories(narrate_bench_mpc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(narrate_bench_mpc PRIVATE narrate_mpc benchmark::benchmark narrate_warnings)
+target_include_directories(narrate_bench_mpc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                                                     ${PROJECT_SOURCE_DIR}/pipeline/kkt/src)
+target_link_libraries(narrate_bench_mpc PRIVATE narrate_mpc narrate_kkt PkgConfig::IPOPT
+                                                benchmark::benchmark narrate_warnings)
 
-narrate_test(test_kkt kkt/test_sparse_ldl.cpp)
-target_link_libraries(test_kkt PRIVATE narrate_kkt Eigen3::Eigen)
+narrate_test(test_kkt kkt/test_ma27.cpp)
+target_link_libraries(test_kkt PRIVATE narrate_kkt Eigen3::Eigen spdlog::spdlog)
 
 narrate_test(test_idl idl/test_cdr_roundtrip.cpp)
 target_link_libraries(test_idl PRIVATE narrate_msgs)
 
-narrate_test(test_mpc mpc/test_trajectory_generator.cpp)
-target_link_libraries(test_mpc PRIVATE narrate_mpc)
+narrate_test(test_mpc mpc/test_trajectory_generator.cpp mpc/test_horizon_nlp.cpp)
+# The fallback test hands Ipopt the KKT solver's entry points with corrupted work arrays; the
+# NLP's derivatives are tested directly (it is private to the library).
+target_link_libraries(test_mpc PRIVATE narrate_mpc narrate_kkt PkgConfig::IPOPT spdlog::spdlog)
+target_include_directories(test_mpc PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/mpc/src)
 
 narrate_test(test_cli cli/test_cli.cpp)
 target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)

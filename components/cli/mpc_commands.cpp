@@ -114,6 +114,7 @@ int mpc_solve(const std::vector<std::string>& args) {
                   {"p99_solve_ms", percentile(times, 0.99) * 1e3},
                   {"max_solve_ms", percentile(times, 1.0) * 1e3},
                   {"mean_iterations", static_cast<double>(total_iterations) / steps},
+                  {"kkt_fallbacks", tg.stats().kkt_fallbacks},
                   {"variables", tg.program().num_arms() * 4 * horizon},
                   {"stage_equalities", tg.program().num_equalities()},
                   {"stage_inequalities", tg.program().num_inequalities()}};

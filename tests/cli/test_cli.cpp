@@ -114,6 +114,7 @@ TEST(Cli, MpcSolveRunsRecedingHorizonSteps) {
   const json out = json::parse(r.out);
   ASSERT_EQ(out["steps"].size(), 40u);
   EXPECT_EQ(out["stats"]["holds"], 0);
+  EXPECT_EQ(out["stats"]["kkt_fallbacks"], 0);  // counted, and none without a failure
   EXPECT_EQ(out["stats"]["stage_inequalities"], 12);
   const auto x = out["final"]["robots"][0]["x"];
   EXPECT_NEAR(x[0].get<double>(), 0.5, 0.005);

@@ -2,11 +2,17 @@
 // inequalities held at every gripper point along the executed path, the dual-arm distance
 // kept, bounds respected, parameters updated without recompiling, and safe holds on failure.
 
+#include <HSLLoader.h>
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ringbuffer_sink.h>
+#include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "mpc/scenarios.hpp"
+#include "narrate/kkt/ma27_interface.hpp"
 #include "narrate/mpc/trajectory_generator.hpp"
 
 namespace narrate::mpc {
@@ -128,13 +134,17 @@ TEST(TrajectoryGenerator, ParametersUpdateWithoutRecompiling) {
   tg.set_formulation(compile_for(a, scene), {""});
   const void* tape = tg.program().values().get();
   for (int k = 0; k < 60; ++k) step_point_mass(scene, tg.solve(scene).arms, 0.05);
-  EXPECT_LT((scene.arms[0].position - (scene.object("red_cube")->position + Vec3(0, 0, 0.05))).norm(), 0.005);
+  EXPECT_LT(
+      (scene.arms[0].position - (scene.object("red_cube")->position + Vec3(0, 0, 0.05))).norm(),
+      0.005);
   // The cube is moved (as perception would report); the same compiled program follows it.
   for (auto& o : scene.objects)
     if (o.name == "red_cube") o.position += Vec3(0.1, -0.05, 0.0);
   for (int k = 0; k < 60; ++k) step_point_mass(scene, tg.solve(scene).arms, 0.05);
   EXPECT_EQ(tg.program().values().get(), tape);
-  EXPECT_LT((scene.arms[0].position - (scene.object("red_cube")->position + Vec3(0, 0, 0.05))).norm(), 0.005);
+  EXPECT_LT(
+      (scene.arms[0].position - (scene.object("red_cube")->position + Vec3(0, 0, 0.05))).norm(),
+      0.005);
 }
 
 TEST(TrajectoryGenerator, TimeAdvancesAlongTheHorizon) {
@@ -247,6 +257,94 @@ TEST(TrajectoryGenerator, ObjectiveOnlyDropsTheConstraints) {
   tg.set_formulation(compile_for(scenarios::above_blue_avoiding_cubes(), scene), {""});
   EXPECT_EQ(tg.program().num_inequalities(), 0);
   EXPECT_FALSE(tg.solve(scene).hold);
+}
+
+// Makes the project's KKT solver fail inside Ipopt for the next `count` calls: Ipopt gets the
+// real entry points, but one call sees a corrupted copy of the work arrays, as a foreign caller
+// would leave them (the solver must notice, and the MPC must fall back to MUMPS).
+class KktFailure {
+ public:
+  enum class Mode { ForeignFactors, ForeignOrder };
+  KktFailure(Mode mode, int count) {
+    mode_ = mode;
+    remaining_ = count;
+    LSL_setMA27(&kkt::ma27::analyse, &factorize, &solve, &kkt::ma27::initialize);
+  }
+  ~KktFailure() {
+    LSL_setMA27(&kkt::ma27::analyse, &kkt::ma27::factorize, &kkt::ma27::solve,
+                &kkt::ma27::initialize);
+  }
+  static int remaining() { return remaining_; }
+
+ private:
+  static void factorize(int* n, int* nz, const int* irn, const int* icn, double* a, int* la,
+                        int* iw, int* liw, int* ikeep, int* nsteps, int* maxfrt, int* iw1,
+                        int* icntl, double* cntl, int* info) {
+    std::vector<int> foreign(ikeep, ikeep + 3 * *n);
+    const bool fail = mode_ == Mode::ForeignOrder && remaining_ > 0;
+    if (fail) {
+      --remaining_;
+      std::fill(foreign.begin(), foreign.end(), 3);
+    }
+    kkt::ma27::factorize(n, nz, irn, icn, a, la, iw, liw, fail ? foreign.data() : ikeep, nsteps,
+                         maxfrt, iw1, icntl, cntl, info);
+  }
+  static void solve(int* n, double* a, int* la, int* iw, int* liw, double* w, int* maxfrt,
+                    double* rhs, int* iw1, int* nsteps, int* icntl, double* cntl) {
+    std::vector<int> foreign(iw, iw + *liw);
+    const bool fail = mode_ == Mode::ForeignFactors && remaining_ > 0;
+    if (fail) {
+      --remaining_;
+      foreign[0] = 0;  // the header of someone else's arrays
+    }
+    kkt::ma27::solve(n, a, la, fail ? foreign.data() : iw, liw, w, maxfrt, rhs, iw1, nsteps, icntl,
+                     cntl);
+  }
+  static inline Mode mode_ = Mode::ForeignFactors;
+  static inline int remaining_ = 0;
+};
+
+TEST(TrajectoryGenerator, FailedKktSolverFallsBackToMumpsOnceCounted) {
+  auto sink = std::make_shared<spdlog::sinks::ringbuffer_sink_mt>(64);
+  const auto previous_logger = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("test", sink));
+  for (const auto mode : {KktFailure::Mode::ForeignFactors, KktFailure::Mode::ForeignOrder}) {
+    SCOPED_TRACE(mode == KktFailure::Mode::ForeignFactors ? "foreign factors" : "foreign order");
+    SceneState scene = scenarios::cubes(2);
+    MpcOptions with_mumps;
+    with_mumps.linear_solver = "mumps";
+    TrajectoryGenerator tg, reference(with_mumps);
+    const auto f = compile_for(scenarios::above_blue_avoiding_cubes(), scene);
+    tg.set_formulation(f, {""});
+    reference.set_formulation(f, {""});
+    int fallbacks_seen = 0;
+    for (int k = 0; k < 8; ++k) {
+      std::optional<KktFailure> failure;
+      if (k == 3 || k == 5) failure.emplace(mode, 1);
+      const MpcSolution sol = tg.solve(scene), ref = reference.solve(scene);
+      if (failure) {
+        ASSERT_EQ(KktFailure::remaining(), 0) << "premise: the failure happened";
+      }
+      ASSERT_FALSE(sol.hold) << "step " << k << ": " << sol.message;
+      ASSERT_FALSE(ref.hold);
+      EXPECT_EQ(sol.kkt_fallback, failure.has_value()) << "step " << k;
+      fallbacks_seen += sol.kkt_fallback ? 1 : 0;
+      // Retried with MUMPS from the same guess: the plan MUMPS makes.
+      EXPECT_NEAR(sol.objective, ref.objective, 1e-6 * (1 + ref.objective)) << "step " << k;
+      EXPECT_LT((sol.arms[0].positions.back() - ref.arms[0].positions.back()).norm(), 1e-4);
+      step_point_mass(scene, sol.arms, 0.05);
+    }
+    EXPECT_EQ(fallbacks_seen, 2);
+    EXPECT_EQ(tg.stats().kkt_fallbacks, 2);
+    EXPECT_EQ(tg.stats().solves, 8);
+    EXPECT_EQ(reference.stats().kkt_fallbacks, 0);
+  }
+  // Logged once per generator (two generators failed, two times each).
+  int warnings = 0;
+  for (const auto& line : sink->last_formatted())
+    warnings += line.find("retried with MUMPS") != std::string::npos ? 1 : 0;
+  spdlog::set_default_logger(previous_logger);
+  EXPECT_EQ(warnings, 2);
 }
 
 TEST(TrajectoryGenerator, RejectsBadOptions) {

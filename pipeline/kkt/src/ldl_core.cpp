@@ -1,7 +1,8 @@
 #include "ldl_core.hpp"
 
+#include <amd.h>
+
 #include <algorithm>
-#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -10,72 +11,117 @@ namespace narrate::kkt::core {
 
 namespace {
 
-// The elimination graph as one bit row per node: eliminating v ORs v's row into each
-// neighbour's row, so the update is a few machine words per neighbour (KKT systems of an
-// MPC horizon have a few hundred to a few thousand rows).
-struct BitGraph {
-  int n, words;
-  std::vector<std::uint64_t> bits;
-  BitGraph(int nodes) : n(nodes), words((nodes + 63) / 64), bits(static_cast<std::size_t>(nodes) * words, 0) {}
-  std::uint64_t* row(int v) { return &bits[static_cast<std::size_t>(v) * words]; }
-  void set(int a, int b) { row(a)[b >> 6] |= 1ull << (b & 63); }
-  void clear(int a, int b) { row(a)[b >> 6] &= ~(1ull << (b & 63)); }
-  int degree(int v) {
-    int d = 0;
-    const std::uint64_t* r = row(v);
-    for (int w = 0; w < words; ++w) d += __builtin_popcountll(r[w]);
-    return d;
+// Both triangles of a pattern without its diagonal, in compressed columns with sorted,
+// distinct row indices (what AMD takes without copying it again).
+struct Adjacency {
+  std::vector<int> p, i;
+};
+
+// Entries whose value is zero are left out when `values` is given.
+Adjacency adjacency(int n, const int* rows, const int* cols, const double* values, int nz,
+                    int base) {
+  auto in_range = [&](int r, int c) { return r != c && r >= 0 && c >= 0 && r < n && c < n; };
+  Adjacency a;
+  a.p.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (int k = 0; k < nz; ++k) {
+    const int r = rows[k] - base, c = cols[k] - base;
+    if (!in_range(r, c) || (values && values[k] == 0.0)) continue;
+    ++a.p[r + 1];
+    ++a.p[c + 1];
   }
+  for (int j = 0; j < n; ++j) a.p[j + 1] += a.p[j];
+  // AMD takes no null pointer, even for a diagonal matrix.
+  a.i.resize(static_cast<std::size_t>(std::max(a.p[n], 1)));
+  std::vector<int> next(a.p.begin(), a.p.end() - 1);
+  for (int k = 0; k < nz; ++k) {
+    const int r = rows[k] - base, c = cols[k] - base;
+    if (!in_range(r, c) || (values && values[k] == 0.0)) continue;
+    a.i[next[c]++] = r;
+    a.i[next[r]++] = c;
+  }
+  // Sort each (short) column and drop duplicates, compacting in place.
+  int out = 0;
+  for (int j = 0, begin = 0; j < n; ++j) {
+    const int end = a.p[j + 1];
+    std::sort(a.i.begin() + begin, a.i.begin() + end);
+    a.p[j] = out;
+    for (int q = begin; q < end; ++q)
+      if (q == begin || a.i[q] != a.i[q - 1]) a.i[out++] = a.i[q];
+    begin = end;
+  }
+  a.p[n] = out;
+  return a;
+}
+
+// Places AMD's order, holding back each delayed node until one of its neighbours is placed.
+class DelayedPlacement {
+ public:
+  DelayedPlacement(int n, const Adjacency& a, const char* delay, int* perm, int* iperm)
+      : a_(a), delay_(delay), perm_(perm), iperm_(iperm), state_(static_cast<std::size_t>(n), 0) {}
+
+  void offer(int v) {
+    if (state_[v] != kFree) return;  // placed, or waiting for a neighbour to place it
+    if (delay_ && delay_[v] && !has_placed_neighbour(v)) {
+      state_[v] = kWaiting;
+      return;
+    }
+    place(v);
+  }
+  /// Nodes still waiting have no neighbour at all (a singular matrix): they go last.
+  void finish() {
+    for (std::size_t v = 0; v < state_.size(); ++v)
+      if (state_[v] == kWaiting) put(static_cast<int>(v));
+  }
+
+ private:
+  static constexpr char kFree = 0, kWaiting = 1, kPlaced = 2;
+
+  bool has_placed_neighbour(int v) const {
+    for (int q = a_.p[v]; q < a_.p[v + 1]; ++q)
+      if (state_[a_.i[q]] == kPlaced) return true;
+    return false;
+  }
+  void put(int v) {
+    perm_[position_] = v;
+    iperm_[v] = position_++;
+    state_[v] = kPlaced;
+  }
+  // v, then the waiting nodes it releases (right after it), depth first.
+  void place(int v) {
+    stack_.assign(1, v);
+    while (!stack_.empty()) {
+      const int u = stack_.back();
+      stack_.pop_back();
+      if (state_[u] == kPlaced) continue;
+      put(u);
+      for (int q = a_.p[u]; q < a_.p[u + 1]; ++q)
+        if (state_[a_.i[q]] == kWaiting) stack_.push_back(a_.i[q]);
+    }
+  }
+
+  const Adjacency& a_;
+  const char* delay_;
+  int* perm_;
+  int* iperm_;
+  std::vector<char> state_;
+  std::vector<int> stack_;
+  int position_ = 0;
 };
 
 }  // namespace
 
-void minimum_degree(int n, const int* rows, const int* cols, int nz, int base, const char* delay,
-                    int* perm, int* iperm) {
-  BitGraph g(n);
-  for (int k = 0; k < nz; ++k) {
-    const int r = rows[k] - base, c = cols[k] - base;
-    if (r == c || r < 0 || c < 0 || r >= n || c >= n) continue;
-    g.set(r, c);
-    g.set(c, r);
-  }
-  std::vector<int> degree(static_cast<std::size_t>(n)), nbrs;
-  std::vector<char> done(static_cast<std::size_t>(n), 0), touched(static_cast<std::size_t>(n), 0);
-  for (int v = 0; v < n; ++v) degree[v] = g.degree(v);
-  for (int step = 0; step < n; ++step) {
-    // The eligible node of least degree (ties: lowest index, for a deterministic order).
-    int best = -1, fallback = -1, best_deg = n + 1, fallback_deg = n + 1;
-    for (int v = 0; v < n; ++v) {
-      if (done[v]) continue;
-      const int deg = degree[v];
-      if (deg < fallback_deg) {
-        fallback = v;
-        fallback_deg = deg;
-      }
-      if (deg < best_deg && (!(delay && delay[v]) || touched[v])) {
-        best = v;
-        best_deg = deg;
-      }
-    }
-    const int v = best >= 0 ? best : fallback;  // only delayed, isolated nodes left: singular
-    perm[step] = v;
-    iperm[v] = step;
-    done[v] = 1;
-    // Eliminating v joins its neighbours into a clique.
-    nbrs.clear();
-    std::uint64_t* rv = g.row(v);
-    for (int w = 0; w < g.words; ++w)
-      for (std::uint64_t b = rv[w]; b; b &= b - 1) nbrs.push_back(w * 64 + __builtin_ctzll(b));
-    for (int u : nbrs) {
-      std::uint64_t* ru = g.row(u);
-      for (int w = 0; w < g.words; ++w) ru[w] |= rv[w];
-      g.clear(u, u);
-      g.clear(u, v);
-      touched[u] = 1;
-      degree[u] = g.degree(u);
-    }
-    std::fill(rv, rv + g.words, 0);
-  }
+bool amd(int n, const int* rows, const int* cols, int nz, int base, int* order) {
+  const Adjacency a = adjacency(n, rows, cols, nullptr, nz, base);
+  const int status = amd_order(n, a.p.data(), a.i.data(), order, nullptr, nullptr);
+  return status == AMD_OK || status == AMD_OK_BUT_JUMBLED;
+}
+
+void delay_zero_pivots(int n, const int* rows, const int* cols, const double* values, int nz,
+                       int base, const char* delay, const int* order, int* perm, int* iperm) {
+  const Adjacency a = adjacency(n, rows, cols, values, nz, base);
+  DelayedPlacement placement(n, a, delay, perm, iperm);
+  for (int q = 0; q < n; ++q) placement.offer(order[q]);
+  placement.finish();
 }
 
 void permuted_upper(int n, const int* rows, const int* cols, int nz, int base, const int* iperm,
@@ -103,66 +149,78 @@ void permuted_upper(int n, const int* rows, const int* cols, int nz, int base, c
   }
 }
 
-void symbolic(int n, const int* ap, const int* ai, int* parent, int* lnz, int* lp, int* flag) {
+void column_counts(int n, const int* ap, const int* ai, int* parent, int* counts, int* lp,
+                   int* flag) {
   for (int k = 0; k < n; ++k) {
     parent[k] = -1;
     flag[k] = k;
-    lnz[k] = 0;
+    counts[k] = 0;
     for (int p = ap[k]; p < ap[k + 1]; ++p) {
       // Row k of L is the path from each i in column k of A up the tree to k.
       for (int i = ai[p]; i < k && flag[i] != k; i = parent[i]) {
         if (parent[i] == -1) parent[i] = k;
-        ++lnz[i];
+        ++counts[i];
         flag[i] = k;
       }
     }
   }
   lp[0] = 0;
-  for (int k = 0; k < n; ++k) lp[k + 1] = lp[k] + lnz[k];
+  for (int k = 0; k < n; ++k) lp[k + 1] = lp[k] + counts[k];
 }
 
-Inertia numeric(int n, const int* ap, const int* ai, const double* ax, const int* lp,
-                const int* parent, int* lnz, int* li, double* lx, double* d, double* y,
-                int* pattern, int* flag, double pivot_tolerance) {
-  Inertia inertia;
+void row_patterns(int n, const int* ap, const int* ai, const int* parent, const int* lp, int* li,
+                  int* rp, int* ri, int* at, int* flag, int* stack, int* filled) {
+  rp[0] = 0;
+  std::fill(filled, filled + n, 0);
   for (int k = 0; k < n; ++k) {
-    y[k] = 0.0;
-    int top = n;
     flag[k] = k;
-    lnz[k] = 0;
+    int top = n;
     for (int p = ap[k]; p < ap[k + 1]; ++p) {
-      int i = ai[p];
-      y[i] += ax[p];  // duplicates add up
-      int len = 0;
+      int i = ai[p], len = 0;
       for (; flag[i] != k; i = parent[i]) {
-        pattern[len++] = i;
+        stack[len++] = i;
         flag[i] = k;
       }
-      while (len > 0) pattern[--top] = pattern[--len];
+      while (len > 0) stack[--top] = stack[--len];  // this path, ancestors last
     }
+    int q = rp[k];
+    for (; top < n; ++top, ++q) {
+      const int i = stack[top];
+      ri[q] = i;
+      at[q] = lp[i] + filled[i]++;
+      li[at[q]] = k;
+    }
+    rp[k + 1] = q;
+  }
+}
+
+Inertia numeric(int n, const int* ap, const int* ai, const double* ax, const int* lp, const int* li,
+                const int* rp, const int* ri, const int* at, double* lx, double* d, double* y,
+                double pivot_tolerance) {
+  Inertia inertia;
+  std::fill(y, y + n, 0.0);
+  for (int k = 0; k < n; ++k) {
+    for (int p = ap[k]; p < ap[k + 1]; ++p) y[ai[p]] += ax[p];  // duplicates add up
     double dk = y[k];
     double magnitude = std::fabs(dk);
     y[k] = 0.0;
-    for (; top < n; ++top) {
-      const int i = pattern[top];
+    for (int q = rp[k]; q < rp[k + 1]; ++q) {
+      const int i = ri[q], end = at[q];
       const double yi = y[i];
       y[i] = 0.0;
-      const int end = lp[i] + lnz[i];
       for (int p = lp[i]; p < end; ++p) y[li[p]] -= lx[p] * yi;
       const double lki = yi / d[i];
       dk -= lki * yi;
       magnitude += std::fabs(lki * yi);
-      li[end] = k;
       lx[end] = lki;
-      ++lnz[i];
     }
     if (!(std::fabs(dk) > pivot_tolerance * magnitude) || !std::isfinite(dk)) {
       ++inertia.zero;
       // Keep going with a small pivot so the remaining pivots stay countable; the caller
       // treats the factorization as singular.
-      dk = std::isfinite(dk) ? std::copysign(std::max(pivot_tolerance * magnitude, 1e-300),
-                                             dk == 0.0 ? 1.0 : dk)
-                             : 1.0;
+      dk = std::isfinite(dk)
+               ? std::copysign(std::max(pivot_tolerance * magnitude, 1e-300), dk == 0.0 ? 1.0 : dk)
+               : 1.0;
     } else if (dk > 0.0) {
       ++inertia.positive;
     } else {

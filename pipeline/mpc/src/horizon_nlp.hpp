@@ -39,6 +39,8 @@ class HorizonNlp : public Ipopt::TNLP {
     timed_out_ = false;
   }
   bool timed_out() const { return timed_out_; }
+  /// The same deadline for another attempt at the same solve.
+  void restart_deadline() { timed_out_ = false; }
   /// Full MPC cost (OD objective over the horizon + regularisation) at z; NaN if not finite.
   double objective_at(const std::vector<double>& z);
 
@@ -55,14 +57,14 @@ class HorizonNlp : public Ipopt::TNLP {
   double first_stage_objective();
 
   // Ipopt::TNLP
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac,
-                    Ipopt::Index& nnz_h, IndexStyleEnum& style) override;
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac, Ipopt::Index& nnz_h,
+                    IndexStyleEnum& style) override;
   bool get_bounds_info(Ipopt::Index n, Ipopt::Number* x_l, Ipopt::Number* x_u, Ipopt::Index m,
                        Ipopt::Number* g_l, Ipopt::Number* g_u) override;
   bool get_constraints_linearity(Ipopt::Index m, LinearityType* types) override;
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
-                          Ipopt::Number* z_l, Ipopt::Number* z_u, Ipopt::Index m,
-                          bool init_lambda, Ipopt::Number* lambda) override;
+                          Ipopt::Number* z_l, Ipopt::Number* z_u, Ipopt::Index m, bool init_lambda,
+                          Ipopt::Number* lambda) override;
   bool eval_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x, Ipopt::Number& f) override;
   bool eval_grad_f(Ipopt::Index n, const Ipopt::Number* x, bool new_x,
                    Ipopt::Number* grad) override;
@@ -107,7 +109,7 @@ class HorizonNlp : public Ipopt::TNLP {
   std::vector<int> jac_stage_map_;   // N * E (function >= 1 entries; -1 for objective/dropped)
   std::vector<int> grad_stage_map_;  // N * E: variable index for objective entries, else -1
   std::vector<int> hess_rows_, hess_cols_;
-  std::vector<int> hess_stage_map_;  // N * H
+  std::vector<int> hess_stage_map_;                    // N * H
   std::vector<std::pair<int, double>> hess_constant_;  // regularisation: (nnz, value)
 
   // Guess and results.

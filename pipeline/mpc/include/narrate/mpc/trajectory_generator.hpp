@@ -18,23 +18,27 @@ namespace narrate::mpc {
 
 /// Settings of the MPC. Defaults are the paper's reference values where it gives them.
 struct MpcOptions {
-  int horizon = 15;               ///< N stages
-  double dt = 0.05;               ///< s between stages
-  double max_speed = 0.2;         ///< |u| per axis, m/s
-  double max_yaw_rate = 1.0;      ///< |d psi / dt|, rad/s
-  double yaw_limit = 2.7;         ///< |psi| <= yaw_limit, rad
+  int horizon = 15;                                ///< N stages
+  double dt = 0.05;                                ///< s between stages
+  double max_speed = 0.2;                          ///< |u| per axis, m/s
+  double max_yaw_rate = 1.0;                       ///< |d psi / dt|, rad/s
+  double yaw_limit = 2.7;                          ///< |psi| <= yaw_limit, rad
   Eigen::Vector3d workspace_min{-0.3, -0.9, 0.0};  ///< z >= 0: above the table top
   Eigen::Vector3d workspace_max{1.1, 0.9, 0.9};
   double velocity_weight = 1e-3;  ///< regularisation on |u|^2 (m/s)^-2
   double yaw_rate_weight = 1e-4;  ///< regularisation on (d psi / dt)^2
   std::vector<Eigen::Vector3d> gripper_points = StageOptions{}.gripper_points;
-  bool objective_only = false;    ///< drop the OD constraints (NARRATE† ablation)
+  bool objective_only = false;  ///< drop the OD constraints (NARRATE† ablation)
 
   // Solver settings (tuned for MPC; see README "Trajectory Generator").
   /// KKT linear solver inside Ipopt: "ldl" (this project's sparse LDL^T, made for these small
   /// banded systems) or "mumps" (Debian's Ipopt default; ~0.1 ms of fixed cost per call).
   std::string linear_solver = "ldl";
   double tolerance = 1e-6;
+  /// Ipopt's barrier parameter at the start of a cold solve (a new formulation, or after a
+  /// hold) and of a warm-started one, whose shifted solution is nearly optimal already.
+  double cold_mu_init = 1e-2;
+  double warm_mu_init = 1e-8;
   double constraint_tolerance = 1e-5;
   int max_iterations = 200;
   double max_solve_time_s = 0.5;
@@ -61,7 +65,8 @@ struct ArmPlan {
 /// One receding-horizon solution.
 struct MpcSolution {
   std::vector<ArmPlan> arms;
-  double objective = 0.0;  ///< J: the optimal MPC cost (OD objective summed over the horizon + regularisation)
+  double objective =
+      0.0;  ///< J: the optimal MPC cost (OD objective summed over the horizon + regularisation)
   /// J - J of the previous step with the same formulation; +inf on a formulation's first step.
   double objective_delta = std::numeric_limits<double>::infinity();
   double stage_objective = 0.0;  ///< the OD objective at the first planned state
@@ -71,7 +76,21 @@ struct MpcSolution {
   double max_violation = 0.0;  ///< largest constraint violation of the returned plan
   /// True when the solve failed: the plan is "stay where you are" and the arms must hold.
   bool hold = true;
+  /// Solved by MUMPS after the project's KKT solver failed (MpcStats::kkt_fallbacks).
+  bool kkt_fallback = false;
   std::string message;
+};
+
+/// Counters over a TrajectoryGenerator's lifetime.
+struct MpcStats {
+  long solves = 0;
+  long holds = 0;
+  long iterations = 0;
+  /// Warm-started solves that failed and were solved again from the measured state.
+  long cold_retries = 0;
+  /// Solves retried with MUMPS because the project's KKT solver failed in a way Ipopt cannot
+  /// recover from (README "Why our own KKT solver").
+  long kkt_fallbacks = 0;
 };
 
 /// The MPC. Not thread-safe; one per control loop.
@@ -95,8 +114,10 @@ class TrajectoryGenerator {
   /// Forgets the previous solution: the next solve starts cold.
   void reset_warm_start();
   const MpcOptions& options() const;
+  const MpcStats& stats() const;
 
  private:
+  MpcSolution solve_once(const SceneState& scene);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
