@@ -40,7 +40,8 @@ double thread_cpu_s() {
 struct LoopStats {
   std::vector<double> all, cold, iterating, zero;  // zero: solves that needed no iteration
   std::vector<double> per_iteration;               // solve time / iterations, iterating solves
-  std::vector<double> cpu_iterating, cpu_zero, cpu_cold;  // this thread's CPU time of the same
+  std::vector<double> cpu_iterating, cpu_zero, cpu_cold;   // this thread's CPU time of the same
+  std::vector<double> warm_iterating, cpu_warm_iterating;  // iterating solves after the first
   long cold_iterations = 0;
   int holds = 0, steps = 0, moving = 0;  // moving: some arm commanded faster than 1 mm/s
   long iterations = 0;
@@ -120,6 +121,10 @@ void run_episode(mpc::TrajectoryGenerator& tg, const Scenario& sc, unsigned seed
       st.iterating.push_back(sol.solve_time_s);
       st.per_iteration.push_back(sol.solve_time_s / sol.iterations);
       st.cpu_iterating.push_back(cpu);
+      if (k > 0) {
+        st.warm_iterating.push_back(sol.solve_time_s);
+        st.cpu_warm_iterating.push_back(cpu);
+      }
     } else {
       st.zero.push_back(sol.solve_time_s);
       st.cpu_zero.push_back(cpu);
@@ -151,6 +156,8 @@ void print_loop(const Scenario& sc, const Config& c, const LoopStats& s) {
       "median per iteration %.3f ms (target %s: %s)\n"
       "  zero-iteration solves: %zu, median %.3f ms, p99 %.3f ms\n"
       "  thread CPU time: iterating median %.3f ms, p99 %.3f ms; zero-iteration median %.3f ms\n"
+      "  warm-started iterating solves (all but the first of each episode): %zu, median %.3f ms, "
+      "p99 %.3f ms (CPU median %.3f ms, p99 %.3f ms)\n"
       "  cold solves (first of each episode): median %.3f ms (CPU %.3f ms), mean iterations %.1f\n"
       "  all %d steps (%d with the arms moving): median %.3f ms, p99 %.3f ms; holds %d, KKT "
       "fallbacks to MUMPS %ld\n",
@@ -159,7 +166,10 @@ void print_loop(const Scenario& sc, const Config& c, const LoopStats& s) {
       quantile(s.per_iteration, 0.5) * 1e3, target, met ? "met" : "NOT met", s.zero.size(),
       quantile(s.zero, 0.5) * 1e3, quantile(s.zero, 0.99) * 1e3,
       quantile(s.cpu_iterating, 0.5) * 1e3, quantile(s.cpu_iterating, 0.99) * 1e3,
-      quantile(s.cpu_zero, 0.5) * 1e3, quantile(s.cold, 0.5) * 1e3, quantile(s.cpu_cold, 0.5) * 1e3,
+      quantile(s.cpu_zero, 0.5) * 1e3, s.warm_iterating.size(),
+      quantile(s.warm_iterating, 0.5) * 1e3, quantile(s.warm_iterating, 0.99) * 1e3,
+      quantile(s.cpu_warm_iterating, 0.5) * 1e3, quantile(s.cpu_warm_iterating, 0.99) * 1e3,
+      quantile(s.cold, 0.5) * 1e3, quantile(s.cpu_cold, 0.5) * 1e3,
       s.cold.empty() ? 0.0 : static_cast<double>(s.cold_iterations) / s.cold.size(), s.steps,
       s.moving, quantile(s.all, 0.5) * 1e3, quantile(s.all, 0.99) * 1e3, s.holds, s.kkt_fallbacks);
 }
