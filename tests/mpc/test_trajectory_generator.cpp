@@ -101,6 +101,39 @@ TEST(TrajectoryGenerator, WarmStartReachesTheColdOptimum) {
   }
 }
 
+// The arm far from where the last plan put it (pushed, or the tracker lagged): the shifted
+// warm start is far from feasible, and with few iterations allowed it ends infeasible. Such a
+// failed warm start is solved again cold from the measured state (whose zero-velocity guess
+// is feasible), within the same solve, instead of holding.
+TEST(TrajectoryGenerator, FailedWarmStartIsRetriedCold) {
+  const Vec3 pushes[] = {{0.0, 0.0, 0.15}, {0.12, 0.0, 0.1}, {-0.1, 0.1, 0.12}, {0.0, -0.12, 0.2}};
+  MpcOptions few;
+  few.max_iterations = 15;
+  int retried = 0;
+  for (unsigned seed = 1; seed <= 4; ++seed)
+    for (const Vec3& push : pushes) {
+      SCOPED_TRACE("seed " + std::to_string(seed));
+      SceneState scene = scenarios::cubes(seed);
+      const auto f = compile_for(scenarios::above_blue_avoiding_cubes(), scene);
+      TrajectoryGenerator tg(few), reference;
+      tg.set_formulation(f, {""});
+      reference.set_formulation(f, {""});
+      for (int k = 0; k < 5; ++k) step_point_mass(scene, tg.solve(scene).arms, 0.05);
+      scene.arms[0].position += push;
+      const long before = tg.stats().cold_retries;
+      const MpcSolution sol = tg.solve(scene);
+      ASSERT_FALSE(sol.hold) << sol.message;  // retried or not, never a hold here
+      if (tg.stats().cold_retries == before) continue;
+      ++retried;
+      EXPECT_GT(sol.iterations, few.max_iterations) << "both attempts are counted";
+      ASSERT_TRUE(sol.status == SolveStatus::Optimal || sol.status == SolveStatus::Acceptable);
+      const MpcSolution ref = reference.solve(scene);  // cold, from the same state
+      ASSERT_FALSE(ref.hold);
+      EXPECT_NEAR(sol.objective, ref.objective, 1e-5 + 1e-3 * ref.objective);
+    }
+  EXPECT_GT(retried, 0) << "premise: some warm start failed";
+}
+
 TEST(TrajectoryGenerator, OwnLinearSolverAgreesWithMumps) {
   for (unsigned seed = 1; seed <= 3; ++seed) {
     for (int which = 0; which < 2; ++which) {
