@@ -6,12 +6,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "narrate/core/error.hpp"
 #include "narrate/dialect/formulation.hpp"
 #include "narrate/language/designers.hpp"
 #include "narrate/language/offline_backend.hpp"
 #include "narrate/prompts/prompts.hpp"
+#include "narrate/symbolic/graph.hpp"
 #include "offline/rules.hpp"
 
 namespace narrate::language {
@@ -57,6 +59,55 @@ ObjectState object(const char* name, Vec3 position, double size, double psi = 0.
   o.size = size;
   o.psi = psi;
   return o;
+}
+
+// A formulation's values at the scene's current state: decision variables at the arms' state.
+struct Values {
+  double objective = 0.0;
+  std::vector<double> inequalities, equalities;
+};
+
+Values evaluate(const dialect::Formulation& f, const SceneState& at) {
+  std::vector<double> in(f.layout.size());
+  f.layout.fill(at, in);
+  Values v;
+  v.objective = f.graph->evaluate(f.objective, in);
+  for (const auto& c : f.inequalities)
+    for (auto e : c.elements) v.inequalities.push_back(f.graph->evaluate(e, in));
+  for (const auto& c : f.equalities)
+    for (auto e : c.elements) v.equalities.push_back(f.graph->evaluate(e, in));
+  return v;
+}
+
+double largest(const std::vector<double>& v) {
+  return v.empty() ? -1e9 : *std::max_element(v.begin(), v.end());
+}
+
+// The Move Wet scene as the simulator lays it out (sponge on +y, the pan with its one handle on
+// -y, the sink between them), both grippers at their home positions and open.
+SceneState wet_scene() {
+  SceneState s = two_arms({-0.093, 0.3, 0.487});
+  s.objects = {object("sink", {0.2, 0.0, 0.0}, 0.3), object("sink_basin", {0.2, 0.0, -0.15}, 0.3),
+               object("sponge", {-0.05, 0.32, 0.0175}, 0.09),
+               object("pan", {-0.04, -0.33, 0.0}, 0.24, M_PI / 2),
+               object("pan_handle", {-0.04, -0.528, 0.03}, 0.022, -M_PI / 2)};
+  return s;
+}
+
+ObjectState& find(SceneState& s, const std::string& name) {
+  for (auto& o : s.objects)
+    if (o.name == name) return o;
+  throw std::runtime_error("no " + name);
+}
+
+// Moves an arm's gripper (and its x0, as at the start of a sub-task) by d; with `held`, the
+// object it holds too.
+void carry(SceneState& s, const std::string& arm, const Vec3& d,
+           const std::vector<std::string>& held = {}) {
+  ArmState* a = s.arm(arm);
+  a->position += d;
+  a->x0 = a->position;
+  for (const auto& h : held) find(s, h).position += d;
 }
 
 struct Offline : ::testing::Test {
@@ -252,48 +303,219 @@ TEST_F(Offline, TheSteakIsTakenWithTheWristFacingForward) {
               HasSubstr("ca.sin(2 * (psi_right - red_cube.psi))"));
 }
 
-TEST_F(Offline, TheSpongeGoesIntoTheSinkOnlyWhenTheHandIsClearOfThePanRim) {
-  // Going down into the sink next to the pan the hand above the sponge reaches below the rim:
-  // the sponge keeps above the rim until the hand (21 cm across the fingers) is clear, not only
-  // the sponge (7 runs in 50 brushed the rim).
-  SceneState two = two_arms();
-  two.objects = {object("pan", {0.17, 0.0, 0.09}, 0.24),
-                 object("pan_handle", {0.17, -0.2, 0.13}, 0.03),
-                 // Carried above the pan, over the sink, off the pan's centre across the
-                 // sponge's width (the hand's long axis).
-                 object("sponge", {0.17, 0.04, 0.175}, 0.09), object("sink", {0.2, 0.0, 0.0}, 0.3)};
-  two.arms[0].position = two.arms[0].x0 = {0.17, 0.04, 0.175};  // the left hand holds the sponge
-  two.arms[1].position = two.arms[1].x0 = {0.17, -0.2, 0.13};   // the right one the pan's handle
-  SceneFacts f{&two, {"holding sponge", "holding pan_handle"}};
-  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
-  // The separation from the pan's centre beyond which the sponge may go down: the number the
-  // rim clearance's fmax term subtracts last.
-  const auto clearance = [&] {
-    const Design d = od.design(
-        "left robot: lower the sponge into the sink clear of the pan. right robot: move the pan "
-        "away from the sponge",
-        f);
-    // The sponge's bound over the rim, and the pan never lower than it was: the bound loosens
-    // as the pan goes down, and the solver traded the pan's height for the sponge's depth until
-    // a finger hit the table.
-    EXPECT_THAT(d.answer.inequality_constraints,
-                ::testing::UnorderedElementsAre(HasSubstr("ca.fmax"),
-                                                "x0_right[2] - 0.003 - x_right[2]"));
-    std::string c;
-    for (const auto& g : d.answer.inequality_constraints)
-      if (g.find("ca.fmax") != std::string::npos) c = g;
-    const auto close = c.rfind(')');
-    const auto minus = c.rfind(" - ", close);
-    EXPECT_NE(minus, std::string::npos) << c;
-    return std::make_pair(std::stod(c.substr(minus + 3, close - minus - 3)), c);
+TEST_F(Offline, GoesStraightToTheGraspAndThePlace) {
+  // No stop 10 cm above every cube: the gripper goes to the grasp, the cube to its place, and
+  // the formulations' constraints keep clear of the other cubes on the way.
+  const Plan p = plan("stack all cubes on top of the blue one");
+  const auto t = texts(p);
+  EXPECT_EQ(count(t, " above "), 0);
+  EXPECT_EQ(count(t, "move the gripper to the "), 3);
+  // Each cube straight up off the table first, by less than the 10 cm of before.
+  EXPECT_EQ(count(t, " by 5 cm"), 3);
+  EXPECT_EQ(count(t, "put the "), 3);
+  // Up out of a released cube before the next grasp, and the plan ends with the last release.
+  EXPECT_EQ(count(t, "move the gripper 6 cm up"), 2);
+  EXPECT_EQ(t.back(), "open_gripper()");
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
+  const Design d = od.design(t[1], facts);
+  EXPECT_EQ(d.answer.inequality_constraints.size(), 3u) << "spheres around the other cubes";
+  // The grasp comes down from above: beside the cube at its height costs more than 5 cm over it.
+  const std::string lead = "move the gripper to the ";
+  ASSERT_EQ(t[1].rfind(lead, 0), 0u) << t[1];
+  const std::string colour = t[1].substr(lead.size(), t[1].find(' ', lead.size()) - lead.size());
+  const ObjectState* cube = scene.object(colour + "_cube");
+  ASSERT_NE(cube, nullptr) << t[1];
+  SceneState beside = scene, over = scene;
+  beside.arms[0].position = cube->position + Vec3(0.0, 0.03, 0.0);
+  over.arms[0].position = cube->position + Vec3(0.0, 0.03, 0.05);
+  EXPECT_LT(evaluate(d.formulation, over).objective, evaluate(d.formulation, beside).objective);
+  formulate_all(p);
+}
+
+TEST_F(Offline, AHeldCubeComesOntoAStackFromAbove) {
+  // Onto a cube the held cube may not come in from the side at the support's height: it swept
+  // the top cube off a stack. The bound holds where the sub-task starts.
+  scene.arms[0].position = scene.arms[0].x0 = scene.objects[1].position;  // holding red
+  SceneFacts holding{&scene, {"holding red_cube"}};
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
+  const Design d = od.design("put the red cube on the blue cube avoiding the green cube", holding);
+  ASSERT_EQ(d.answer.inequality_constraints.size(), 2u);
+  const auto onto =
+      std::find_if(d.answer.inequality_constraints.begin(), d.answer.inequality_constraints.end(),
+                   [](const std::string& g) { return g.find("ca.fmax") != std::string::npos; });
+  ASSERT_NE(onto, d.answer.inequality_constraints.end());
+  const auto at = static_cast<std::size_t>(onto - d.answer.inequality_constraints.begin());
+  EXPECT_LE(largest(evaluate(d.formulation, scene).inequalities), 0.0);
+  SceneState side = scene;
+  side.arms[0].position = scene.objects[0].position + Vec3(0.03, 0.0, 0.0);  // beside blue
+  EXPECT_GT(evaluate(d.formulation, side).inequalities[at], 0.0);
+  SceneState on = scene;
+  on.arms[0].position = scene.objects[0].position + Vec3(0.0, 0.0, 0.042);  // on top of it
+  EXPECT_LE(largest(evaluate(d.formulation, on).inequalities), 0.0);
+}
+
+TEST_F(Offline, ACubeSetDownNextToAnotherComesDownBesideIt) {
+  // Next to the blue cube the held cube rests 1.25 edges from it; the sphere around the blue
+  // cube is 1.2 edges there, not the 1.5 that stopped the gripper short of the place, and within
+  // an edge of the blue cube the held cube stays over its top (it had landed on its edge).
+  scene.arms[0].position = scene.arms[0].x0 = scene.objects[1].position;
+  SceneFacts holding{&scene, {"holding red_cube"}};
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
+  const Design d = od.design(
+      "put the red cube on the table in front of the blue cube avoiding the blue cube and the "
+      "green cube",
+      holding);
+  const auto& g = d.answer.inequality_constraints;
+  ASSERT_EQ(g.size(), 3u) << ::testing::PrintToString(g);
+  EXPECT_THAT(g, ::testing::Contains("1.2 * blue_cube.size - ca.norm_2(x - blue_cube.position)"));
+  EXPECT_THAT(g, ::testing::Contains("1.5 * green_cube.size - ca.norm_2(x - green_cube.position)"));
+  EXPECT_LE(largest(evaluate(d.formulation, scene).inequalities), 0.0) << "where it starts";
+  SceneState placed = scene;
+  placed.arms[0].position = scene.objects[0].position + Vec3(1.25 * 0.04, 0.0, 0.002);
+  EXPECT_LE(largest(evaluate(d.formulation, placed).inequalities), 0.0) << "at the place";
+  // Over the blue cube's edge with its underside level with the blue cube's top: outside the
+  // sphere, but out.
+  SceneState on_edge = scene;
+  on_edge.arms[0].position = scene.objects[0].position + Vec3(0.035, 0.0, 0.04);
+  const Values v = evaluate(d.formulation, on_edge);
+  EXPECT_GT(largest(v.inequalities), 0.0);
+  EXPECT_EQ(
+      std::count_if(v.inequalities.begin(), v.inequalities.end(), [](double x) { return x > 0.0; }),
+      1);
+}
+
+TEST_F(Offline, MovesTheWetSpongeAsThePaperDoes) {
+  SceneState wet = wet_scene();
+  SceneFacts f{&wet, {"open", "open"}};
+  TaskPlanner tp(backend, std::string(prompts::get("task_planner_two_arms")));
+  const std::string query =
+      "move the sponge to the sink with the left robot but since it's wet make sure not to drop "
+      "water using the pan";
+  const auto t = texts(tp.plan(query, f, {"left", "right"}));
+  // Lift the sponge straight up (its place is exempt from the drip rule), bring the pan beneath
+  // it with the other arm, carry both to the sink, the pan backs out, the sponge is let go.
+  const auto at = [&](const std::string& what) {
+    return std::find_if(t.begin(), t.end(),
+                        [&](const std::string& s) { return s.find(what) != std::string::npos; }) -
+           t.begin();
   };
-  const auto [clear_from_centre, c] = clearance();
-  EXPECT_GT(clear_from_centre, 0.12 + 0.1) << c;  // the pan's radius and the hand's half-length
-  // Carried a little lower than planned: it keeps that height until clear, instead of the bound
-  // starting at its position (it went down at once and the hand hit the rim).
-  two.objects[2].position.z() = two.arms[0].position.z() = two.arms[0].x0.z() = 0.15;
-  const auto [lower_clear, lower] = clearance();
-  EXPECT_GT(lower_clear, 0.12 + 0.1) << lower;
+  const auto lift = at("left robot: lift the sponge by"), under = at("move the pan under"),
+             carry = at("left robot: carry the sponge over the sink"),
+             away = at("move the pan away from the sponge");
+  ASSERT_LT(away, static_cast<long>(t.size())) << ::testing::PrintToString(t);
+  EXPECT_LT(lift, under);
+  EXPECT_LT(under, carry);
+  EXPECT_LT(carry, away);
+  EXPECT_THAT(t[lift], HasSubstr("right robot: lift the pan"));
+  EXPECT_THAT(t[under], HasSubstr("left robot: do nothing"));
+  EXPECT_THAT(t[carry], HasSubstr("right robot: keep the pan under the sponge"));
+  EXPECT_EQ(t.back(), "left robot: open_gripper(). right robot: do nothing");
+  // With the right robot named, the arms swap.
+  TaskPlanner tp2(backend, std::string(prompts::get("task_planner_two_arms")));
+  const auto swapped = texts(tp2.plan(
+      "move the sponge to the sink with the right robot but since it's wet make sure not to drop "
+      "water using the pan",
+      f, {"left", "right"}));
+  EXPECT_EQ(swapped.back(), "left robot: do nothing. right robot: open_gripper()");
+  // Without a sink there is nowhere to take it.
+  wet.objects.erase(wet.objects.begin(), wet.objects.begin() + 2);
+  TaskPlanner tp3(backend, std::string(prompts::get("task_planner_two_arms")));
+  try {
+    tp3.plan(query, f, {"left", "right"});
+    FAIL();
+  } catch (const LlmError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("sink"));
+  }
+}
+
+TEST_F(Offline, TheWetSpongeFormulationsHoldWhereTheirSubTasksStart) {
+  // Each motion of the plan, in the scene as it is when that sub-task starts: the formulation
+  // compiles, its constraints hold there (an infeasible start is an OD failure), and the ones
+  // that guard the sponge and the pan bite where they should.
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
+  SceneState s = wet_scene();
+  const auto design = [&](const std::string& task, std::vector<std::string> grippers) {
+    SceneFacts f{&s, std::move(grippers)};
+    const Design d = od.design(task, f);
+    EXPECT_EQ(d.attempts, 1) << task;
+    const Values v = evaluate(d.formulation, s);
+    EXPECT_LE(largest(v.inequalities), 1e-9) << task;
+    for (double e : v.equalities) EXPECT_NEAR(e, 0.0, 1e-9) << task;
+    return d;
+  };
+  // The pan's handle is taken with the wrist turned towards the sponge: with the other yaw the
+  // wrist reached its limit on the way and the pan swung off.
+  const Design grasp = design(
+      "left robot: move the gripper to the sponge. right robot: move the gripper to the pan handle",
+      {"open", "open"});
+  EXPECT_THAT(grasp.answer.objective, HasSubstr("ca.cos(psi_right - (pan_handle.psi + 3.14159"));
+  // Grasped, then lifted: the sponge 12 cm, the pan 4 cm.
+  s.arms[0].position = s.arms[0].x0 = find(s, "sponge").position;
+  s.arms[1].position = s.arms[1].x0 = find(s, "pan_handle").position;
+  s.arms[1].psi = M_PI / 2;
+  const std::vector<std::string> holding = {"holding sponge", "holding pan_handle"};
+  design("left robot: lift the sponge by 12 cm. right robot: lift the pan by 4 cm", holding);
+  carry(s, "left", {0, 0, 0.12}, {"sponge"});
+  carry(s, "right", {0, 0, 0.04}, {"pan", "pan_handle"});
+  const Design under =
+      design("left robot: do nothing. right robot: move the pan under the sponge", holding);
+  // The pan beneath the sponge with its rim level with the sponge's underside breaks the rim
+  // bound; 1 cm lower it holds.
+  const Vec3 to_sponge(find(s, "sponge").position.x() - find(s, "pan").position.x(),
+                       find(s, "sponge").position.y() - find(s, "pan").position.y() - 0.07, 0.0);
+  const double rim_at_underside =
+      find(s, "sponge").position.z() - 0.017 - 0.051 - find(s, "pan").position.z();
+  SceneState level = s, lower = s;
+  carry(level, "right", to_sponge + Vec3(0, 0, rim_at_underside), {"pan", "pan_handle"});
+  EXPECT_GT(largest(evaluate(under.formulation, level).inequalities), 0.0);
+  carry(lower, "right", to_sponge + Vec3(0, 0, rim_at_underside - 0.01), {"pan", "pan_handle"});
+  EXPECT_LE(largest(evaluate(under.formulation, lower).inequalities), 0.0);
+  // Beneath it: both go to the sink with the pan's offset to the sponge fixed.
+  carry(s, "right", to_sponge, {"pan", "pan_handle"});
+  const Design together = design(
+      "left robot: carry the sponge over the sink. right robot: keep the pan under the sponge",
+      holding);
+  EXPECT_EQ(together.answer.equality_constraints.size(), 2u);
+  // The sponge's goal is over the sink's opening, inside its walls.
+  SceneState over_sink = s;
+  over_sink.arms[0].position = {0.11, 0.09, s.arms[0].position.z()};
+  EXPECT_LT(evaluate(together.formulation, over_sink).objective, 1e-3);
+  EXPECT_GT(evaluate(together.formulation, s).objective, 0.05);
+  const Vec3 to_sink = over_sink.arms[0].position - s.arms[0].position;
+  carry(s, "left", to_sink, {"sponge"});
+  carry(s, "right", to_sink, {"pan", "pan_handle"});
+  const Design away =
+      design("left robot: do nothing. right robot: move the pan away from the sponge", holding);
+  EXPECT_THAT(away.answer.inequality_constraints,
+              ::testing::ElementsAre("x0_right[2] - 0.003 - x_right[2]"));
+  // In a one-arm scene these sentences are not understood.
+  SceneState one = four_cubes();
+  SceneFacts f1{&one, {"open"}};
+  OptimizationDesigner od1(backend, std::string(prompts::get("optimization_designer_one_arm")));
+  EXPECT_THROW(od1.design("move the pan under the sponge", f1), LlmError);
+}
+
+TEST_F(Offline, TheSpongeComesIntoThePanOverItsRim) {
+  // Cleaning: straight from its place into the pan, its underside over the rim until it is over
+  // the pan's base (5.1 cm high).
+  SceneState s = scene;
+  s.objects = {object("pan", {0.12, -0.06, 0.0}, 0.24),
+               object("sponge", {-0.02, 0.22, 0.0175}, 0.09)};
+  s.arms[0].position = s.arms[0].x0 = s.objects[1].position;
+  SceneFacts f{&s, {"holding sponge"}};
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
+  const Design d = od.design("put the sponge in the pan", f);
+  // Over the rim, higher is cheaper than at the rim's height.
+  SceneState at_rim = s, above_rim = s;
+  at_rim.arms[0].position = {0.12, -0.06 + 0.14, 0.045};
+  above_rim.arms[0].position = {0.12, -0.06 + 0.14, 0.09};
+  EXPECT_LT(evaluate(d.formulation, above_rim).objective,
+            evaluate(d.formulation, at_rim).objective);
+  SceneFacts open{&s, {"open"}};
+  TaskPlanner tp(backend, std::string(prompts::get("task_planner_one_arm")));
+  const auto t = texts(tp.plan("clean the pan with the sponge", open, {""}));
+  EXPECT_EQ(count(t, " above "), 0);
+  EXPECT_EQ(count(t, "put the sponge in the pan"), 1);
 }
 
 }  // namespace

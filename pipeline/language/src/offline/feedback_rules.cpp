@@ -54,7 +54,6 @@ double speed_factor(const std::string& f) {
   return 0.0;
 }
 
-constexpr double kAxisLimit = 0.2;  // the MPC's base bound per axis, m/s
 const std::regex kCap(R"(^ca\.norm_2\(dx(_left|_right)?\) - ([0-9.eE+-]+)$)");
 
 }  // namespace

@@ -74,6 +74,7 @@ struct Place {
   std::string faces;  // a cube whose faces the gripper aligns with (quarter turns)
   std::vector<std::string> refs;  // cubes the place is defined by
   bool beside = false;            // on the table next to refs[0] (which is then avoided)
+  Vec3 at = Vec3::Zero();         // `rest` in the scene as it is now
 };
 
 // "in front of the blue cube" -> direction (x, y) and the reference phrase.
@@ -91,6 +92,12 @@ bool parse_direction(const std::string& s, double& dx, double& dy, std::string& 
   return false;
 }
 
+// Next to a cube, the sphere the gripper keeps around that cube is a little smaller than the
+// place's distance (kBeside): with their faces aligned the cubes end 1 cm apart, and the held one
+// cannot come down on the other's edge. (With the usual 1.5 edges around it the gripper stopped
+// short of the place, and the funnel's raised height let the cube drop 2 cm.)
+constexpr double kBesideClearance = 1.2;
+
 Place parse_place(std::string s, const SceneText& scene) {
   Place p;
   for (const char* lead :
@@ -104,11 +111,13 @@ Place parse_place(std::string s, const SceneText& scene) {
     const std::string b = resolve_object(ref, scene);
     p.beside = true;
     p.refs = {b};
-    std::string off = "np.array([" + num(dx * 1.2) + " * " + b + ".size, " + num(dy * 1.2) + " * " +
-                      b + ".size, 0])";
+    std::string off = "np.array([" + num(dx * kBeside) + " * " + b + ".size, " + num(dy * kBeside) +
+                      " * " + b + ".size, 0])";
     // The fingers close across the line to the neighbour, so they never touch it.
     p.rest = b + ".position + " + off;
     p.yaw = dx != 0.0 ? b + ".psi" : b + ".psi + np.pi / 2";
+    if (const TextObject* o = scene.find(b))
+      p.at = o->position + kBeside * o->size * Vec3(dx, dy, 0);
     return p;
   }
   const auto middle = s.find(" and ");
@@ -120,6 +129,8 @@ Place parse_place(std::string s, const SceneText& scene) {
     p.rest = "(" + a + ".position + " + b + ".position) / 2 + np.array([0, 0, " + a + ".size])";
     p.yaw = "ca.atan2(" + b + ".position[1] - " + a + ".position[1], " + b + ".position[0] - " + a +
             ".position[0])";
+    const TextObject *oa = scene.find(a), *ob = scene.find(b);
+    if (oa && ob) p.at = (oa->position + ob->position) / 2 + Vec3(0, 0, oa->size);
     return p;
   }
   const std::string b = resolve_object(s, scene);
@@ -127,6 +138,7 @@ Place parse_place(std::string s, const SceneText& scene) {
   const TextObject* o = scene.find(b);
   p.rest = b + ".position + np.array([0, 0, " + b + ".size])";
   if (o && !is_cube(b)) p.rest = b + ".position + np.array([0, 0, " + b + ".size / 2])";
+  if (o) p.at = o->position + Vec3(0, 0, is_cube(b) ? o->size : o->size / 2);
   if (is_cube(b))
     p.faces = b;
   else
@@ -159,14 +171,22 @@ struct ArmSentence {
   std::string text;    // normalized
 };
 
+// The sphere kept around an object to avoid, in its sizes from its centre.
+constexpr double kAvoidEdges = 1.5;
+
 void add_avoid(Terms& t, const std::string& x, const std::vector<std::string>& names) {
   for (const auto& n : names)
-    t.ineq.push_back("1.5 * " + n + ".size - ca.norm_2(" + x + " - " + n + ".position)");
+    t.ineq.push_back(num(kAvoidEdges) + " * " + n + ".size - ca.norm_2(" + x + " - " + n +
+                     ".position)");
 }
 
-std::string yaw_term(const std::string& psi, const Place& p) {
-  if (!p.faces.empty()) return "0.01 * ca.sin(2 * (" + psi + " - " + p.faces + ".psi))**2";
-  return "0.01 * ca.sin(" + psi + " - (" + p.yaw + "))**2";
+// `weight` scales the term with the position terms it goes with (100 with an approach), so the
+// wrist has turned before the fingers come down (it turned 0.13 rad in the last centimetre and a
+// finger hit the neighbouring cube).
+std::string yaw_term(const std::string& psi, const Place& p, double weight = 1.0) {
+  const std::string w = num(0.01 * weight);
+  if (!p.faces.empty()) return w + " * ca.sin(2 * (" + psi + " - " + p.faces + ".psi))**2";
+  return w + " * ca.sin(" + psi + " - (" + p.yaw + "))**2";
 }
 
 // The wrist's yaw for a grasp. A cube can be taken across either pair of faces, most things
@@ -175,17 +195,122 @@ std::string yaw_term(const std::string& psi, const Place& p) {
 // Panda's last joint limit (the wrist stopped 0.3 rad short and the fingers landed on the steak,
 // 6 runs in 50): its yaw is the one facing forward (|yaw| <= pi/2, mid-range for an arm facing
 // the table), with a single minimum and a pull that still turns the wrist from the far side.
-std::string grasp_yaw(const std::string& psi, const std::string& obj, const SceneText& scene) {
+std::string grasp_yaw(const std::string& psi, const std::string& obj, const SceneText& scene,
+                      double weight = 1.0) {
   constexpr double kPi = 3.14159265358979323846;
-  if (is_cube(obj)) return "0.01 * ca.sin(2 * (" + psi + " - " + obj + ".psi))**2";
+  const std::string w = num(0.01 * weight);
+  if (is_cube(obj)) return w + " * ca.sin(2 * (" + psi + " - " + obj + ".psi))**2";
   const TextObject* o = scene.find(obj);
-  if (obj == "steak" && o) {
-    const double turns = -std::round(o->psi / kPi);  // half turns that bring it within pi/2
+  const auto single = [&](double turns) {
     const std::string target =
         turns == 0.0 ? obj + ".psi" : "(" + obj + ".psi + " + num(turns * kPi) + ")";
-    return "0.1 * (1 - ca.cos(" + psi + " - " + target + "))";
+    return num(0.1 * weight) + " * (1 - ca.cos(" + psi + " - " + target + "))";
+  };
+  if (obj == "steak" && o) return single(-std::round(o->psi / kPi));
+  // The wet sponge's pan: the handle's yaw whose gripper x axis points where the pan will be
+  // carried, to the sponge. Carried across the table the arm's base joint turns ~1.3 rad, and
+  // with the other yaw the wrist met its limit and the pan swung 0.37 rad off (its centre 7 cm).
+  const TextObject *pan = scene.find("pan"), *sponge = scene.find("sponge");
+  if (obj == "pan_handle" && o && pan && sponge) {
+    const Vec3 d = sponge->position - pan->position;
+    const double towards = std::cos(o->psi - std::atan2(d.y(), d.x()));
+    const double turns = towards >= 0 ? 0.0 : (o->psi > 0 ? -1.0 : 1.0);
+    return single(turns);
   }
-  return "0.01 * ca.sin(" + psi + " - " + obj + ".psi)**2";
+  return w + " * ca.sin(" + psi + " - " + obj + ".psi)**2";
+}
+
+const TextRobot* robot_of(const std::string& suffix, const SceneText& scene) {
+  const std::string name = suffix.empty() ? "" : suffix.substr(1);
+  for (const auto& r : scene.robots)
+    if (r.name == name) return &r;
+  return scene.robots.size() == 1 ? &scene.robots.front() : nullptr;
+}
+
+std::string vec3(const Vec3& v) {
+  return "np.array([" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "])";
+}
+
+// Gripper minus held object, from the scene as it is when the sub-task starts.
+Vec3 grasp_offset(const std::string& suffix, const std::string& held, const SceneText& scene) {
+  const TextRobot* r = robot_of(suffix, scene);
+  const TextObject* o = scene.find(held);
+  if (!r || !o) return Vec3::Zero();
+  return r->position - o->position;
+}
+
+// A grasp or a set-down goes straight at its target and comes down on it at the end: the
+// target's height is raised by up to `hover`, by hover * d^2 / (d^2 + r^2) at a horizontal
+// distance d from it. The collision constraints around the other objects do the avoiding on
+// the way (no first stop above the target); the raised height keeps the fingers, or the held
+// cube, off the target's sides and the table while they travel. Smooth, so the MPC does not
+// chatter between coming down and going up (with a kink at d = r it did, for a second).
+constexpr double kApproachRadius = 0.015;  // m: half the hover 1.5 cm out, the fingers clear
+// Between the cubes on the table the gripper travels 2 cm over the spheres it keeps around them
+// (kAvoidEdges from their centres): lower, the spheres bent the path down and round them, the
+// solver's answers jumped from one side of a sphere to the other, and in a row of cubes it found
+// no way through (a finger hit one). At least:
+constexpr double kOverSpheres = 0.02;   // m
+constexpr double kGraspHover = 0.05;    // m, the fingertips 2 cm over a 4 cm cube's top
+constexpr double kSetDownHover = 0.03;  // m, a held cube's underside over its support
+
+std::string approach(const std::string& x, const std::string& target, double hover) {
+  const std::string t = "(" + target + ")";
+  const std::string d2 = "ca.sumsqr(" + x + "[:2] - " + t + "[:2])";
+  // Weighted 10 (100 in xy): the sub-task ends (J <= eps1) within 5 mm of the target in height
+  // and 1.5 mm across, not 1.4 cm above it, where a set-down would drop what it holds, and not
+  // 5 mm aside, which bent the letter L past its 15 degrees.
+  return "10 * ca.sumsqr(" + x + " - (" + t + " + np.array([0, 0, " + num(hover) + " * " + d2 +
+         " / (" + d2 + " + " + num(kApproachRadius * kApproachRadius) + ")]))) + 90 * " + d2;
+}
+
+// Over a column, the gripper stays at least `height` high: within `radius` (horizontally) of
+// `centre` it may not be lower, and farther out the bound falls off with slope k, chosen so the
+// bound holds where the sub-task starts, at the gripper's finger points too (the MPC evaluates a
+// norm of x there), and steep enough that the gripper can reach `goal`. `centre_at` and
+// `height_at` are their values in the scene now.
+constexpr double kFingerReach = 0.04;  // m: the finger points' offset from the tool centre
+
+void stay_over(Terms& t, const std::string& x, const std::string& centre, const Vec3& centre_at,
+               const std::string& height, double height_at, double radius, const Vec3& goal,
+               const std::string& suffix, const SceneText& scene) {
+  const TextRobot* r = robot_of(suffix, scene);
+  if (!r) return;
+  const double d_now = (r->position - centre_at).head<2>().norm() - kFingerReach;
+  radius = std::min(radius, d_now - 0.005);
+  if (radius < 0.01) return;  // starting over the column already
+  const double deficit = height_at - r->position.z();
+  double k = std::max(2.0, 1.3 * deficit / (d_now - radius));
+  const double d_goal = (goal - centre_at).head<2>().norm();
+  if (d_goal > radius) k = std::max(k, 1.5 * (height_at - goal.z()) / (d_goal - radius));
+  const std::string c = "(" + centre + ")";
+  t.ineq.push_back(height + " - " + x + "[2] - " + num(k) + " * ca.fmax(0, ca.norm_2(" + x +
+                   "[:2] - " + c + "[:2]) - " + num(radius) + ")");
+}
+
+// Onto a support, the held object comes from above: within kOntoRadius of the target's column
+// (the two footprints could overlap) the gripper stays at the target's height or higher. Without
+// it the held cube rose on a diagonal and swept the top cube off a stack.
+constexpr double kOntoRadius = 0.045;  // m: two cubes with aligned faces 5 mm apart
+
+void onto_from_above(Terms& t, const std::string& x, const std::string& target, const Vec3& at,
+                     const std::string& suffix, const SceneText& scene) {
+  constexpr double slack = 0.005;
+  stay_over(t, x, target, at, "(" + target + ")[2] - " + num(slack), at.z() - slack, kOntoRadius,
+            at, suffix, scene);
+}
+
+// Next to a cube, the held cube's underside stays 5 mm over that cube's top while it is
+// horizontally within an edge of it: it comes down beside it, not on its edge (a sphere around
+// the cube let it in on the diagonal, and it landed on the neighbour's edge).
+void beside_from_above(Terms& t, const std::string& x, const std::string& ref, double dz,
+                       const Vec3& goal, const std::string& suffix, const SceneText& scene) {
+  const TextObject* o = scene.find(ref);
+  if (!o) return;
+  const double over = dz + 0.005;
+  stay_over(t, x, ref + ".position", o->position,
+            ref + ".position[2] + " + ref + ".size + " + num(over),
+            o->position.z() + o->size + over, o->size, goal, suffix, scene);
 }
 
 // "10 cm" at the start of s -> metres (and the rest of s); false when s does not start so.
@@ -238,8 +363,9 @@ std::vector<std::string> parse_avoid(const std::string& clause, const SceneText&
       t.avoid_other_arm = true;
       continue;
     }
+    // A named object the motion goes to or onto is not avoided (it is the target).
     const std::string n = resolve_object(it, scene);
-    if (std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
+    if (!exclude.count(n) && std::find(out.begin(), out.end(), n) == out.end()) out.push_back(n);
   }
   return out;
 }
@@ -248,6 +374,12 @@ std::vector<std::string> parse_avoid(const std::string& clause, const SceneText&
 // Containers and supports are not cubes: a held thing goes "above" or "onto/into" them by their
 // frame (the pan's is the underside of its base, the burner's its top), and the gripper keeps the
 // offset it has to what it holds (a pan is held by a handle, not at its centre).
+
+constexpr double kPanRim = 0.051;       // top of the pan's wall above its frame (base + wall)
+constexpr double kPanWall = 0.006;      // the wall's thickness
+constexpr double kSpongeHalfL = 0.045;  // half the sponge's length (along its yaw)
+constexpr double kSpongeHalfW = 0.03;   // half its width: the fingers close across it
+constexpr double kSinkWall = 0.01;      // the sink's wall thickness
 
 // How far the underside of a known kitchen object lies below its centre (the frame of a pan is
 // already its underside).
@@ -260,35 +392,24 @@ double bottom_below_centre(const std::string& name) {
 // Height of the surface a thing rests on, above the place's frame (the pan's base is 6 mm thick).
 double surface_above_frame(const std::string& name) { return name == "pan" ? 0.006 : 0.0; }
 
-const TextRobot* robot_of(const std::string& suffix, const SceneText& scene) {
-  const std::string name = suffix.empty() ? "" : suffix.substr(1);
-  for (const auto& r : scene.robots)
-    if (r.name == name) return &r;
-  return scene.robots.size() == 1 ? &scene.robots.front() : nullptr;
-}
-
-std::string vec3(const Vec3& v) {
-  return "np.array([" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "])";
-}
-
-// Gripper minus held object, from the scene as it is when the sub-task starts.
-Vec3 grasp_offset(const std::string& suffix, const std::string& held, const SceneText& scene) {
-  const TextRobot* r = robot_of(suffix, scene);
-  const TextObject* o = scene.find(held);
-  if (!r || !o) return Vec3::Zero();
-  return r->position - o->position;
-}
+// Height of the edge a thing set down in the place must come over, above the place's frame.
+double edge_above_frame(const std::string& name) { return name == "pan" ? kPanRim : 0.0; }
 
 // ---- Move Wet: a pan held under a sponge ------------------------------------------------------
-// One arm holds the pan by its handle, the other the sponge. Where the other arm holds the pan,
-// the pan's centre is written through that gripper (x_other - grasp offset): the MPC then
-// predicts pan and sponge together over its horizon instead of seeing a pan that stands still.
+// The paper's strategy: the sponge goes straight up from its place (the table there is wet
+// already), the other arm brings the pan beneath it, both travel to the sink with the grippers'
+// offset fixed, the pan backs out from under the sponge over the sink, and the sponge is let go
+// into the basin. Where the other arm holds the pan, the pan's centre is written through that
+// gripper (x_other - grasp offset): the MPC then predicts pan and sponge together over its
+// horizon instead of seeing a pan that stands still.
 
-constexpr double kPanRim = 0.051;       // top of the pan's wall above its frame (base + wall)
-constexpr double kSpongeHalfL = 0.045;  // half the sponge's length (along its yaw)
-constexpr double kSpongeHalfW = 0.03;   // half its width: the fingers close across it
-// Sponge centre above the pan's frame while carried: the rim, the foam below the centre, 8 mm.
+// Sponge centre above the pan's frame while it is over the pan: the rim, the foam below the
+// centre, 8 mm.
 constexpr double kCarryAbove = kPanRim + 0.017 + 0.008;
+// The sponge's centre this far inside the sink's walls when it is let go: it falls into the
+// basin whatever way it tumbles (its half-diagonal is 5.4 cm, the walls are 4 mm apart... the
+// opening is 28 cm).
+constexpr double kSinkMargin = 0.05;
 
 double pan_radius(const SceneText& scene) {
   const TextObject* p = scene.find("pan");
@@ -297,24 +418,16 @@ double pan_radius(const SceneText& scene) {
 
 std::string other_arm(const std::string& suffix) { return suffix == "_left" ? "_right" : "_left"; }
 
-// The pan's centre as an expression: through the other gripper where it holds the pan.
+// The pan's centre as an expression: through a gripper that holds the pan.
 struct PanRef {
-  std::string base;           // "x_right" or "pan.position"
+  std::string base;           // an expression in the holding gripper's position
   Vec3 minus = Vec3::Zero();  // pan centre = base - minus
-  bool coupled = false;
 };
 
-PanRef pan_ref(const ArmSentence& a, const SceneText& scene) {
-  PanRef p{"pan.position", Vec3::Zero(), false};
-  if (a.suffix.empty()) return p;
-  const std::string o = other_arm(a.suffix);
-  const TextRobot* r = robot_of(o, scene);
-  if (r && r->gripper.find("pan") != std::string::npos && scene.find("pan")) {
-    p.base = "x" + o;
-    p.minus = grasp_offset(o, "pan", scene);
-    p.coupled = true;
-  }
-  return p;
+// The pan held by its handle in the gripper `suffix`: its centre through that gripper, at the
+// offset they have when the sub-task starts.
+PanRef held_pan(const std::string& suffix, const SceneText& scene) {
+  return {"x" + suffix, grasp_offset(suffix, "pan", scene)};
 }
 
 // Half the extent along unit direction u (xy) of a box with half-sides `along` (the sponge's
@@ -325,11 +438,6 @@ double half_extent(const TextObject& sponge, const Vec3& u, double along = kSpon
   return along * std::abs(u.x() * c + u.y() * s) + across * std::abs(-u.x() * s + u.y() * c);
 }
 
-// The Panda hand above the sponge: about 6 cm along the sponge and 21 cm across it (along the
-// fingers' closing axis). Going down into the sink next to the pan, the hand reaches below the
-// rim, so the rim must be clear of it too (7 runs in 50 brushed it).
-constexpr double kHandHalfAlong = 0.03, kHandHalfAcross = 0.105;
-
 // Unit xy vector from the pan's centre to the sponge's, from the scene at the sub-task's start.
 Vec3 pan_to_sponge(const SceneText& scene) {
   const TextObject *p = scene.find("pan"), *sp = scene.find("sponge");
@@ -338,14 +446,22 @@ Vec3 pan_to_sponge(const SceneText& scene) {
   return u.norm() > 1e-6 ? Vec3(u / u.norm()) : Vec3(1, 0, 0);
 }
 
+// How far from the pan's centre, along u, the sponge's centre may lie with all of it over the
+// pan's opening (its far corners inside the wall), 5 mm to spare.
+double covered_offset(const TextObject& sponge, const Vec3& u, double pan_r) {
+  const Vec3 across(-u.y(), u.x(), 0);
+  const double inner = pan_r - kPanWall, side = half_extent(sponge, across);
+  return std::sqrt(std::max(0.0, inner * inner - side * side)) - half_extent(sponge, u) - 0.005;
+}
+
 // The sponge's underside stays above the rim while any of it is over the pan. Along u (pan ->
 // sponge) the sponge's centre lies s = u . (sponge - pan) from the pan's centre; below s_touch
 // part of it is over the wall, so its centre must be at least `above` over the pan's frame. The
 // bound relaxes steeply outside s_touch (slope k, chosen so the state the sub-task starts from
 // satisfies it): no disjunction, and no norm, so the MPC evaluates it at the tool centre only.
+// `x` is the sponge's gripper, `hold` its offset from the sponge's centre.
 void add_rim_clearance(Terms& t, const std::string& x, const Vec3& hold, const PanRef& pan,
-                       const Vec3& u, double s_touch, double above, const SceneText& scene,
-                       bool keep_height = false) {
+                       const Vec3& u, double s_touch, double above, const SceneText& scene) {
   const TextObject *p = scene.find("pan"), *sp = scene.find("sponge");
   const Vec3 c = hold - pan.minus;  // x - base - c = sponge centre - pan centre
   const std::string& b = pan.base;
@@ -353,15 +469,10 @@ void add_rim_clearance(Terms& t, const std::string& x, const Vec3& hold, const P
                         num(u.y()) + " * (" + x + "[1] - " + b + "[1] - " + num(c.y()) + ")";
   const double s_now = u.dot(sp->position - p->position);
   const double deficit = p->position.z() + above - sp->position.z();
-  // A sponge lower than the bound at the start would make the sub-task start infeasible. Going
-  // away from the pan (`keep_height`) it keeps the height it has until it is clear; otherwise
-  // (a pan set down closer than planned) the bound starts just inside the sponge's position.
-  // (With the bound starting at its position on the way out, it went down at once and the hand
-  // hit the rim.)
+  // A sponge lower than the bound at the start would make the sub-task start infeasible: the
+  // bound then starts just inside the sponge's position and tightens as the pan comes closer.
   double k = 4.0;
-  if (deficit > 0 && keep_height) {
-    above -= deficit + 0.002;
-  } else if (deficit > 0) {
+  if (deficit > 0) {
     s_touch = std::min(s_touch, s_now - 0.005);
     k = std::max(k, 1.3 * deficit / (s_now - s_touch));
   }
@@ -373,111 +484,79 @@ void add_rim_clearance(Terms& t, const std::string& x, const Vec3& hold, const P
 // gripper (tried: 0.14-0.23 rad per move), which swings the pan off its target.
 void hold_yaw(Terms& t, const std::string& suffix, const SceneText& scene) {
   if (const TextRobot* r = robot_of(suffix, scene))
-    t.objective.push_back("ca.sin(psi" + suffix + " - " + num(r->yaw) + ")**2");
+    t.objective.push_back("10 * ca.sin(psi" + suffix + " - " + num(r->yaw) + ")**2");
+}
+
+// The point of the sink's opening nearest to p, kSinkMargin inside its walls (the opening is
+// square, `size` across).
+Vec3 into_sink(const Vec3& p, const TextObject& sink) {
+  const double half = std::max(0.0, sink.size / 2 - kSinkWall - kSinkMargin);
+  Vec3 q = p;
+  for (int i = 0; i < 2; ++i)
+    q[i] = std::clamp(p[i], sink.position[i] - half, sink.position[i] + half);
+  return q;
 }
 
 bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& scene, Terms& t) {
-  if (!scene.find("pan") || !scene.find("sponge")) return false;
+  if (!scene.find("pan") || !scene.find("sponge") || a.suffix.empty()) return false;
   const std::string x = "x" + a.suffix, x0 = "x0" + a.suffix;
+  const std::string o = other_arm(a.suffix), xo = "x" + o;
   const double r = pan_radius(scene);
   const TextObject* sp = scene.find("sponge");
   const TextObject* pn = scene.find("pan");
-  // Pan arm: "move the pan 6 cm above the table next to the sponge", "lower the pan onto the
-  // table next to the sponge": its wall 18 mm from the sponge's end that faces the sink (the
-  // fingers close across the width, so that end is free of them). Set down, not hovering: held
-  // by its one handle the pan pitches ~6 degrees and its far side would drag or dip into the sink.
-  static const std::regex next_to(
-      R"(^(?:move|bring|lower) the pan (?:([0-9.]+ ?(?:cm|mm|m)) above|onto) the table next to the sponge$)");
-  std::smatch nm;
-  if (std::regex_match(s, nm, next_to)) {
-    // "Onto": 1.5 cm by the offset measured while it hangs pitched, which sets the low side down
-    // without the gripper pressing on (pressed, the handle slipped in the fingers).
-    double hover = 0.015;
-    if (nm[1].matched) {
-      std::string dist = nm[1];
-      leading_distance(dist, hover);
-    }
-    Vec3 u(std::cos(sp->psi), std::sin(sp->psi), 0);
-    Vec3 toward = pn->position - sp->position;
-    if (const TextObject* sink = scene.find("sink")) toward = sink->position - sp->position;
-    if (u.dot(toward) < 0) u = -u;
-    const Vec3 off = grasp_offset(a.suffix, "pan", scene);
-    // Hovering it waits 5 cm further out: coming in straight, its wall passed within 1 cm of
-    // the sponge gripper's hand (hit on half the seeds); it closes that gap only while going down.
-    const double out = nm[1].matched ? 0.05 : 0.0;
-    Vec3 centre = sp->position + u * (r + half_extent(*sp, u) + 0.018 + out);
-    centre.z() = hover;
-    t.objective.push_back("ca.norm_2(" + x + " - " + vec3(centre + off) + ")**2");
-    hold_yaw(t, a.suffix, scene);
-    return true;
-  }
-  // Sponge arm: "lift the sponge over the rim of the pan": to 7.5 cm inside the rim from its
-  // side, at carrying height, never over the wall lower than its top.
-  if (s == "lift the sponge over the rim of the pan" || s == "move the sponge over the pan") {
-    const PanRef pan = pan_ref(a, scene);
+  // Pan arm: "move the pan under the sponge" the other arm holds up: the pan's centre to where
+  // all of the sponge is over its opening, on the pan's side of the sponge, at the pan's height.
+  // The target is fixed where the sponge is when the sub-task starts (towards the other gripper
+  // the objective would pull the sponge to meet the pan, out of the column above its place). On
+  // the way the sponge's underside keeps over the rim (the bound tightens as the pan comes).
+  if (s == "move the pan under the sponge" || s == "bring the pan under the sponge") {
     const Vec3 u = pan_to_sponge(scene);
-    const Vec3 hold = grasp_offset(a.suffix, "sponge", scene);
-    const Vec3 goal = u * (r - 0.045) + Vec3(0, 0, kCarryAbove) + hold - pan.minus;
-    t.objective.push_back("ca.norm_2(" + x + " - (" + pan.base + " + " + vec3(goal) + "))**2");
-    add_rim_clearance(t, x, hold, pan, u, r + half_extent(*sp, u) + 0.008, kCarryAbove, scene);
-    return true;
-  }
-  // Pan arm: "move the pan under the sponge": towards the other gripper's sponge, at its height
-  // (meeting halfway halves the time the sponge is in the air beside the pan).
-  if (s == "move the pan under the sponge") {
-    const std::string o = other_arm(a.suffix);
-    const Vec3 u = pan_to_sponge(scene);
-    const Vec3 off = grasp_offset(a.suffix, "pan", scene);
-    const Vec3 hold = grasp_offset(o, "sponge", scene);
-    const Vec3 d = off - hold - u * (r - 0.045);  // pan gripper minus sponge gripper, in xy
-    t.objective.push_back("ca.sumsqr(" + x + "[:2] - (x" + o + " + " + vec3(d) + ")[:2])");
+    const PanRef pan = held_pan(a.suffix, scene);
+    const Vec3 goal = -u * covered_offset(*sp, u, r);  // pan centre - sponge centre
+    t.objective.push_back("ca.sumsqr(" + pan.base + "[:2] - (sponge.position + " +
+                          vec3(pan.minus + goal) + ")[:2])");
     t.objective.push_back("(" + x + "[2] - " + x0 + "[2])**2");
+    hold_yaw(t, a.suffix, scene);
+    add_rim_clearance(t, xo, grasp_offset(o, "sponge", scene), pan, u,
+                      r + half_extent(*sp, u) + 0.01, kCarryAbove, scene);
     return true;
   }
-  // Pan arm: "keep the pan under the sponge": the grippers keep their xy offset (an equality,
-  // so the sponge never leaves the pan's cover however the other arm moves), the pan its height.
+  // Pan arm: "keep the pan under the sponge": the pan's centre keeps its xy offset from the other
+  // gripper (an equality, so the sponge never leaves the pan's cover however the other arm
+  // moves), the pan its height.
   if (s == "keep the pan under the sponge") {
-    const std::string o = other_arm(a.suffix);
-    t.eq.push_back(x + "[0] - x" + o + "[0] - (" + x0 + "[0] - x0" + o + "[0])");
-    t.eq.push_back(x + "[1] - x" + o + "[1] - (" + x0 + "[1] - x0" + o + "[1])");
+    const PanRef pan = held_pan(a.suffix, scene);
+    const TextRobot* sponge_arm = robot_of(o, scene);
+    if (!sponge_arm) return false;
+    const Vec3 k = pn->position + pan.minus - sponge_arm->position;  // at the start: base - xo
+    for (int i = 0; i < 2; ++i) {
+      const std::string e = "[" + std::to_string(i) + "]";
+      t.eq.push_back(pan.base + e + " - " + xo + e + " - " + num(k[i]));
+    }
     t.objective.push_back("(" + x + "[2] - " + x0 + "[2])**2");
     hold_yaw(t, a.suffix, scene);
     return true;
   }
-  // Sponge arm: "keep the sponge above the pan": the grippers keep their offset (equalities: the
-  // sponge moves with the pan the other arm lifts or carries).
-  if (s == "keep the sponge above the pan") {
-    const std::string o = other_arm(a.suffix);
-    for (int i = 0; i < 3; ++i) {
-      const std::string k = "[" + std::to_string(i) + "]";
-      t.eq.push_back(x + k + " - x" + o + k + " - (" + x0 + k + " - x0" + o + k + ")");
-    }
-    return true;
-  }
-  // Pan arm: "move the pan away from the sponge": straight back from under it, at its height —
-  // never lower: the sponge's bound over the rim loosens as the pan goes down, and the solver
-  // traded the pan's height for the sponge's depth until a finger hit the table.
-  if (s == "move the pan away from the sponge") {
-    const Vec3 u = pan_to_sponge(scene);
-    t.objective.push_back("ca.norm_2(" + x + " - (" + x0 + " + " + vec3(-u * 0.2) + "))**2");
-    t.ineq.push_back(x0 + "[2] - 0.003 - " + x + "[2]");
-    hold_yaw(t, a.suffix, scene);
-    return true;
-  }
-  // Sponge arm: "lower the sponge into the sink clear of the pan": away from the pan and down
-  // into the basin, its underside over the rim until it is clear of the wall.
-  if (s == "lower the sponge into the sink clear of the pan") {
+  // Sponge arm: "carry the sponge over the sink": at its height to the nearest point over the
+  // sink's opening it can be let go from.
+  if (s == "carry the sponge over the sink" || s == "move the sponge over the sink") {
     const TextObject* sink = scene.find("sink");
     if (!sink) return false;
-    const PanRef pan = pan_ref(a, scene);
+    const Vec3 goal = into_sink(sp->position, *sink) + grasp_offset(a.suffix, "sponge", scene);
+    t.objective.push_back("ca.sumsqr(" + x + "[:2] - " + vec3(goal) + "[:2])");
+    t.objective.push_back("(" + x + "[2] - " + x0 + "[2])**2");
+    return true;
+  }
+  // Pan arm: "move the pan away from the sponge": straight back from under it, at its height,
+  // until the rim is clear of the sponge — never lower: the solver would trade the pan's
+  // height for speed, and a finger hit the table.
+  if (s == "move the pan away from the sponge") {
     const Vec3 u = pan_to_sponge(scene);
-    const Vec3 hold = grasp_offset(a.suffix, "sponge", scene);
-    Vec3 goal = sp->position + u * 0.05 + hold;
-    goal.z() = sink->position.z() - 0.08 + hold.z();
-    t.objective.push_back("ca.norm_2(" + x + " - " + vec3(goal) + ")**2");
-    const double clear =
-        std::max(half_extent(*sp, u), half_extent(*sp, u, kHandHalfAlong, kHandHalfAcross));
-    add_rim_clearance(t, x, hold, pan, u, r + clear + 0.004, kCarryAbove - 0.006, scene, true);
+    const double out = r + half_extent(*sp, u) + 0.01 - u.dot(sp->position - pn->position);
+    t.objective.push_back("ca.norm_2(" + x + " - (" + x0 + " + " + vec3(-u * std::max(0.0, out)) +
+                          "))**2");
+    t.ineq.push_back(x0 + "[2] - 0.003 - " + x + "[2]");
+    hold_yaw(t, a.suffix, scene);
     return true;
   }
   return false;
@@ -522,8 +601,14 @@ bool kitchen_motion(const ArmSentence& a, const std::string& s, const SceneText&
     const double h = is_above ? dz : surface_above_frame(place) + bottom_below_centre(held) + 0.004;
     off.z() += h;
     const std::string target = place + ".position + " + vec3(off);
-    t.objective.push_back("ca.norm_2(" + x + " - (" + target + "))**2");
-    if (!is_above) t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - (" + target + ")[:2])");
+    if (is_above) {
+      t.objective.push_back("ca.norm_2(" + x + " - (" + target + "))**2");
+    } else {
+      // Straight there, its underside 1 cm over the place's edge (a pan's rim) until it is over
+      // the place.
+      const double over = edge_above_frame(place) + 0.01 - (h - bottom_below_centre(held));
+      t.objective.push_back(approach(x, target, std::max(kSetDownHover, over)));
+    }
     return true;
   }
   if (std::regex_match(s, m, scrub)) {
@@ -590,6 +675,18 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     for (const auto& r : refs) exclude.insert(r);
     add_avoid(t, x, parse_avoid(avoid_clause, scene, exclude, t));
   };
+  // How far over `target_z` the gripper travels to stay 2 cm over the spheres it will keep
+  // around the objects to avoid (but `least`).
+  auto travel_over = [&](double target_z, double least, std::set<std::string> skip) {
+    if (avoid_clause.empty()) return least;
+    Terms scratch;
+    skip.insert(exclude.begin(), exclude.end());
+    double top = -1e9;
+    for (const auto& n : parse_avoid(avoid_clause, scene, skip, scratch))
+      if (const TextObject* o = scene.find(n))
+        top = std::max(top, o->position.z() + kAvoidEdges * o->size);
+    return std::max(least, top + kOverSpheres - target_z);
+  };
   if (kitchen_motion(a, s, scene, t)) {
     finish({});
     return t;
@@ -632,9 +729,17 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     for (const char* lead : {"down to ", "down onto ", "onto ", "to "}) {
       if (!starts_with(r, lead)) continue;
       const std::string obj = resolve_object(r.substr(std::string(lead).size()), scene);
-      t.objective.push_back("ca.norm_2(" + x + " - " + obj + ".position)**2");
-      t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - " + obj + ".position[:2])");
-      t.objective.push_back(grasp_yaw(psi, obj, scene));
+      if (starts_with(lead, "down")) {
+        // Already over it: straight down (a raised target there pushed the gripper sideways,
+        // and the steak leaves the fingers 2.5 mm a side).
+        t.objective.push_back("ca.norm_2(" + x + " - " + obj + ".position)**2");
+        t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - " + obj + ".position[:2])");
+      } else {
+        const TextObject* o = scene.find(obj);
+        const double hover = o ? travel_over(o->position.z(), kGraspHover, {obj}) : kGraspHover;
+        t.objective.push_back(approach(x, obj + ".position", hover));
+      }
+      t.objective.push_back(grasp_yaw(psi, obj, scene, starts_with(lead, "down") ? 1.0 : 100.0));
       finish({obj});
       return t;
     }
@@ -684,15 +789,31 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     }
     const Place p = parse_place(place_text, scene);
     std::string target = p.rest;
-    if (above)
+    if (above) {
       target = target + " + " + z_offset(has_d ? d : 0.08);
-    else
-      target = target + " + " + z_offset(0.002);  // set down, not pressed into the support
-    t.objective.push_back("ca.norm_2(" + x + " - (" + target + "))**2");
-    if (!above) t.objective.push_back("10 * ca.sumsqr(" + x + "[:2] - (" + target + ")[:2])");
-    t.objective.push_back(yaw_term(psi, p));
+      t.objective.push_back("ca.norm_2(" + x + " - (" + target + "))**2");
+    } else {
+      // Set down, not pressed into the support (2 mm over it), the gripper where it is from the
+      // held object's centre (it holds the object off centre by a few millimetres).
+      const Vec3 off = grasp_offset(a.suffix, held, scene) + Vec3(0, 0, 0.002);
+      const double dz = off.z();
+      target = target + " + " + vec3(off);
+      // Over the spheres around the cubes standing on the table.
+      std::set<std::string> skip = {held};
+      if (!p.beside) skip.insert(p.refs.begin(), p.refs.end());
+      const double hover = travel_over(p.at.z() + dz, kSetDownHover, skip);
+      t.objective.push_back(approach(x, target, hover));
+      if (p.beside)
+        beside_from_above(t, x, p.refs[0], dz, p.at + off, a.suffix, scene);
+      else
+        onto_from_above(t, x, target, p.at + Vec3(0, 0, dz), a.suffix, scene);
+    }
+    t.objective.push_back(yaw_term(psi, p, above ? 1.0 : 100.0));
     exclude.insert(held);
-    std::vector<std::string> refs = p.beside ? std::vector<std::string>{} : p.refs;
+    std::vector<std::string> refs = p.refs;
+    if (p.beside && !avoid_clause.empty())
+      t.ineq.push_back(num(kBesideClearance) + " * " + p.refs[0] + ".size - ca.norm_2(" + x +
+                       " - " + p.refs[0] + ".position)");
     for (const auto& ref : p.refs)
       if (!p.beside)
         for (const auto& under : supports(ref, scene)) refs.push_back(under);

@@ -14,6 +14,12 @@
 
 namespace narrate::language::offline {
 
+/// The MPC's base bound on the gripper's speed per axis, m/s.
+constexpr double kAxisLimit = 0.2;
+
+/// Next to a cube, a placed cube's centre comes to rest this many edges from the cube's.
+constexpr double kBeside = 1.25;
+
 /// An object line of the scene description.
 struct TextObject {
   std::string name;

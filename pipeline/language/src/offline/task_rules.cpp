@@ -106,24 +106,29 @@ struct Planner {
   std::vector<std::string> steps;
   bool open = false;  // the gripper is known to be open
 
+  // Straight to the grasp and straight to the place: the formulations come down on the target
+  // at the end, and their constraints keep clear of the other cubes on the way.
+  bool released = false;  // the fingers are around a cube just let go
+
   void pick(const std::string& c) {
+    // Up from a released cube just far enough that the fingers are clear of it and the spheres
+    // the next motion keeps around it (1.5 edges from its centre) hold where it starts.
+    if (released) steps.push_back("move the gripper 6 cm up");
     if (!open) steps.push_back("open_gripper()");
-    const auto others = without(scene.cubes(), {c});
-    steps.push_back("move the gripper 10 cm above " + spoken(c) + avoiding(others));
-    steps.push_back("move the gripper down to " + spoken(c) + avoiding(others));
+    steps.push_back("move the gripper to " + spoken(c) + avoiding(without(scene.cubes(), {c})));
     steps.push_back("close_gripper()");
-    steps.push_back("lift " + spoken(c) + " by 10 cm");
-    open = false;
+    // Straight up off the table first: its underside clear of the cubes' tops before it moves
+    // sideways (on the diagonal to a place next to a cube it caught that cube's corner).
+    steps.push_back("lift " + spoken(c) + " by 5 cm");
+    open = released = false;
   }
   void release() {
     steps.push_back("open_gripper()");
-    steps.push_back("move the gripper 10 cm up");
-    open = true;
+    open = released = true;
   }
   void place(const std::string& c, const std::string& where,
              const std::vector<std::string>& avoid) {
-    steps.push_back("move " + spoken(c) + " 8 cm above " + where + avoiding(avoid));
-    steps.push_back("move " + spoken(c) + " down until it rests on " + where + avoiding(avoid));
+    steps.push_back("put " + spoken(c) + " on " + where + avoiding(avoid));
     release();
   }
 };
@@ -164,6 +169,25 @@ double clearance(const Vec3& spot, const std::vector<std::string>& standing,
   return best;
 }
 
+// The order in which to bring cubes to `base` when the instruction leaves it open. The first
+// trip starts at the gripper; every later one starts at the base and goes there and back, so the
+// cube far from the base and near the gripper goes first.
+std::vector<std::string> cheapest_first(std::vector<std::string> cubes, const std::string& base,
+                                        const SceneText& scene) {
+  const TextObject* b = scene.find(base);
+  if (!b || scene.robots.empty() || cubes.size() < 2) return cubes;
+  const Vec3 gripper = scene.robots.front().position;
+  const auto saving = [&](const std::string& c) {
+    const Vec3 p = scene.find(c)->position;
+    return (p - b->position).norm() - (p - gripper).norm();
+  };
+  const auto first = std::max_element(
+      cubes.begin(), cubes.end(),
+      [&](const std::string& l, const std::string& r) { return saving(l) < saving(r); });
+  std::rotate(cubes.begin(), first, first + 1);
+  return cubes;
+}
+
 std::vector<std::string> stack_plan(const std::string& text, const SceneText& scene) {
   const auto cubes = scene.cubes();
   if (cubes.size() < 2) throw NotUnderstood("stacking needs at least two cubes in the scene");
@@ -179,8 +203,11 @@ std::vector<std::string> stack_plan(const std::string& text, const SceneText& sc
                                                                              : cubes.front();
   std::vector<std::string> order = without(named, {base});
   if (order.empty() || has(text, "all")) {
+    std::vector<std::string> rest;
     for (const auto& c : cubes)
-      if (c != base && std::find(order.begin(), order.end(), c) == order.end()) order.push_back(c);
+      if (c != base && std::find(order.begin(), order.end(), c) == order.end()) rest.push_back(c);
+    if (order.empty()) rest = cheapest_first(rest, base, scene);
+    order.insert(order.end(), rest.begin(), rest.end());
   }
   Planner p{scene, {}};
   std::vector<std::string> stack = {base};
@@ -245,7 +272,7 @@ std::vector<std::string> pyramid_plan(const std::string& text, const SceneText& 
   int side = 0;
   double best = -1.0;
   for (int d = 0; d < 4; ++d) {
-    const double c = clearance(a->position + 1.2 * edge * direction_vector(d), standing, scene);
+    const double c = clearance(a->position + kBeside * edge * direction_vector(d), standing, scene);
     if (c >= 2.5 * edge) {
       side = d;
       break;
@@ -277,7 +304,7 @@ std::vector<std::string> l_plan(const std::string& text, const SceneText& scene)
   const auto rest = without(cubes, {corner});
   const std::string first = rest[0], second = rest[1], foot = rest[2];
   const TextObject* c = scene.find(corner);
-  const double gap = 1.2 * c->size;
+  const double gap = kBeside * c->size;
   // The line and the foot go where the cubes still standing leave room (front and left first).
   static const int combos[8][2] = {{2, 0}, {2, 1}, {3, 0}, {3, 1}, {0, 2}, {1, 2}, {0, 3}, {1, 3}};
   int line = 2, side = 0;
@@ -319,13 +346,8 @@ std::vector<std::string> clean_plan(const std::string& text, const SceneText& sc
   if (std::regex_search(text, m, with) && scene.find(m[1].str())) tool = m[1].str();
   if (!scene.find(tool)) throw NotUnderstood("there is no " + tool + " in the scene to clean with");
   const std::string s = spoken(surface), t = spoken(tool);
-  std::vector<std::string> steps = {"open_gripper()",
-                                    "move the gripper 10 cm above " + t,
-                                    "move the gripper down to " + t,
-                                    "close_gripper()",
-                                    "lift " + t + " by 10 cm",
-                                    "move " + t + " 10 cm above " + s,
-                                    "lower " + t + " onto " + s};
+  std::vector<std::string> steps = {"open_gripper()", "move the gripper to " + t, "close_gripper()",
+                                    "put " + t + " in " + s};
   // Strokes go along the sponge's length, parallel to the finger pads (tried: across them the
   // sponge drags the pan 12-22 cm on every seed of 1-10; along them 2-9 cm on about half).
   const TextObject* tool_obj = scene.find(tool);
@@ -336,7 +358,6 @@ std::vector<std::string> clean_plan(const std::string& text, const SceneText& sc
   for (int k = 0; k < 8; ++k)
     steps.push_back("scrub " + s + " with " + t + " towards its " + (k % 2 == 0 ? there : back) +
                     " side");
-  steps.push_back("lift " + t + " by 10 cm");
   return steps;
 }
 
@@ -355,37 +376,31 @@ std::vector<std::string> steak_plan(const std::string&, const SceneText& scene) 
   const TextObject* steak = scene.find("steak");
   const bool right = steak->position.y() < 0;  // the arm on the steak's side fetches it
   const std::string keep = " keeping the distance between the grippers";
+  // Straight to the handles and on to the burner: lifted only as far as the stove's top needs.
   std::vector<std::string> steps = {
       both("open_gripper()", "open_gripper()"),
-      both("move the gripper 10 cm above the left handle of the pan avoiding the other robot",
-           "move the gripper 10 cm above the right handle of the pan avoiding the other robot"),
-      both("move the gripper down to the left handle of the pan",
-           "move the gripper down to the right handle of the pan"),
+      both("move the gripper to the left handle of the pan avoiding the other robot",
+           "move the gripper to the right handle of the pan avoiding the other robot"),
       both("close_gripper()", "close_gripper()"),
-      both("lift the pan by 10 cm" + keep, "lift the pan by 10 cm" + keep),
-      both("move the pan 10 cm above " + b + keep, "move the pan 10 cm above " + b + keep),
-      both("lower the pan onto " + b + keep, "lower the pan onto " + b + keep),
-      both("open_gripper()", "open_gripper()"),
-      both("move the gripper 10 cm up", "move the gripper 10 cm up")};
-  const std::string pick[] = {"move the gripper 10 cm above the steak",
-                              "move the gripper down to the steak",
-                              "close_gripper()",
-                              "lift the steak by 10 cm",
-                              "move the steak 10 cm above the pan",
-                              "lower the steak into the pan",
-                              "open_gripper()",
-                              "move the gripper 10 cm up"};
+      both("lift the pan by 5 cm" + keep, "lift the pan by 5 cm" + keep),
+      both("put the pan on " + b + keep, "put the pan on " + b + keep),
+      both("open_gripper()", "open_gripper()")};
+  // The arm on the steak's side: up out of the handle, over the steak (the open fingers leave it
+  // 2.5 mm a side, so the wrist turns to it on the way, well above the pan's handle), down to it,
+  // and straight into the pan.
+  const std::string pick[] = {
+      "move the gripper 6 cm up",           "move the gripper 10 cm above the steak",
+      "move the gripper down to the steak", "close_gripper()",
+      "put the steak in the pan",           "open_gripper()"};
   for (const auto& p : pick) steps.push_back(right ? both("do nothing", p) : both(p, "do nothing"));
   return steps;
 }
 
-// "move the sponge to the sink with the left robot ... using the pan": the named robot carries
-// the sponge, the other one the pan under it (the paper's strategy). Water drips whenever the
-// sponge is in the air neither over the pan nor inside the sink, so the pan is brought right
-// next to the sponge first and set down there (held by its one handle it pitches ~6 degrees, so
-// hovering low it dragged and dipped into the sink): the sponge's uncovered flight is the lift
-// over the rim. Both then travel together with the grippers' offset fixed, and over the sink the
-// pan backs away while the sponge goes down into the basin.
+// "move the sponge to the sink with the left robot ... using the pan": the paper's strategy. The
+// named robot lifts the sponge straight up from its place (drip there falls where the table is
+// wet already) while the other one takes the pan by its handle and lifts it; the pan comes
+// beneath the sponge, both travel to the sink with the grippers' offset fixed, and over the sink
+// the pan backs out from under the sponge, which is let go into the basin.
 std::vector<std::string> wet_plan(const std::string& text, const SceneText& scene) {
   for (const char* n : {"sponge", "pan", "pan_handle", "sink"})
     if (!scene.find(n))
@@ -395,21 +410,14 @@ std::vector<std::string> wet_plan(const std::string& text, const SceneText& scen
   auto two = [&](const std::string& sponge_arm, const std::string& pan_arm) {
     return sponge_right ? both(pan_arm, sponge_arm) : both(sponge_arm, pan_arm);
   };
-  return {
-      two("open_gripper()", "open_gripper()"),
-      two("move the gripper 10 cm above the sponge avoiding the other robot",
-          "move the gripper 10 cm above the pan handle avoiding the other robot"),
-      two("move the gripper down to the sponge", "move the gripper down to the pan handle"),
-      two("close_gripper()", "close_gripper()"),
-      two("do nothing", "lift the pan by 6 cm"),
-      two("do nothing", "move the pan 6 cm above the table next to the sponge"),
-      two("do nothing", "lower the pan onto the table next to the sponge"),
-      two("lift the sponge over the rim of the pan", "do nothing"),
-      two("keep the sponge above the pan", "lift the pan by 3 cm"),
-      two("carry the sponge 11 cm above the sink", "keep the pan under the sponge"),
-      two("lower the sponge into the sink clear of the pan", "move the pan away from the sponge"),
-      two("open_gripper()", "do nothing"),
-      two("move the gripper 10 cm up", "do nothing")};
+  return {two("open_gripper()", "open_gripper()"),
+          two("move the gripper to the sponge", "move the gripper to the pan handle"),
+          two("close_gripper()", "close_gripper()"),
+          two("lift the sponge by 12 cm", "lift the pan by 4 cm"),
+          two("do nothing", "move the pan under the sponge"),
+          two("carry the sponge over the sink", "keep the pan under the sponge"),
+          two("do nothing", "move the pan away from the sponge"),
+          two("open_gripper()", "do nothing")};
 }
 
 }  // namespace
