@@ -19,11 +19,20 @@ add_executable(narrate_bench_mpc bench/bench_mpc.cpp)
 target_include_directories(narrate_bench_mpc PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(narrate_bench_mpc PRIVATE narrate_mpc benchmark::benchmark narrate_warnings)
 
+# The one URDF validator (pipeline/urdf).
+narrate_test(test_urdf urdf/test_validator.cpp)
+target_link_libraries(test_urdf PRIVATE narrate_urdf)
+target_compile_definitions(test_urdf PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 narrate_test(test_kkt kkt/test_sparse_ldl.cpp)
 target_link_libraries(test_kkt PRIVATE narrate_kkt Eigen3::Eigen)
 
 narrate_test(test_idl idl/test_cdr_roundtrip.cpp)
 target_link_libraries(test_idl PRIVATE narrate_msgs)
+# The scene conversion of the participants (components/nodes/src/convert.cpp) over the wire.
+narrate_test(test_scene_convert idl/test_scene_convert.cpp)
+target_link_libraries(test_scene_convert PRIVATE narrate_nodes narrate_msgs)
+target_include_directories(test_scene_convert PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
 
 narrate_test(test_mpc mpc/test_trajectory_generator.cpp)
 target_link_libraries(test_mpc PRIVATE narrate_mpc)
@@ -33,6 +42,11 @@ target_link_libraries(test_cli PRIVATE nlohmann_json::nlohmann_json)
 target_compile_definitions(test_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                             FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(test_cli narrate)
+# narrate bench --shard I/N and narrate bench merge: the merge of 3 shards = the unsharded run.
+narrate_test(test_bench cli/test_bench.cpp)
+target_link_libraries(test_bench PRIVATE nlohmann_json::nlohmann_json)
+target_compile_definitions(test_bench PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+add_dependencies(test_bench narrate)
 
 narrate_test(test_perception perception/test_point_cloud.cpp)
 target_link_libraries(test_perception PRIVATE narrate_perception)
@@ -40,8 +54,11 @@ target_link_libraries(test_perception PRIVATE narrate_perception)
 # Simulator: robots and URDF loading, scenes and judges, grasps, rendering, video. The render
 # test runs OpenCV's ArUco detector on the images.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs aruco)
-narrate_test(test_sim sim/test_robot.cpp sim/test_grasp.cpp sim/test_scenes.cpp
-             sim/test_checkers.cpp sim/test_render.cpp sim/test_video.cpp)
+narrate_test(test_sim sim/test_robot.cpp sim/test_grasp.cpp sim/test_scenes.cpp sim/test_world.cpp
+             sim/test_checkers.cpp sim/test_task_query.cpp sim/test_contact_monitor.cpp
+             sim/test_stack_judge.cpp sim/test_pyramid_judge.cpp sim/test_l_judge.cpp
+             sim/test_clean_judge.cpp sim/test_move_wet_judge.cpp sim/test_cook_steak_judge.cpp
+             sim/test_render.cpp sim/test_video.cpp sim/test_scene_geometry.cpp)
 target_link_libraries(test_sim PRIVATE narrate_sim ${OpenCV_LIBS})
 narrate_test(test_sim_cli sim/test_sim_cli.cpp)
 target_link_libraries(test_sim_cli PRIVATE nlohmann_json::nlohmann_json)
@@ -53,17 +70,22 @@ add_dependencies(test_sim_cli narrate)
 add_executable(narrate_bench_sim bench/bench_sim.cpp)
 target_link_libraries(narrate_bench_sim PRIVATE narrate_sim narrate_warnings)
 
-narrate_test(test_tracker tracker/test_tracker.cpp)
-target_link_libraries(test_tracker PRIVATE narrate_tracker)
+# The tracker: model (its URDF errors against the simulator's), controller, and the 1 kHz path's
+# allocations (test_realtime.cpp replaces malloc and operator new in this binary with counting
+# versions).
+narrate_test(test_tracker tracker/test_tracker.cpp tracker/test_realtime.cpp)
+target_link_libraries(test_tracker PRIVATE narrate_tracker narrate_episode narrate_sim)
 target_compile_definitions(test_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(narrate_bench_tracker bench/bench_tracker.cpp)
+target_include_directories(narrate_bench_tracker PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(narrate_bench_tracker PRIVATE narrate_tracker narrate_warnings)
 target_compile_definitions(narrate_bench_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 narrate_test(test_language language/test_backends.cpp language/test_plan.cpp
-             language/test_designers.cpp language/test_prompts.cpp language/test_offline.cpp)
+             language/test_designers.cpp language/test_prompts.cpp language/test_offline.cpp
+             language/test_instruction.cpp language/test_scene_description.cpp)
 target_link_libraries(test_language PRIVATE narrate_language narrate_prompts PkgConfig::CPP_HTTPLIB
                                             nlohmann_json::nlohmann_json)
 # The offline planner's rules are tested directly too (they are private to the library).
@@ -95,8 +117,8 @@ add_dependencies(test_run_cli narrate)
 # Launcher (components/launch): launch files, the process Supervisor (with /bin/sh children),
 # docker/compose.yaml against the shipped launch file, and `narrate launch` itself.
 narrate_test(test_launch launch/test_launch_file.cpp launch/test_supervisor.cpp
-             launch/test_compose.cpp)
-target_link_libraries(test_launch PRIVATE narrate_launch yaml-cpp)
+             launch/test_outcome.cpp launch/test_compose.cpp)
+target_link_libraries(test_launch PRIVATE narrate_launch yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(test_launch PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 narrate_test(test_launch_cli launch/test_launch_cli.cpp)
 target_compile_definitions(test_launch_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
@@ -114,6 +136,15 @@ target_link_libraries(test_participants PRIVATE narrate_dds nlohmann_json::nlohm
 target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_participants narrate)
+
+# The simulator participant's lockstep loop, its transitions driven without DDS.
+narrate_test(test_sim_lockstep nodes/test_sim_lockstep.cpp)
+target_link_libraries(test_sim_lockstep PRIVATE narrate_nodes narrate_msgs)
+target_include_directories(test_sim_lockstep PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
+
+# The one SIGINT/SIGTERM handler, with signals raised in the test process.
+narrate_test(test_stop_signal nodes/test_stop_signal.cpp)
+target_link_libraries(test_stop_signal PRIVATE narrate_stop_signal)
 
 # narrate topic list|echo, narrate bag: discovery, JSON echo, record and play of run topics.
 narrate_test(test_topics introspect/test_topics.cpp introspect/test_bag.cpp)

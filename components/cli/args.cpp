@@ -1,11 +1,10 @@
-#include <atomic>
 #include <cmath>
-#include <csignal>
 #include <cstdlib>
 #include <iostream>
 #include <sstream>
 
 #include "cli.hpp"
+#include "narrate/stop_signal/stop_signal.hpp"
 
 namespace narrate::cli {
 
@@ -15,6 +14,12 @@ ArgParser::ArgParser(std::string command, std::string summary)
 void ArgParser::positional(const std::string& name, const std::string& help, std::string* out,
                            bool required) {
   positionals_.push_back({name, help, out, required});
+}
+
+void ArgParser::positionals(const std::string& name, const std::string& help,
+                            std::vector<std::string>* out) {
+  rest_ = {name, help, nullptr, true};
+  rest_out_ = out;
 }
 
 void ArgParser::option(const std::string& name, const std::string& metavar, const std::string& help,
@@ -103,12 +108,17 @@ bool ArgParser::parse(const std::vector<std::string>& args) {
       s->seen = true;
       continue;
     }
-    if (next_positional >= positionals_.size())
+    if (next_positional < positionals_.size()) {
+      *positionals_[next_positional++].out = a;
+    } else if (rest_out_) {
+      rest_out_->push_back(a);
+    } else {
       throw UsageError{"unexpected argument \"" + a + "\""};
-    *positionals_[next_positional++].out = a;
+    }
   }
   for (std::size_t k = next_positional; k < positionals_.size(); ++k)
     if (positionals_[k].required) throw UsageError{"missing " + positionals_[k].name};
+  if (rest_out_ && rest_out_->empty()) throw UsageError{"missing " + rest_.name};
   for (const auto& s : options_)
     if (s.required && !s.seen) throw UsageError{"missing " + s.name + " " + s.metavar};
   return true;
@@ -122,9 +132,11 @@ std::string ArgParser::usage() const {
     out << (o.required ? " " + item : " [" + item + "]");
   }
   for (const auto& p : positionals_) out << (p.required ? " " + p.name : " [" + p.name + "]");
+  if (rest_out_) out << " " << rest_.name << "...";
   out << "\n\n" << summary_ << "\n";
-  if (!positionals_.empty() || !options_.empty()) out << "\n";
+  if (!positionals_.empty() || !options_.empty() || rest_out_) out << "\n";
   for (const auto& p : positionals_) out << "  " << p.name << "\n      " << p.help << "\n";
+  if (rest_out_) out << "  " << rest_.name << "...\n      " << rest_.help << "\n";
   for (const auto& o : options_)
     out << "  " << o.name << (o.is_flag ? "" : " " + o.metavar) << "\n      " << o.help << "\n";
   out << "  --log-level LEVEL\n      trace, debug, info, warn, error, off (default: $NARRATE_LOG "
@@ -166,17 +178,8 @@ void check_partition(const std::string& partition) {
     throw UsageError{"--partition must be a plain name"};
 }
 
-namespace {
-std::atomic<bool> g_interrupted{false};  // the one global a signal handler needs
-void on_interrupt(int) { g_interrupted.store(true); }
-}  // namespace
+void stop_on_signals() { StopSignal::install().clear(); }
 
-void stop_on_signals() {
-  g_interrupted.store(false);
-  std::signal(SIGINT, on_interrupt);
-  std::signal(SIGTERM, on_interrupt);
-}
-
-bool interrupted() { return g_interrupted.load(); }
+bool interrupted() { return StopSignal::install().requested(); }
 
 }  // namespace narrate::cli

@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <stdexcept>
 
 #include "narrate/core/error.hpp"
 #include "narrate/dialect/formulation.hpp"
@@ -77,6 +79,12 @@ Values evaluate(const dialect::Formulation& f, const SceneState& at) {
   for (const auto& c : f.equalities)
     for (auto e : c.elements) v.equalities.push_back(f.graph->evaluate(e, in));
   return v;
+}
+
+// A design's formulation as the designer compiled it (it compiles every answer it accepts).
+Values evaluate(const std::optional<dialect::Formulation>& f, const SceneState& at) {
+  if (!f) throw std::runtime_error("the design carries no compiled formulation");
+  return evaluate(*f, at);
 }
 
 double largest(const std::vector<double>& v) {
@@ -168,6 +176,44 @@ TEST_F(Offline, BuildsAPyramidAndKeepsTheNamedCube) {
   for (const auto& s : t)
     if (s.find("move the blue cube") != std::string::npos) ADD_FAILURE() << s;
   formulate_all(p);
+}
+
+TEST_F(Offline, PlansThePapersRealWorldQueries) {
+  // Fig. "Real World Examples" (b): the green cube stays, the blue one joins it, red on top.
+  const Plan p = plan(
+      "build a pyramid with the green and blue cubes at the base and red cube at the top. keep "
+      "the green cube at its original position");
+  const auto t = texts(p);
+  EXPECT_EQ(count(t, "close_gripper()"), 2);
+  EXPECT_EQ(count(t, "put the blue cube on the table"), 1) << "blue joins green";
+  EXPECT_EQ(count(t, "put the red cube on the green cube and the blue cube"), 1);
+  for (const auto& s : t)
+    if (s.find("move the green cube") != std::string::npos) ADD_FAILURE() << s;
+  formulate_all(p);
+  // (a) names a yellow cube, which these scenes do not have: the cubes there are are named.
+  try {
+    plan("make a stack of cubes on top of the yellow cube");
+    FAIL();
+  } catch (const LlmError& e) {
+    EXPECT_EQ(e.kind(), LlmError::Kind::NotUnderstood);
+    EXPECT_THAT(e.what(), HasSubstr("there is no yellow cube in the scene; its cubes are blue, "
+                                    "red, green and orange"));
+  }
+}
+
+TEST_F(Offline, StacksAListOfCubesInTheOrderNamed) {
+  const auto t = texts(plan("put the red, green and orange cubes on top of the blue cube"));
+  EXPECT_EQ(count(t, "close_gripper()"), 3);
+  const auto at = [&](const std::string& s) {
+    return std::find(t.begin(), t.end(), s) - t.begin();
+  };
+  const auto red = at("put the red cube on the blue cube avoiding the green cube and the orange "
+                      "cube");
+  const auto green = at("put the green cube on the red cube avoiding the orange cube");
+  const auto orange = at("put the orange cube on the green cube");
+  EXPECT_LT(red, green);
+  EXPECT_LT(green, orange);
+  EXPECT_LT(orange, static_cast<long>(t.size()));
 }
 
 TEST_F(Offline, WritesTheLetterLWithTheNamedCorner) {

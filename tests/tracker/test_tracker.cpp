@@ -7,12 +7,18 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
+#include "common/bad_urdfs.hpp"
+#include "common/finite_difference.hpp"
 #include "narrate/core/error.hpp"
+#include "narrate/sim/robot_description.hpp"
 #include "narrate/tracker/gripper.hpp"
 #include "narrate/tracker/trajectory_tracker.hpp"
 #include "tracker/line_plan.hpp"
+#include "tracker/reference_controller.hpp"
 
 namespace narrate::tracker {
 namespace {
@@ -59,22 +65,25 @@ TEST(RobotModel, JacobianAndBiasAccelerationMatchFiniteDifferences) {
       q[i] += u(rng);
       qd[i] = 2 * u(rng);
     }
-    const auto J = m.jacobian(q);
-    const double h = 1e-6;
-    for (int i = 0; i < 7; ++i) {
-      Eigen::VectorXd qp = q, qm = q;
-      qp[i] += h;
-      qm[i] -= h;
-      const Eigen::Vector3d dp =
-          (m.forward(qp).translation() - m.forward(qm).translation()) / (2 * h);
-      EXPECT_LT((J.col(i).head<3>() - dp).norm(), 1e-6);
-      const Eigen::AngleAxisd dr(m.forward(qp).linear() * m.forward(qm).linear().transpose());
-      EXPECT_LT((J.col(i).tail<3>() - dr.angle() * dr.axis() / (2 * h)).norm(), 1e-6);
-    }
+    // The TCP's position and its rotation away from the pose at q (a rotation vector): their
+    // derivatives at q are the Jacobian's rows.
+    const Eigen::Isometry3d at_q = m.forward(q);
+    const narrate::testing::VectorFunction motion = [&](const Eigen::VectorXd& x) {
+      const Eigen::Isometry3d p = m.forward(x);
+      const Eigen::AngleAxisd turn(p.linear() * at_q.linear().transpose());
+      Eigen::VectorXd out(6);
+      out << p.translation(), turn.angle() * turn.axis();
+      return out;
+    };
+    EXPECT_LT((m.jacobian(q) - narrate::testing::central_jacobian(motion, q)).cwiseAbs().maxCoeff(),
+              1e-6);
     // d/dt (J qd) along q(t) = q + t qd, at constant qd, equals Jdot qd.
-    const Eigen::Matrix<double, 6, 1> fd =
-        (m.jacobian(q + h * qd) * qd - m.jacobian(q - h * qd) * qd) / (2 * h);
-    EXPECT_LT((m.jacobian_dot_qdot(q, qd) - fd).norm(), 1e-5);
+    const narrate::testing::VectorFunction twist = [&](const Eigen::VectorXd& x) {
+      return Eigen::VectorXd(m.jacobian(x) * qd);
+    };
+    EXPECT_LT(
+        (m.jacobian_dot_qdot(q, qd) - narrate::testing::central_directional(twist, q, qd)).norm(),
+        1e-5);
     const Eigen::MatrixXd M = m.mass_matrix(q);
     EXPECT_LT((M - M.transpose()).norm(), 1e-12);
     EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff(), 0.0);
@@ -92,27 +101,81 @@ std::string urdf_error(const std::string& xml, const ChainSpec& spec) {
   return {};
 }
 
-TEST(RobotModel, RejectsBadUrdfsNamingTheElement) {
+TEST(RobotModel, RejectsChainsItCannotControlNamingTheElement) {
   const std::string panda = read_text_file(kPanda);
   ChainSpec missing = panda_spec();
   missing.tip_link = "panda_hand_tcpx";
-  EXPECT_THAT(urdf_error(panda, missing),
-              HasSubstr("tip link 'panda_hand_tcpx' is not in the URDF"));
-  std::string neg = panda;
-  neg.replace(neg.find("<mass value=\""), 13, "<mass value=\"-");
-  EXPECT_THAT(urdf_error(neg, panda_spec()), HasSubstr("mass"));
-  std::string mesh = panda;
-  mesh.replace(mesh.find("<cylinder radius=\"0.075\" length=\"0.14\"/>"), 40,
-               "<mesh filename=\"/nonexistent/link0.stl\"/>");
-  EXPECT_THAT(urdf_error(mesh, panda_spec()),
-              HasSubstr("mesh '/nonexistent/link0.stl' cannot be found"));
-  EXPECT_THAT(urdf_error("<robot name='x'><link name='a'/>", panda_spec()),
-              HasSubstr("not a valid URDF"));
-  std::string nolimit = panda;
-  const auto p = nolimit.find("<limit lower=\"-2.8973\"");
-  nolimit.erase(p, nolimit.find("/>", p) + 2 - p);
-  EXPECT_THAT(urdf_error(nolimit, panda_spec()), HasSubstr("panda_joint1"));
-  EXPECT_THAT(urdf_error(nolimit, panda_spec()), HasSubstr("limit"));
+  EXPECT_EQ(urdf_error(panda, missing), "test.urdf: tip link 'panda_hand_tcpx' is not in the URDF");
+  ChainSpec no_base = panda_spec();
+  no_base.base_link = "panda_link00";
+  EXPECT_EQ(urdf_error(panda, no_base), "test.urdf: base link 'panda_link00' is not in the URDF");
+  ChainSpec sideways = panda_spec();
+  sideways.base_link = "panda_leftfinger";
+  EXPECT_THAT(
+      urdf_error(panda, sideways),
+      ::testing::MatchesRegex("test\\.urdf:[0-9]+: link 'panda_hand_tcp' is not below base link "
+                              "'panda_leftfinger'"));
+  ChainSpec to_finger = panda_spec();
+  to_finger.tip_link = "panda_leftfinger";  // through a finger joint with no effort limit
+  const std::string strong = "velocity=\"0.05\" effort=\"70\"";
+  std::string weak = panda;
+  ASSERT_NE(weak.find(strong), std::string::npos);
+  weak.replace(weak.find(strong), strong.size(), "velocity=\"0.05\" effort=\"0\"");
+  EXPECT_THAT(urdf_error(weak, to_finger),
+              ::testing::MatchesRegex("test\\.urdf:[0-9]+: joint 'panda_finger_joint1' of the arm "
+                                      "chain needs velocity and effort limits > 0"));
+  EXPECT_EQ(urdf_error(weak, panda_spec()), "");  // the simulator may drive such a joint
+}
+
+TEST(RobotModel, ContinuousJointsNeedLimitsToBeControlled) {
+  const std::string arm =
+      "<robot name='r'><link name='a'/>"
+      "<link name='b'><inertial><mass value='1'/>"
+      "<inertia ixx='0.01' iyy='0.01' izz='0.01' ixy='0' ixz='0' iyz='0'/></inertial></link>"
+      "<joint name='spin' type='continuous'><parent link='a'/><child link='b'/>"
+      "<axis xyz='0 0 1'/>LIMIT</joint></robot>";
+  ChainSpec spec;
+  spec.tip_link = "b";
+  std::string with_limit = arm;
+  with_limit.replace(with_limit.find("LIMIT"), 5, "<limit effort='5' velocity='2'/>");
+  const RobotModel m = RobotModel::from_urdf(with_limit, spec, "spin.urdf");
+  EXPECT_EQ(m.dof(), 1);
+  EXPECT_DOUBLE_EQ(m.limits()[0].effort, 5.0);
+  EXPECT_LT(m.limits()[0].lower, -1e6);  // unbounded
+  std::string without = arm;
+  without.replace(without.find("LIMIT"), 5, "");
+  EXPECT_THAT(urdf_error(without, spec),
+              HasSubstr("joint 'spin' of the arm chain has no <limit>: the tracker needs its "
+                        "effort and velocity"));
+}
+
+// Every bad URDF of the shared list, written to a file, read by the tracker and by the
+// simulator: one validator, so the same message with the file and the line.
+TEST(RobotModel, BadUrdfsGetTheSimulatorsMessageWithFileAndLine) {
+  const std::string panda = read_text_file(kPanda);
+  const auto dir = std::filesystem::temp_directory_path() / "narrate_tracker_bad_urdfs";
+  std::filesystem::create_directories(dir);
+  for (const auto& bad : narrate::testing::bad_urdfs(panda)) {
+    ASSERT_NE(bad.xml, panda) << bad.name << ": the edit no longer matches panda.urdf";
+    const std::string path = (dir / (bad.name + ".urdf")).string();
+    std::ofstream(path) << bad.xml;
+    std::string tracker, simulator;
+    try {
+      RobotModel::from_urdf_file(path, panda_spec());
+    } catch (const InputError& e) {
+      tracker = e.what();
+    }
+    try {
+      sim::load_urdf(path);
+    } catch (const InputError& e) {
+      simulator = e.what();
+    }
+    EXPECT_EQ(tracker, simulator) << bad.name;
+    EXPECT_THAT(tracker, ::testing::StartsWith(path + ":")) << bad.name;
+    EXPECT_THAT(tracker.substr(path.size()), ::testing::MatchesRegex(":[0-9]+: .*")) << bad.name;
+    for (const auto& f : bad.fragments) EXPECT_THAT(tracker, HasSubstr(f)) << bad.name;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // Closed loop with the model's own dynamics as the plant.
@@ -242,8 +305,9 @@ TEST(TrajectoryTracker, TorqueRateAndSingularities) {
   const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
   TrajectoryTracker tt(m);
   Eigen::VectorXd q = Eigen::VectorXd::Zero(7);  // stretched straight up: singular
-  q[3] = -0.07;
+  q[3] = -0.003;
   const Eigen::VectorXd qd = Eigen::VectorXd::Zero(7);
+  ASSERT_LT(testing::smallest_lambda_inverse_eigenvalue(m, q), tt.config().singular_value_floor);
   Eigen::VectorXd prev = tt.update(0.0, q, qd).torque;
   // A far target demands large forces: the output stays finite, bounded and rate-limited.
   ASSERT_EQ(tt.set_plan(line_plan(0.0, {0.6, 0.3, 0.1}, 1.0, {0.6, 0.3, 0.1}, 1.0, 0.2)), "");
@@ -279,6 +343,73 @@ TEST(TrajectoryTracker, AJumpOfTheReferenceIsApproachedWithoutDiverging) {
   EXPECT_LT(farthest, 0.40);  // never moved away first
   EXPECT_LT((out.position - target).norm(), 0.005);
   EXPECT_NEAR(out.yaw, 0.3, 0.02);
+}
+
+// The torques of one update from a fresh tracker (no rate limit) against the textbook formula
+// (M^-1 by inverse(), Lambda by eigen-decomposition, the null-space projector as a matrix).
+// Returns the relative error; `clamped` counts the joints at their effort limit (compared there
+// after the same clamp).
+double torque_error_against_reference(const RobotModel& m, const Eigen::VectorXd& q,
+                                      const Eigen::VectorXd& qd, const Vec3& offset, int& clamped) {
+  TrackerConfig config;
+  config.torque_rate_limit = 1e12;  // compare the control law, not the rate limit
+  TrajectoryTracker tt(m, config);
+  const Vec3 x = m.forward(q).translation();
+  const ReferencePlan plan = line_plan(0.0, x + offset, 0.1, x + 3 * offset, -0.2, 0.1);
+  if (!tt.set_plan(plan).empty()) return INFINITY;
+  const double t = 0.012;
+  const Eigen::VectorXd tau = tt.update(t, q, qd).torque;
+  Eigen::VectorXd expected = testing::reference_torque(m, tt.config(), sample(plan, t), q, qd);
+  for (int i = 0; i < m.dof(); ++i) {
+    const double effort = m.limits()[i].effort;
+    if (std::fabs(expected[i]) >= effort) ++clamped;
+    expected[i] = std::clamp(expected[i], -effort, effort);
+  }
+  return (tau - expected).norm() / expected.norm();
+}
+
+TEST(TrajectoryTracker, TorquesMatchTheTextbookFormulaAwayFromSingularities) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  const double floor = TrackerConfig{}.singular_value_floor;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int clamped = 0;
+  const int samples = 200;
+  for (int k = 0; k < samples; ++k) {
+    Eigen::VectorXd q = home(), qd(7);
+    for (int i = 0; i < 7; ++i) {
+      q[i] += 0.6 * u(rng);
+      qd[i] = 0.5 * u(rng);
+    }
+    q[3] = std::min(q[3], -0.3);  // keep the elbow bent
+    // Premise: away from singularities, Lambda is the exact inverse (no damping).
+    ASSERT_GT(testing::smallest_lambda_inverse_eigenvalue(m, q), 2.0 * floor) << q.transpose();
+    const Vec3 offset(0.01 * u(rng), 0.01 * u(rng), 0.01 * u(rng));
+    EXPECT_LT(torque_error_against_reference(m, q, qd, offset, clamped), 1e-9) << q.transpose();
+  }
+  EXPECT_LT(clamped, samples * 7 / 10);  // premise: most joints compared unclamped
+}
+
+TEST(TrajectoryTracker, TorquesMatchTheTextbookFormulaNearSingularities) {
+  const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());
+  const double floor = TrackerConfig{}.singular_value_floor;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int clamped = 0, damped = 0;
+  for (int k = 0; k < 50; ++k) {
+    // Stretched straight up, the elbow within 5 mrad of straight (past its joint limit: only
+    // there is an eigenvalue of Lambda^-1 below the floor).
+    Eigen::VectorXd q = Eigen::VectorXd::Zero(7), qd(7);
+    for (int i = 0; i < 7; ++i) {
+      q[i] = 0.01 * u(rng);
+      qd[i] = 0.2 * u(rng);
+    }
+    q[3] = -0.0025 * (1.0 + u(rng));
+    damped += testing::smallest_lambda_inverse_eigenvalue(m, q) < floor;
+    EXPECT_LT(torque_error_against_reference(m, q, qd, Vec3(0.01, 0, 0), clamped), 1e-9)
+        << q.transpose();
+  }
+  EXPECT_EQ(damped, 50);  // premise: every state used the damped inverse
 }
 
 TEST(GripperMonitor, DetectsAGraspFromTheFingerWidth) {

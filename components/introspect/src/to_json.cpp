@@ -23,13 +23,26 @@ json row(const Row& r, std::size_t n) {
   return json(std::vector<double>(r.begin(), r.begin() + static_cast<long>(std::min(n, r.size()))));
 }
 
+json box(const msg::BoxShape& b) {
+  return {{"centre", vec3(b.centre())}, {"half_extents", vec3(b.half_extents())}};
+}
+
 json object(const msg::ObjectState& o) {
+  const msg::ObjectGeometry& g = o.geometry();
   return {{"name", o.name()},
           {"position", vec3(o.position())},
           {"orientation", quat(o.orientation())},
           {"size", o.size()},
           {"yaw", o.yaw()},
-          {"linear_velocity", vec3(o.linear_velocity())}};
+          {"linear_velocity", vec3(o.linear_velocity())},
+          {"parent", o.parent()},
+          {"geometry",
+           {{"box", box(g.box())},
+            {"rim_height", g.rim_height()},
+            {"floor_height", g.floor_height()},
+            {"inner_radius", g.inner_radius()},
+            {"outer_radius", g.outer_radius()},
+            {"basin", box(g.basin())}}}};
 }
 
 json objects(const std::vector<msg::ObjectState>& v) {
@@ -94,17 +107,11 @@ json to_json(const msg::Decision& m) {
                         {"psi", o.psi()},
                         {"velocity", vec3(o.velocity())},
                         {"gripper_width", o.gripper_width()}});
-  json x0 = json::array();
-  for (const auto& v : m.x0()) x0.push_back(vec3(v));
   json j = {{"tick", m.tick()},     {"t", m.t()},
             {"solve", m.solve()},   {"formulation_id", m.formulation_id()},
             {"arms", arms},         {"finished", m.finished()},
             {"observed", observed}, {"objects", objects(m.objects())}};
-  if (m.formulation_set())
-    j["new_formulation"] = {{"id", m.new_formulation_id()},
-                            {"task_text", m.task_text()},
-                            {"od_json", m.od_json()},
-                            {"x0", x0}};
+  if (m.formulation_set()) j["new_formulation_id"] = m.new_formulation_id();
   return j;
 }
 
@@ -180,18 +187,17 @@ json to_json(const msg::Plan& m) {
 }
 
 json to_json(const msg::Formulation& m) {
+  json x0 = json::array();
+  for (const auto& v : m.x0()) x0.push_back(vec3(v));
   return {{"stamp", stamp(m.header())},
+          {"tick", m.tick()},
           {"formulation_id", m.formulation_id()},
           {"task_text", m.task_text()},
-          {"od_json", m.od_json()},
           {"objective", m.objective()},
           {"equality_constraints", list(m.equality_constraints())},
           {"inequality_constraints", list(m.inequality_constraints())},
           {"arms", list(m.arms())},
-          {"scalar_equalities", m.scalar_equalities()},
-          {"scalar_inequalities", m.scalar_inequalities()},
-          {"valid", m.valid()},
-          {"error", m.error()}};
+          {"x0", x0}};
 }
 
 }  // namespace narrate::introspect

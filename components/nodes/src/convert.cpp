@@ -5,7 +5,6 @@
 #include <cstring>
 
 #include "narrate/core/error.hpp"
-#include "narrate/dialect/od_answer.hpp"
 
 namespace narrate::nodes {
 
@@ -88,6 +87,43 @@ std::vector<episode::ArmInput> from_msg(const msg::RobotStates& s,
   return in;
 }
 
+namespace {
+
+msg::BoxShape box_to_msg(const Box& b) {
+  msg::BoxShape m;
+  m.centre(to_msg(b.centre));
+  m.half_extents(to_msg(b.half_extents));
+  return m;
+}
+
+Box box_from_msg(const msg::BoxShape& m) {
+  return {from_msg(m.centre()), from_msg(m.half_extents())};
+}
+
+msg::ObjectGeometry geometry_to_msg(const ObjectGeometry& g) {
+  msg::ObjectGeometry m;
+  m.box(box_to_msg(g.box));
+  m.rim_height(g.rim_height);
+  m.floor_height(g.floor_height);
+  m.inner_radius(g.inner_radius);
+  m.outer_radius(g.outer_radius);
+  m.basin(box_to_msg(g.basin));
+  return m;
+}
+
+ObjectGeometry geometry_from_msg(const msg::ObjectGeometry& m) {
+  ObjectGeometry g;
+  g.box = box_from_msg(m.box());
+  g.rim_height = m.rim_height();
+  g.floor_height = m.floor_height();
+  g.inner_radius = m.inner_radius();
+  g.outer_radius = m.outer_radius();
+  g.basin = box_from_msg(m.basin());
+  return g;
+}
+
+}  // namespace
+
 msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects) {
   msg::SceneSample s;
   s.tick(tick);
@@ -102,6 +138,8 @@ msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>&
     m.orientation().w(o.orientation[3]);
     m.size(o.size);
     m.yaw(o.psi);
+    m.parent(o.parent);
+    m.geometry(geometry_to_msg(o.geometry));
     s.objects().push_back(m);
   }
   return s;
@@ -117,6 +155,8 @@ ObjectState object_from_msg(const msg::ObjectState& m) {
                    m.orientation().w()};
   o.size = m.size();
   o.psi = m.yaw();
+  o.parent = m.parent();
+  o.geometry = geometry_from_msg(m.geometry());
   return o;
 }
 
@@ -135,12 +175,7 @@ msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision&
   m.tick(tick);
   m.t(t);
   m.formulation_set(d.formulation.has_value());
-  if (d.formulation) {
-    m.new_formulation_id(static_cast<uint32_t>(d.formulation->id));
-    m.task_text(d.formulation->task);
-    m.od_json(dialect::to_json(d.formulation->answer));
-    for (const auto& x : d.formulation->x0) m.x0().push_back(to_msg(x));
-  }
+  if (d.formulation) m.new_formulation_id(static_cast<uint32_t>(d.formulation->id));
   m.solve(d.solve);
   m.formulation_id(static_cast<uint32_t>(d.formulation_id));
   for (std::size_t i = 0; i < d.arms.size(); ++i) {
@@ -171,14 +206,6 @@ msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision&
 
 episode::Decision decision_from_msg(const msg::Decision& m) {
   episode::Decision d;
-  if (m.formulation_set()) {
-    episode::FormulationChange c;
-    c.id = static_cast<int>(m.new_formulation_id());
-    c.task = m.task_text();
-    c.answer = dialect::parse_od_answer(m.od_json());
-    for (const auto& x : m.x0()) c.x0.push_back(from_msg(x));
-    d.formulation = std::move(c);
-  }
   d.solve = m.solve();
   d.formulation_id = static_cast<int>(m.formulation_id());
   for (const auto& a : m.arms()) {
@@ -208,21 +235,35 @@ SceneState scene_from_msg(const msg::Decision& m) {
   return s;
 }
 
-msg::Formulation to_msg(double t, const episode::FormulationChange& f,
+msg::Formulation to_msg(unsigned long long tick, double t, const episode::FormulationChange& f,
                         const std::vector<std::string>& arms) {
   msg::Formulation m;
   stamp(m.header(), t);
+  m.tick(tick);
   m.formulation_id(static_cast<uint32_t>(f.id));
   m.task_text(f.task);
-  m.od_json(dialect::to_json(f.answer));
   m.objective(f.answer.objective);
   m.equality_constraints(f.answer.equality_constraints);
   m.inequality_constraints(f.answer.inequality_constraints);
   m.arms(arms);
-  m.scalar_equalities(static_cast<uint32_t>(f.scalar_equalities));
-  m.scalar_inequalities(static_cast<uint32_t>(f.scalar_inequalities));
-  m.valid(true);  // the executive sends only answers that compiled
+  for (const auto& x : f.x0) m.x0().push_back(to_msg(x));
   return m;
+}
+
+episode::FormulationChange formulation_from_msg(const msg::Formulation& m,
+                                                const std::vector<std::string>& arms) {
+  if (m.x0().size() != arms.size())
+    throw InputError("/language/formulation tick " + std::to_string(m.tick()) + ": " +
+                     std::to_string(m.x0().size()) + " x0 for " + std::to_string(arms.size()) +
+                     " arms");
+  episode::FormulationChange f;
+  f.id = static_cast<int>(m.formulation_id());
+  f.task = m.task_text();
+  f.answer.objective = m.objective();
+  f.answer.equality_constraints = m.equality_constraints();
+  f.answer.inequality_constraints = m.inequality_constraints();
+  for (const auto& x : m.x0()) f.x0.push_back(from_msg(x));
+  return f;  // uncompiled: the MPC participant's planning stage compiles it
 }
 
 msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,

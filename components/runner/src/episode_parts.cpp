@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "narrate/core/error.hpp"
+#include "narrate/sim/bounds.hpp"
 
 namespace narrate::runner {
 
@@ -26,10 +27,11 @@ std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene) {
     chain.tip_link = r.spec.tcp_link;
     chain.world_to_base = r.base.isometry();  // where the world puts the robot's base
     episode::ArmSetup a{
-        single ? "" : r.name, tracker::RobotModel::from_urdf_file(d.source, chain), {}, {}};
+        single ? "" : r.name, tracker::RobotModel::from_urdf_file(d.source, chain), {}, {}, {}};
     a.tracker.rest_posture = Eigen::Map<const Eigen::VectorXd>(
         r.spec.home.data(), static_cast<Eigen::Index>(r.spec.home.size()));
     a.gripper.grasp_force = std::min(a.gripper.grasp_force, r.spec.max_grasp_force);
+    a.hand = sim::hand_box(r.spec);  // the planner is told the hand's size
     arms.push_back(std::move(a));
   }
   return arms;
@@ -107,10 +109,12 @@ void SimulatedEpisode::step() {
   monitor_.observe(snap);
   for (std::size_t i = 0; i < snap.grippers.size(); ++i) {  // end-effector path length
     if (i < last_tcp_.size()) {
-      ee_distance_ += (snap.grippers[i].tcp.position - last_tcp_[i]).norm();
+      ee_distance_[i] += (snap.grippers[i].tcp.position - last_tcp_[i]).norm();
       last_tcp_[i] = snap.grippers[i].tcp.position;
     } else {
       last_tcp_.push_back(snap.grippers[i].tcp.position);
+      ee_distance_.push_back(0.0);
+      ee_arm_.push_back(snap.grippers[i].robot);
     }
   }
   if (options_.observe) options_.observe(snap);
@@ -144,7 +148,10 @@ RunResult SimulatedEpisode::result(bool code_failure, bool plan_finished) const 
   r.collision = v.collision;
   r.planning_failure = !r.success && !code_failure;  // Cd is its own category
   r.time_s = r.success && finished_at_ >= 0.0 ? finished_at_ : world_.time();
-  r.ee_distance_m = ee_distance_;
+  for (std::size_t i = 0; i < ee_distance_.size(); ++i) {
+    r.ee_distance_m += ee_distance_[i];
+    r.ee_distance_per_arm_m[ee_arm_[i]] = ee_distance_[i];
+  }
   r.real_time_factor = wall > 0.0 ? world_.time() / wall : 0.0;
   r.reasons = v.reasons;
   for (const auto& c : v.collisions) r.reasons.push_back("collision: " + c);
@@ -159,9 +166,11 @@ RunResult SimulatedEpisode::result(bool code_failure, bool plan_finished) const 
 
 // ---- EpisodePlan ---------------------------------------------------------------------------
 
-EpisodePlan::EpisodePlan(const RunOptions& options, std::vector<std::string> arms)
+EpisodePlan::EpisodePlan(const RunOptions& options, std::vector<std::string> arms,
+                         episode::CompiledBy by)
     : options_(options),
       arms_(std::move(arms)),
+      by_(by),
       designer_(options.designer),
       feedback_(options.feedback) {
   std::stable_sort(feedback_.begin(), feedback_.end(),
@@ -185,8 +194,10 @@ bool EpisodePlan::start(const std::string& query, const SceneState& scene,
                         episode::Executive& executive) {
   std::vector<episode::Step> steps = options_.plan;
   if (steps.empty() && options_.llm) {
-    language_ =
-        std::make_shared<episode::LanguageDesigner>(*options_.llm, arms_, options_.design_attempts);
+    // The language blocks are told the MPC's bounds, so no rule copies them.
+    language_ = std::make_shared<episode::LanguageDesigner>(
+        *options_.llm, arms_, options_.design_attempts, by_,
+        MotionLimits{options_.mpc.max_speed, options_.mpc.max_yaw_rate});
     designer_ = language_;
     try {
       steps = language_->plan(query, scene, std::vector<std::string>(scene.arms.size(), "open"));
@@ -200,7 +211,7 @@ bool EpisodePlan::start(const std::string& query, const SceneState& scene,
   } else if (!steps.empty()) {
     note(steps, "plan (plan file):");
   }
-  if (!designer_) designer_ = std::make_shared<episode::ScriptedDesigner>();
+  if (!designer_) designer_ = std::make_shared<episode::ScriptedDesigner>(by_);
   if (steps.empty()) throw InputError("run: no plan and no language backend");
   executive.set_plan(std::move(steps), designer_);
   return true;

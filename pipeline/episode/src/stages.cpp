@@ -50,6 +50,7 @@ DecisionStage::DecisionStage(const std::vector<ArmSetup>& arms, Progression prog
     observers_.emplace_back(a.model);
     ArmState s;
     s.name = a.name;
+    s.hand = a.hand;
     scene_.arms.push_back(s);
   }
 }
@@ -91,12 +92,37 @@ std::optional<mpc::MpcSolution> PlanningStage::plan(const SceneState& scene, con
                        std::to_string(arms_.size()) + " arms");
     x0_ = d.formulation->x0;
     for (std::size_t i = 0; i < s.arms.size(); ++i) s.arms[i].x0 = x0_[i];
-    tg_.set_formulation(
-        dialect::compile(d.formulation->answer, dialect::Environment::from_scene(s)), arms_);
+    rejected_ = adopt(*d.formulation, s);
   }
   if (!d.solve) return std::nullopt;
   for (std::size_t i = 0; i < s.arms.size(); ++i) s.arms[i].x0 = x0_[i];
+  if (!rejected_.empty()) {
+    // Reported as a failed solve: the arms hold, and the executive sends it back to the
+    // designer as it does an infeasible first solve.
+    mpc::MpcSolution r;
+    r.hold = true;
+    r.status = mpc::SolveStatus::Failed;
+    r.message = rejected_;
+    return r;
+  }
   return tg_.solve(s);
+}
+
+std::string PlanningStage::adopt(const FormulationChange& f, const SceneState& scene) {
+  const std::string rejected = "the formulation does not compile: ";
+  if (!f.compile_error.empty()) return rejected + f.compile_error;
+  try {
+    if (f.compiled) {
+      tg_.set_formulation(*f.compiled, arms_);  // compiled by the designer: taken as it is
+    } else {
+      // The one compile where the designer leaves it (the MPC participant over DDS).
+      tg_.set_formulation(dialect::compile(f.answer, dialect::Environment::from_scene(scene)),
+                          arms_);
+    }
+  } catch (const InputError& e) {
+    return rejected + e.what();
+  }
+  return {};
 }
 
 // ---- TrackingStage -------------------------------------------------------------------------
@@ -108,9 +134,12 @@ struct TrackingStage::Arm {
   explicit Arm(ArmSetup s) : setup(std::move(s)), controller(setup.model, setup.tracker) {}
 };
 
-TrackingStage::TrackingStage(std::vector<ArmSetup> arms) {
+TrackingStage::TrackingStage(std::vector<ArmSetup> arms) : outputs_(arms.size()) {
   arms_.reserve(arms.size());
-  for (auto& a : arms) arms_.emplace_back(std::move(a));
+  for (std::size_t i = 0; i < arms.size(); ++i) {
+    outputs_[i].torque = Eigen::VectorXd::Zero(arms[i].model.dof());
+    arms_.emplace_back(std::move(arms[i]));
+  }
 }
 TrackingStage::~TrackingStage() = default;
 TrackingStage::TrackingStage(TrackingStage&&) noexcept = default;
@@ -150,16 +179,15 @@ void TrackingStage::hold_all(const std::string& reason) {
   for (auto& a : arms_) a.controller.hold(reason);
 }
 
-std::vector<ArmOutput> TrackingStage::update(double t, const std::vector<ArmInput>& in) {
+const std::vector<ArmOutput>& TrackingStage::update(double t, const std::vector<ArmInput>& in) {
   if (in.size() != arms_.size())
     throw std::invalid_argument("TrackingStage::update: " + std::to_string(in.size()) +
                                 " arm states for " + std::to_string(arms_.size()) + " arms");
-  std::vector<ArmOutput> out(arms_.size());
   for (std::size_t i = 0; i < arms_.size(); ++i) {
     Arm& a = arms_[i];
-    const tracker::TrackerOutput o = a.controller.update(t, in[i].q, in[i].qd);
-    out[i].torque = o.torque;
-    out[i].gripper = a.pending;
+    const tracker::TrackerOutput& o = a.controller.update(t, in[i].q, in[i].qd);
+    outputs_[i].torque = o.torque;  // same size: copied in place
+    outputs_[i].gripper = a.pending;
     a.pending.reset();
     if (moving_ && !o.holding) {
       const double e = (o.position - o.reference_position).norm();
@@ -168,7 +196,7 @@ std::vector<ArmOutput> TrackingStage::update(double t, const std::vector<ArmInpu
       stats_.tracking_max = std::max(stats_.tracking_max, e);
     }
   }
-  return out;
+  return outputs_;
 }
 
 }  // namespace narrate::episode

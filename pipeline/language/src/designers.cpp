@@ -9,12 +9,6 @@
 namespace narrate::language {
 namespace {
 
-std::string vec(const Vec3& v) {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "[%.3f, %.3f, %.3f]", v.x(), v.y(), v.z());
-  return buf;
-}
-
 // The paper's retry: ask, check the answer with `parse`; a rejected answer goes back to the
 // model with the error, up to `max_attempts` answers. `errors` collects every rejection.
 template <class Parse>
@@ -31,7 +25,8 @@ auto ask_until_valid(LlmBackend& backend, std::vector<ChatMessage>& messages, co
       return parse(r.content, attempt);
     } catch (const InputError& e) {
       errors.push_back(e.what());
-      spdlog::warn("{} answer rejected (attempt {}/{}): {}", block, attempt, max_attempts, e.what());
+      spdlog::warn("{} answer rejected (attempt {}/{}): {}", block, attempt, max_attempts,
+                   e.what());
       if (attempt >= max_attempts) {
         std::string all;
         for (const auto& m : errors) all += (all.empty() ? "" : " | ") + m;
@@ -45,25 +40,6 @@ auto ask_until_valid(LlmBackend& backend, std::vector<ChatMessage>& messages, co
 }
 
 }  // namespace
-
-std::string describe_scene(const SceneFacts& f) {
-  if (!f.scene) return {};
-  std::string s = "Objects (centre position [x, y, z] in m, size in m, yaw psi in rad):\n";
-  for (const auto& o : f.scene->objects) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, ", size %.3f, psi %.2f", o.size, o.psi);
-    s += "- " + o.name + ": " + vec(o.position) + buf + "\n";
-  }
-  s += f.scene->arms.size() > 1 ? "Robots:\n" : "Robot:\n";
-  for (std::size_t i = 0; i < f.scene->arms.size(); ++i) {
-    const ArmState& a = f.scene->arms[i];
-    char buf[48];
-    std::snprintf(buf, sizeof buf, ", yaw %.2f", a.psi);
-    s += "- " + (a.name.empty() ? std::string("gripper") : a.name + " gripper") + " at " +
-         vec(a.position) + buf + ", " + (i < f.grippers.size() ? f.grippers[i] : std::string("open")) + "\n";
-  }
-  return s;
-}
 
 TaskPlanner::TaskPlanner(LlmBackend& backend, std::string system_prompt, int max_attempts)
     : backend_(backend), max_attempts_(std::max(1, max_attempts)) {
@@ -93,20 +69,26 @@ Plan TaskPlanner::replan(const std::string& feedback, const SceneFacts& facts,
 }
 
 OptimizationDesigner::OptimizationDesigner(LlmBackend& backend, std::string system_prompt,
-                                           int max_attempts)
-    : backend_(backend), system_prompt_(std::move(system_prompt)), max_attempts_(std::max(1, max_attempts)) {}
+                                           int max_attempts, AnswerCheck check)
+    : backend_(backend),
+      system_prompt_(std::move(system_prompt)),
+      max_attempts_(std::max(1, max_attempts)),
+      check_(check) {}
 
 Design OptimizationDesigner::ask(const SceneFacts& facts) {
   Design d;
-  return ask_until_valid(backend_, messages_, "od", max_attempts_, "Optimization Designer",
-                         "formulation", "JSON object", d.rejected,
-                         [&](const std::string& text, int attempt) {
-                           d.answer = dialect::parse_od_answer(text);
-                           d.formulation = dialect::compile(
-                               d.answer, dialect::Environment::from_scene(*facts.scene));
-                           d.attempts = attempt;
-                           return d;
-                         });
+  return ask_until_valid(
+      backend_, messages_, "od", max_attempts_, "Optimization Designer", "formulation",
+      "JSON object", d.rejected, [&](const std::string& text, int attempt) {
+        d.answer = dialect::parse_od_answer(text);
+        if (check_ == AnswerCheck::Compile)
+          d.formulation =
+              dialect::compile(d.answer, dialect::Environment::from_scene(*facts.scene));
+        else
+          dialect::check_syntax(d.answer);
+        d.attempts = attempt;
+        return d;
+      });
 }
 
 Design OptimizationDesigner::design(const std::string& sub_task, const SceneFacts& facts) {
@@ -129,8 +111,9 @@ Design OptimizationDesigner::redesign(const std::string& feedback, const SceneFa
 Design OptimizationDesigner::revise(const std::string& problem, const SceneFacts& facts) {
   if (!facts.scene) throw std::invalid_argument("OptimizationDesigner::revise: no scene");
   if (messages_.size() < 2) throw std::logic_error("OptimizationDesigner::revise before design");
-  messages_.push_back({"user", describe_scene(facts) + "The controller could not use this formulation: " +
-                                   problem + "\nWrite the formulation for the same sub-task again."});
+  messages_.push_back({"user", describe_scene(facts) +
+                                   "The controller could not use this formulation: " + problem +
+                                   "\nWrite the formulation for the same sub-task again."});
   return ask(facts);
 }
 

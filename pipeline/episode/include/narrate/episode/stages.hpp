@@ -25,6 +25,7 @@ struct ArmSetup {
   tracker::RobotModel model;
   tracker::TrackerConfig tracker;
   tracker::GripperConfig gripper;
+  Box hand;  ///< the hand's box in the tool frame, as the planner is told it
 };
 
 /// Measured state of one arm at a tick.
@@ -94,16 +95,21 @@ class DecisionStage {
 class PlanningStage {
  public:
   PlanningStage(std::vector<std::string> arms, mpc::MpcOptions options);
-  /// An MPC tick: applies the decision's new formulation (compiled against `scene`) and solves
-  /// from `scene` when the decision asks for a solve. Throws InputError when the formulation
-  /// does not compile against this scene (a participant sent a bad one).
+  /// An MPC tick: applies the decision's new formulation and solves from `scene` when the
+  /// decision asks for a solve. A formulation the designer compiled is taken as it is; one it
+  /// left uncompiled is compiled here, against `scene` (over DDS this is the one compiler). One
+  /// that does not compile makes every solve with it a hold (status Failed, the compiler's
+  /// message), which the executive sends back to the designer. Throws InputError when the
+  /// decision does not fit the arms (a participant sent a bad one).
   std::optional<mpc::MpcSolution> plan(const SceneState& scene, const Decision& decision);
   const mpc::MpcOptions& options() const { return tg_.options(); }
 
  private:
+  std::string adopt(const FormulationChange& f, const SceneState& scene);  // "" or why not
   std::vector<std::string> arms_;
   mpc::TrajectoryGenerator tg_;
   std::vector<Vec3> x0_;
+  std::string rejected_;  // why the current formulation cannot be used ("": it can)
 };
 
 /// The tracking stage: one Trajectory Tracker per arm, run at every tick.
@@ -119,7 +125,8 @@ class TrackingStage {
   void apply(double t, const Decision& decision, const SceneState& scene,
              const mpc::MpcSolution* solution, double dt);
   /// Every tick: torques for the measured joint states, and gripper commands that changed.
-  std::vector<ArmOutput> update(double t, const std::vector<ArmInput>& arms);
+  /// Allocates nothing: the result lives in the stage and is overwritten by the next call.
+  const std::vector<ArmOutput>& update(double t, const std::vector<ArmInput>& arms);
   /// Holds every arm (a participant vanished, the episode was stopped).
   void hold_all(const std::string& reason);
   /// Tracking figures over the motion steps so far (mpc left empty).
@@ -128,6 +135,7 @@ class TrackingStage {
  private:
   struct Arm;
   std::vector<Arm> arms_;
+  std::vector<ArmOutput> outputs_;  // one per arm, torques sized once
   bool moving_ = false;
   Statistics stats_;
 };
