@@ -91,13 +91,42 @@ double largest(const std::vector<double>& v) {
   return v.empty() ? -1e9 : *std::max_element(v.begin(), v.end());
 }
 
+// The kitchen things with the geometry the simulator tells of them (m, in the object's frame).
+ObjectState pan(Vec3 position, double psi = 0.0) {
+  ObjectState o = object("pan", position, 0.24, psi);
+  o.geometry.box = {Vec3(0, 0, 0.0255), Vec3(0.12, 0.12, 0.0255)};
+  o.geometry.rim_height = 0.051;
+  o.geometry.floor_height = 0.006;
+  o.geometry.inner_radius = 0.114;
+  o.geometry.outer_radius = 0.12;
+  return o;
+}
+
+ObjectState sponge(Vec3 position, double psi = 0.0) {
+  ObjectState o = object("sponge", position, 0.09, psi);
+  o.geometry.box = {Vec3::Zero(), Vec3(0.045, 0.03, 0.017)};
+  return o;
+}
+
+ObjectState sink(Vec3 position) {
+  ObjectState o = object("sink", position, 0.3);
+  o.geometry.box = {Vec3(0, 0, -0.08), Vec3(0.15, 0.15, 0.08)};
+  o.geometry.basin = {Vec3(0, 0, -0.075), Vec3(0.14, 0.14, 0.075)};
+  return o;
+}
+
+ObjectState steak(Vec3 position, double psi = 0.0) {
+  ObjectState o = object("steak", position, 0.12, psi);
+  o.geometry.box = {Vec3::Zero(), Vec3(0.06, 0.0375, 0.011)};
+  return o;
+}
+
 // The Move Wet scene as the simulator lays it out (sponge on +y, the pan with its one handle on
 // -y, the sink between them), both grippers at their home positions and open.
 SceneState wet_scene() {
   SceneState s = two_arms({-0.093, 0.3, 0.487});
-  s.objects = {object("sink", {0.2, 0.0, 0.0}, 0.3), object("sink_basin", {0.2, 0.0, -0.15}, 0.3),
-               object("sponge", {-0.05, 0.32, 0.0175}, 0.09),
-               object("pan", {-0.04, -0.33, 0.0}, 0.24, M_PI / 2),
+  s.objects = {sink({0.2, 0.0, 0.0}), object("sink_basin", {0.2, 0.0, -0.15}, 0.3),
+               sponge({-0.05, 0.32, 0.0175}), pan({-0.04, -0.33, 0.0}, M_PI / 2),
                object("pan_handle", {-0.04, -0.528, 0.03}, 0.022, -M_PI / 2)};
   return s;
 }
@@ -121,7 +150,7 @@ void carry(SceneState& s, const std::string& arm, const Vec3& d,
 struct Offline : ::testing::Test {
   OfflineBackend backend;
   SceneState scene = four_cubes();
-  SceneFacts facts{&scene, {"open"}};
+  SceneFacts facts{&scene, {"open"}, MotionLimits{0.2, 1.0}};
 
   std::vector<std::string> texts(const Plan& p) {
     std::vector<std::string> out;
@@ -207,8 +236,9 @@ TEST_F(Offline, StacksAListOfCubesInTheOrderNamed) {
   const auto at = [&](const std::string& s) {
     return std::find(t.begin(), t.end(), s) - t.begin();
   };
-  const auto red = at("put the red cube on the blue cube avoiding the green cube and the orange "
-                      "cube");
+  const auto red =
+      at("put the red cube on the blue cube avoiding the green cube and the orange "
+         "cube");
   const auto green = at("put the green cube on the red cube avoiding the orange cube");
   const auto orange = at("put the orange cube on the green cube");
   EXPECT_LT(red, green);
@@ -283,13 +313,23 @@ TEST_F(Offline, FasterOnATimeVaryingMotionRunsItsClockFaster) {
   dialect::OdAnswer circle;
   circle.objective =
       "ca.norm_2(x - red_cube.position - 0.1 * np.array([ca.cos(t), ca.sin(t), 1]))**2";
-  const dialect::OdAnswer fast = offline::apply_feedback(circle, "go twice as fast");
+  const MotionLimits limits{0.2, 1.0};
+  const dialect::OdAnswer fast = offline::apply_feedback(circle, "go twice as fast", limits);
   EXPECT_THAT(fast.objective, HasSubstr("ca.cos((2 * t))"));
   EXPECT_TRUE(fast.inequality_constraints.empty());
   dialect::OdAnswer target;
   target.objective = "ca.norm_2(x - red_cube.position)**2";
   try {
-    offline::apply_feedback(target, "go twice as fast");
+    offline::apply_feedback(target, "go twice as fast", limits);
+    FAIL();
+  } catch (const offline::NotUnderstood& e) {
+    EXPECT_THAT(e.what(), HasSubstr("speed limit (0.2 m/s per axis)"));
+  }
+  // Slower caps the speed at a fraction of the limit the scene tells; with none told it says so.
+  const dialect::OdAnswer slow = offline::apply_feedback(target, "go half as fast", {0.3, 1.0});
+  EXPECT_THAT(slow.inequality_constraints, ::testing::ElementsAre("ca.norm_2(dx) - 0.15"));
+  try {
+    offline::apply_feedback(target, "go half as fast", {});
     FAIL();
   } catch (const offline::NotUnderstood& e) {
     EXPECT_THAT(e.what(), HasSubstr("speed limit"));
@@ -329,7 +369,7 @@ TEST_F(Offline, TheSteakIsTakenWithTheWristFacingForward) {
   // limit and the fingers landed on the steak).
   SceneState two = two_arms({0.1, 0.3, 0.15});
   for (auto& a : two.arms) a.psi = 2.7;  // turned far round by the pan's handle
-  two.objects = {object("steak", {0.06, -0.36, 0.011}, 0.12, 0.1)};
+  two.objects = {steak({0.06, -0.36, 0.011}, 0.1)};
   SceneFacts f{&two, {"open", "open"}};
   OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
   const std::string task =
@@ -545,8 +585,7 @@ TEST_F(Offline, TheSpongeComesIntoThePanOverItsRim) {
   // Cleaning: straight from its place into the pan, its underside over the rim until it is over
   // the pan's base (5.1 cm high).
   SceneState s = scene;
-  s.objects = {object("pan", {0.12, -0.06, 0.0}, 0.24),
-               object("sponge", {-0.02, 0.22, 0.0175}, 0.09)};
+  s.objects = {pan({0.12, -0.06, 0.0}), sponge({-0.02, 0.22, 0.0175})};
   s.arms[0].position = s.arms[0].x0 = s.objects[1].position;
   SceneFacts f{&s, {"holding sponge"}};
   OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
@@ -562,6 +601,58 @@ TEST_F(Offline, TheSpongeComesIntoThePanOverItsRim) {
   const auto t = texts(tp.plan("clean the pan with the sponge", open, {""}));
   EXPECT_EQ(count(t, " above "), 0);
   EXPECT_EQ(count(t, "put the sponge in the pan"), 1);
+}
+
+TEST_F(Offline, KitchenMotionsReadTheirGeometryFromTheDescription) {
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
+  SceneState s = scene;
+  s.objects = {pan({0.12, -0.06, 0.0}), sponge({-0.02, 0.22, 0.0175})};
+  s.arms[0].position = s.arms[0].x0 = s.objects[1].position;
+  SceneFacts f{&s, {"holding sponge"}};
+  // A taller rim: the sponge comes in higher over it.
+  const std::string low = od.design("put the sponge in the pan", f).answer.objective;
+  s.objects[0].geometry.rim_height = 0.08;
+  const std::string high = od.design("put the sponge in the pan", f).answer.objective;
+  EXPECT_NE(low, high);
+  // Its underside 1 cm over the 8 cm rim until it is over the pan: it travels 8 cm over the
+  // height where its underside is 1 cm off the pan's floor.
+  EXPECT_THAT(high, HasSubstr("np.array([0, 0, 0.08 * ca.sumsqr"));
+  // A sponge whose size the description does not tell: the rule says what it lacks.
+  s.objects[1].geometry = {};
+  try {
+    od.design("put the sponge in the pan", f);
+    FAIL();
+  } catch (const LlmError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("tells no half extents of the sponge"));
+  }
+}
+
+TEST_F(Offline, TheWetSpongeRulesSayWhichGeometryIsMissing) {
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
+  SceneState s = wet_scene();
+  s.arms[0].position = s.arms[0].x0 = find(s, "sponge").position + Vec3(0, 0, 0.12);
+  find(s, "sponge").position.z() += 0.12;
+  s.arms[1].position = s.arms[1].x0 = find(s, "pan_handle").position;
+  const SceneFacts f{&s, {"holding sponge", "holding pan_handle"}};
+  const auto error = [&](const std::string& task) -> std::string {
+    try {
+      od.design(task, f);
+    } catch (const LlmError& e) {
+      return e.what();
+    }
+    return "";
+  };
+  const std::string under = "left robot: do nothing. right robot: move the pan under the sponge";
+  const std::string sink_task =
+      "left robot: carry the sponge over the sink. right robot: keep the pan under the sponge";
+  EXPECT_EQ(error(under), "");
+  EXPECT_EQ(error(sink_task), "");
+  find(s, "pan").geometry.rim_height = 0.0;
+  EXPECT_THAT(error(under), HasSubstr("tells no rim height of the pan"));
+  find(s, "pan").geometry.inner_radius = 0.0;
+  EXPECT_THAT(error(under), HasSubstr("tells no inner radius of the pan"));
+  find(s, "sink").geometry.basin = {};
+  EXPECT_THAT(error(sink_task), HasSubstr("tells no basin of the sink"));
 }
 
 }  // namespace

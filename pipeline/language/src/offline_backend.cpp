@@ -63,7 +63,7 @@ std::string formulation_answer(const ChatRequest& r) {
   if (!feedback.empty() && prev) {
     try {
       return dialect::to_json(
-          offline::apply_feedback(dialect::parse_od_answer(prev->content), feedback));
+          offline::apply_feedback(dialect::parse_od_answer(prev->content), feedback, scene.limits));
     } catch (const offline::NotUnderstood& e) {
       // No formulation in the answer: the designer reports the feedback as not applied.
       return std::string("I cannot apply this feedback: ") + e.what();

@@ -58,7 +58,8 @@ const std::regex kCap(R"(^ca\.norm_2\(dx(_left|_right)?\) - ([0-9.eE+-]+)$)");
 
 }  // namespace
 
-dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::string& feedback) {
+dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::string& feedback,
+                                 const MotionLimits& limits) {
   const std::string f = normalize(feedback);
   dialect::OdAnswer a = current;
   if (const double k = speed_factor(f); k > 0.0) {
@@ -75,21 +76,26 @@ dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::st
       if (std::regex_match(e, m, kCap)) {
         capped = true;
         const double v = std::stod(m[2]) * k;
-        if (v < std::sqrt(3.0) * kAxisLimit)
+        // A cap the per-axis limit already keeps is dropped (kept when the limit is not told).
+        if (limits.max_speed <= 0.0 || v < std::sqrt(3.0) * limits.max_speed)
           kept.push_back("ca.norm_2(dx" + std::string(m[1]) + ") - " + num(v));
         continue;
       }
       kept.push_back(e);
     }
     if (!capped) {
+      if (limits.max_speed <= 0.0)
+        throw NotUnderstood(
+            "a change of speed needs the controller's speed limit, which the "
+            "scene description does not tell");
       if (k > 1.0)
         throw NotUnderstood("the gripper already moves at the controller's speed limit (" +
-                            num(kAxisLimit) +
+                            num(limits.max_speed) +
                             " m/s per axis); only a time-varying motion can go faster");
       const bool two = has(a.objective, "x_left") || has(a.objective, "x_right");
       for (const char* arm :
            two ? std::vector<const char*>{"_left", "_right"} : std::vector<const char*>{""})
-        kept.push_back("ca.norm_2(dx" + std::string(arm) + ") - " + num(kAxisLimit * k));
+        kept.push_back("ca.norm_2(dx" + std::string(arm) + ") - " + num(limits.max_speed * k));
     }
     a.inequality_constraints = kept;
     return a;

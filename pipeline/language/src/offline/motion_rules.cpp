@@ -8,6 +8,8 @@
 #include <set>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
 #include "offline/rules.hpp"
 
 namespace narrate::language::offline {
@@ -375,25 +377,36 @@ std::vector<std::string> parse_avoid(const std::string& clause, const SceneText&
 // frame (the pan's is the underside of its base, the burner's its top), and the gripper keeps the
 // offset it has to what it holds (a pan is held by a handle, not at its centre).
 
-constexpr double kPanRim = 0.051;       // top of the pan's wall above its frame (base + wall)
-constexpr double kPanWall = 0.006;      // the wall's thickness
-constexpr double kSpongeHalfL = 0.045;  // half the sponge's length (along its yaw)
-constexpr double kSpongeHalfW = 0.03;   // half its width: the fingers close across it
-constexpr double kSinkWall = 0.01;      // the sink's wall thickness
-
-// How far the underside of a known kitchen object lies below its centre (the frame of a pan is
-// already its underside).
-double bottom_below_centre(const std::string& name) {
-  if (name == "sponge") return 0.017;
-  if (name == "steak") return 0.011;
-  return 0.0;
+// Their geometry comes from the scene description. A rule that needs a value the description
+// does not give says so: a constant copied from the simulator would silently disagree with a
+// scene that is not the simulator's.
+double told(double v, const std::string& what, const std::string& name) {
+  if (!(v > 0.0))
+    throw NotUnderstood("the scene description tells no " + what + " of the " + name +
+                        ", which the offline planner needs for this motion");
+  return v;
 }
 
-// Height of the surface a thing rests on, above the place's frame (the pan's base is 6 mm thick).
-double surface_above_frame(const std::string& name) { return name == "pan" ? 0.006 : 0.0; }
+const TextObject& object_named(const std::string& name, const SceneText& scene) {
+  const TextObject* o = scene.find(name);
+  if (!o) throw NotUnderstood("there is no " + name + " in the scene");
+  return *o;
+}
 
-// Height of the edge a thing set down in the place must come over, above the place's frame.
-double edge_above_frame(const std::string& name) { return name == "pan" ? kPanRim : 0.0; }
+// How far the underside of a thing lies below its frame: the bottom of its box (a pan's frame is
+// already its underside, its box starts there).
+double bottom_below_frame(const TextObject& o) {
+  const Box& b = o.geometry.box;
+  return told(b.half_extents.z(), "half extents", o.name) - b.centre.z();
+}
+
+// Height of the surface a thing rests on in the place, above the place's frame: a container's
+// floor (the pan's base), else the frame itself (the burner's top).
+double surface_above_frame(const TextObject& place) { return place.geometry.floor_height; }
+
+// Height of the edge a thing set down in the place must come over, above the place's frame (a
+// container's rim; 0 for a plate).
+double edge_above_frame(const TextObject& place) { return place.geometry.rim_height; }
 
 // ---- Move Wet: a pan held under a sponge ------------------------------------------------------
 // The paper's strategy: the sponge goes straight up from its place (the table there is wet
@@ -405,15 +418,20 @@ double edge_above_frame(const std::string& name) { return name == "pan" ? kPanRi
 
 // Sponge centre above the pan's frame while it is over the pan: the rim, the foam below the
 // centre, 8 mm.
-constexpr double kCarryAbove = kPanRim + 0.017 + 0.008;
-// The sponge's centre this far inside the sink's walls when it is let go: it falls into the
-// basin whatever way it tumbles (its half-diagonal is 5.4 cm, the walls are 4 mm apart... the
-// opening is 28 cm).
+double carry_above(const TextObject& pan, const TextObject& sponge) {
+  return told(pan.geometry.rim_height, "rim height", pan.name) + bottom_below_frame(sponge) + 0.008;
+}
+// The sponge's centre this far inside the basin's walls when it is let go: it falls into the
+// basin whatever way it tumbles (its half-diagonal is 5.4 cm).
 constexpr double kSinkMargin = 0.05;
 
-double pan_radius(const SceneText& scene) {
-  const TextObject* p = scene.find("pan");
-  return p && p->size > 0 ? p->size / 2 : 0.12;
+double pan_radius(const TextObject& pan) {
+  return told(pan.geometry.outer_radius, "outer radius", pan.name);
+}
+
+// The pan's wall: from its inside to its outside radius.
+double pan_inner_radius(const TextObject& pan) {
+  return told(pan.geometry.inner_radius, "inner radius", pan.name);
 }
 
 std::string other_arm(const std::string& suffix) { return suffix == "_left" ? "_right" : "_left"; }
@@ -430,10 +448,11 @@ PanRef held_pan(const std::string& suffix, const SceneText& scene) {
   return {"x" + suffix, grasp_offset(suffix, "pan", scene)};
 }
 
-// Half the extent along unit direction u (xy) of a box with half-sides `along` (the sponge's
-// length axis) and `across` (its width axis, where the fingers close) at the sponge's yaw.
-double half_extent(const TextObject& sponge, const Vec3& u, double along = kSpongeHalfL,
-                   double across = kSpongeHalfW) {
+// Half the sponge's extent along unit direction u (xy): its box, x along its yaw (its length),
+// y across (its width, where the fingers close).
+double half_extent(const TextObject& sponge, const Vec3& u) {
+  const Vec3& h = sponge.geometry.box.half_extents;
+  const double along = told(h.x(), "half extents", sponge.name), across = h.y();
   const double c = std::cos(sponge.psi), s = std::sin(sponge.psi);
   return along * std::abs(u.x() * c + u.y() * s) + across * std::abs(-u.x() * s + u.y() * c);
 }
@@ -448,9 +467,9 @@ Vec3 pan_to_sponge(const SceneText& scene) {
 
 // How far from the pan's centre, along u, the sponge's centre may lie with all of it over the
 // pan's opening (its far corners inside the wall), 5 mm to spare.
-double covered_offset(const TextObject& sponge, const Vec3& u, double pan_r) {
+double covered_offset(const TextObject& sponge, const Vec3& u, const TextObject& pan) {
   const Vec3 across(-u.y(), u.x(), 0);
-  const double inner = pan_r - kPanWall, side = half_extent(sponge, across);
+  const double inner = pan_inner_radius(pan), side = half_extent(sponge, across);
   return std::sqrt(std::max(0.0, inner * inner - side * side)) - half_extent(sponge, u) - 0.005;
 }
 
@@ -487,13 +506,20 @@ void hold_yaw(Terms& t, const std::string& suffix, const SceneText& scene) {
     t.objective.push_back("10 * ca.sin(psi" + suffix + " - " + num(r->yaw) + ")**2");
 }
 
-// The point of the sink's opening nearest to p, kSinkMargin inside its walls (the opening is
-// square, `size` across).
+// The point over the sink's basin nearest to p (in xy), kSinkMargin inside its walls: the
+// basin is a box in the sink's frame (x along its yaw).
 Vec3 into_sink(const Vec3& p, const TextObject& sink) {
-  const double half = std::max(0.0, sink.size / 2 - kSinkWall - kSinkMargin);
+  const Box& basin = sink.geometry.basin;
+  told(basin.half_extents.x(), "basin", sink.name);
+  const Eigen::Rotation2Dd yaw(sink.psi);
+  const Eigen::Vector2d centre = sink.position.head<2>() + yaw * basin.centre.head<2>();
+  Eigen::Vector2d local = yaw.inverse() * (p.head<2>() - centre);
+  for (int i = 0; i < 2; ++i) {
+    const double half = std::max(0.0, basin.half_extents[i] - kSinkMargin);
+    local[i] = std::clamp(local[i], -half, half);
+  }
   Vec3 q = p;
-  for (int i = 0; i < 2; ++i)
-    q[i] = std::clamp(p[i], sink.position[i] - half, sink.position[i] + half);
+  q.head<2>() = centre + yaw * local;
   return q;
 }
 
@@ -501,9 +527,9 @@ bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& sce
   if (!scene.find("pan") || !scene.find("sponge") || a.suffix.empty()) return false;
   const std::string x = "x" + a.suffix, x0 = "x0" + a.suffix;
   const std::string o = other_arm(a.suffix), xo = "x" + o;
-  const double r = pan_radius(scene);
   const TextObject* sp = scene.find("sponge");
   const TextObject* pn = scene.find("pan");
+  const double r = pan_radius(*pn);
   // Pan arm: "move the pan under the sponge" the other arm holds up: the pan's centre to where
   // all of the sponge is over its opening, on the pan's side of the sponge, at the pan's height.
   // The target is fixed where the sponge is when the sub-task starts (towards the other gripper
@@ -512,13 +538,13 @@ bool wet_motion(const ArmSentence& a, const std::string& s, const SceneText& sce
   if (s == "move the pan under the sponge" || s == "bring the pan under the sponge") {
     const Vec3 u = pan_to_sponge(scene);
     const PanRef pan = held_pan(a.suffix, scene);
-    const Vec3 goal = -u * covered_offset(*sp, u, r);  // pan centre - sponge centre
+    const Vec3 goal = -u * covered_offset(*sp, u, *pn);  // pan centre - sponge centre
     t.objective.push_back("ca.sumsqr(" + pan.base + "[:2] - (sponge.position + " +
                           vec3(pan.minus + goal) + ")[:2])");
     t.objective.push_back("(" + x + "[2] - " + x0 + "[2])**2");
     hold_yaw(t, a.suffix, scene);
     add_rim_clearance(t, xo, grasp_offset(o, "sponge", scene), pan, u,
-                      r + half_extent(*sp, u) + 0.01, kCarryAbove, scene);
+                      r + half_extent(*sp, u) + 0.01, carry_above(*pn, *sp), scene);
     return true;
   }
   // Pan arm: "keep the pan under the sponge": the pan's centre keeps its xy offset from the other
@@ -598,7 +624,9 @@ bool kitchen_motion(const ArmSentence& a, const std::string& s, const SceneText&
     }
     // The held thing's frame this high above the place's frame: set down just clear of the
     // surface (a release from 4 mm does not bounce), or hovering.
-    const double h = is_above ? dz : surface_above_frame(place) + bottom_below_centre(held) + 0.004;
+    const TextObject &held_obj = object_named(held, scene), &place_obj = object_named(place, scene);
+    const double h =
+        is_above ? dz : surface_above_frame(place_obj) + bottom_below_frame(held_obj) + 0.004;
     off.z() += h;
     const std::string target = place + ".position + " + vec3(off);
     if (is_above) {
@@ -606,7 +634,7 @@ bool kitchen_motion(const ArmSentence& a, const std::string& s, const SceneText&
     } else {
       // Straight there, its underside 1 cm over the place's edge (a pan's rim) until it is over
       // the place.
-      const double over = edge_above_frame(place) + 0.01 - (h - bottom_below_centre(held));
+      const double over = edge_above_frame(place_obj) + 0.01 - (h - bottom_below_frame(held_obj));
       t.objective.push_back(approach(x, target, std::max(kSetDownHover, over)));
     }
     return true;
@@ -616,13 +644,17 @@ bool kitchen_motion(const ArmSentence& a, const std::string& s, const SceneText&
     const std::string side = m[3];
     const int axis = side == "left" || side == "right" ? 1 : 0;
     const double sign = side == "left" || side == "front" ? 1.0 : -1.0;
-    // Strokes end 5 cm from the centre: a 9 cm sponge stays clear of the wall of a 23 cm pan.
-    const double reach = 0.05;
+    // Strokes end where the tool's end is 2 cm from the wall.
+    const TextObject &surface_obj = object_named(surface, scene),
+                     &tool_obj = object_named(tool, scene);
+    const double reach = pan_inner_radius(surface_obj) -
+                         told(tool_obj.geometry.box.half_extents.x(), "half extents", tool) - 0.02;
     const Vec3 off = grasp_offset(a.suffix, tool, scene);
     // Press the tool's underside 1 mm into the surface: enough for steady contact, and the
     // friction stays well below what slides the pan over the table. The weak weight lets the
     // strokes lead.
-    const double press = surface_above_frame(surface) + bottom_below_centre(tool) + off.z() - 0.001;
+    const double press =
+        surface_above_frame(surface_obj) + bottom_below_frame(tool_obj) + off.z() - 0.001;
     const std::string ax = std::to_string(axis);
     Vec3 goal = Vec3::Zero();
     goal[axis] = sign * 2 * reach;

@@ -14,9 +14,6 @@
 
 namespace narrate::language::offline {
 
-/// The MPC's base bound on the gripper's speed per axis, m/s.
-constexpr double kAxisLimit = 0.2;
-
 /// Next to a cube, a placed cube's centre comes to rest this many edges from the cube's.
 constexpr double kBeside = 1.25;
 
@@ -72,8 +69,10 @@ std::vector<std::string> plan_task(const std::string& instruction, const SceneTe
 dialect::OdAnswer formulate_motion(const std::string& sub_task, const SceneText& scene);
 
 /// A person's feedback on a formulation ("go twice as fast", "keep more distance from the red
-/// cube"): the changed formulation. Throws NotUnderstood.
-dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::string& feedback);
+/// cube"): the changed formulation; a change of speed is relative to the controller's `limits`
+/// as the scene description tells them. Throws NotUnderstood.
+dialect::OdAnswer apply_feedback(const dialect::OdAnswer& current, const std::string& feedback,
+                                 const MotionLimits& limits);
 
 /// A number as the formulations write it (shortest of 6 significant digits).
 std::string num(double v);
