@@ -603,6 +603,31 @@ TEST_F(Offline, TheSpongeComesIntoThePanOverItsRim) {
   EXPECT_EQ(count(t, "put the sponge in the pan"), 1);
 }
 
+TEST_F(Offline, CooksTheSteakWithBothHandsOutOfTheHandlesFirst) {
+  SceneState s = two_arms({-0.1, 0.3, 0.49});
+  ObjectState burner = object("stove_burner", {0.25, 0.0, 0.035}, 0.18);
+  burner.geometry.outer_radius = 0.09;
+  s.objects = {pan({-0.05, 0.0, 0.0}), object("pan_handle_left", {-0.05, 0.198, 0.03}, 0.022),
+               object("pan_handle_right", {-0.05, -0.198, 0.03}, 0.022), steak({0.1, -0.35, 0.011}),
+               burner};
+  SceneFacts f{&s, {"open", "open"}};
+  TaskPlanner tp(backend, std::string(prompts::get("task_planner_two_arms")));
+  const Plan p = tp.plan("cook the steak", f, {"left", "right"});
+  const auto t = texts(p);
+  const auto up = std::find(t.begin(), t.end(),
+                            "left robot: move the gripper 6 cm up. right robot: move the gripper 6 "
+                            "cm up");
+  ASSERT_NE(up, t.end()) << ::testing::PrintToString(t);
+  EXPECT_EQ(*(up - 1), "left robot: open_gripper(). right robot: open_gripper()");
+  // The steak lies on the right arm's side: that arm fetches it, the other waits.
+  EXPECT_EQ(*(up + 1),
+            "left robot: do nothing. right robot: move the gripper 10 cm above the steak");
+  EXPECT_EQ(t.back(), "left robot: do nothing. right robot: open_gripper()");
+  // Every motion compiles against the scene as it is at the start.
+  OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_two_arms")));
+  EXPECT_EQ(od.design(t[1], f).attempts, 1);
+}
+
 TEST_F(Offline, KitchenMotionsReadTheirGeometryFromTheDescription) {
   OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
   SceneState s = scene;

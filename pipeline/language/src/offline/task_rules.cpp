@@ -308,14 +308,16 @@ std::vector<std::string> steak_plan(const Instruction&, const SceneText& scene) 
       both("close_gripper()", "close_gripper()"),
       both("lift the pan by 5 cm" + keep, "lift the pan by 5 cm" + keep),
       both("put the pan on " + b + keep, "put the pan on " + b + keep),
-      both("open_gripper()", "open_gripper()")};
-  // The arm on the steak's side: up out of the handle, over the steak (the open fingers leave it
-  // 2.5 mm a side, so the wrist turns to it on the way, well above the pan's handle), down to it,
-  // and straight into the pan.
-  const std::string pick[] = {
-      "move the gripper 6 cm up",           "move the gripper 10 cm above the steak",
-      "move the gripper down to the steak", "close_gripper()",
-      "put the steak in the pan",           "open_gripper()"};
+      both("open_gripper()", "open_gripper()"),
+      // Both up out of the handles: the other arm's fingers left round its handle touched the
+      // pan when the steak landed in it (1 run in 10).
+      both("move the gripper 6 cm up", "move the gripper 6 cm up")};
+  // The arm on the steak's side: over the steak (the open fingers leave it 2.5 mm a side, so the
+  // wrist turns to it on the way, well above the pan's handle), down to it, and straight into
+  // the pan.
+  const std::string pick[] = {"move the gripper 10 cm above the steak",
+                              "move the gripper down to the steak", "close_gripper()",
+                              "put the steak in the pan", "open_gripper()"};
   for (const auto& p : pick) steps.push_back(right ? both("do nothing", p) : both(p, "do nothing"));
   return steps;
 }
