@@ -76,7 +76,7 @@ TEST(WorldObjects, TheObjectFrameIsKeptApartFromTheCentreOfMass) {
   w.add_object(floor_fixture());
   ObjectSpec b = box("offset", at(0.2, -0.1, 0.025));
   b.parts[0].pose = at(0.1, 0, 0);
-  b.frames.push_back({"grip", at(0.1, 0, 0.025), 0.02});
+  b.frames.push_back({"grip", at(0.1, 0, 0.025), 0.02, {}});
   w.add_object(b);
   w.step(500);
   const Pose p = w.object_pose("offset");

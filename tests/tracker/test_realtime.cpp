@@ -235,7 +235,7 @@ TEST(TrackerRealTime, GripperMonitorAllocatesNothing) {
 
 TEST(TrackerRealTime, TrackingStageUpdateAllocatesNothing) {
   const RobotModel m = panda();
-  episode::ArmSetup setup{"", m, {}, {}};
+  episode::ArmSetup setup{"", m, {}, {}, {}};
   episode::TrackingStage stage({setup});
   std::vector<episode::ArmInput> in(1);
   in[0].q = home();
