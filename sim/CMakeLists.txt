@@ -13,6 +13,7 @@ add_library(narrate_sim STATIC
   src/scenes.cpp
   src/checkers.cpp
   src/render.cpp
+  src/camera_noise.cpp
   src/video.cpp
 )
 target_include_directories(narrate_sim PUBLIC include PRIVATE src)

@@ -34,8 +34,9 @@ target_compile_definitions(test_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                             FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(test_cli narrate)
 
-narrate_test(test_perception perception/test_point_cloud.cpp)
-target_link_libraries(test_perception PRIVATE narrate_perception)
+# Perception and the simulated cell's sensor: depth to points, the sensor's noise model.
+narrate_test(test_perception perception/test_point_cloud.cpp perception/test_sensor_noise.cpp)
+target_link_libraries(test_perception PRIVATE narrate_perception narrate_sim)
 
 # Simulator: robots and URDF loading, scenes and judges, grasps, rendering, video. The render
 # test runs OpenCV's ArUco detector on the images.

@@ -259,18 +259,35 @@ void jitter(std::vector<ObjectSpec>& objects, const std::vector<double>& radius,
   }
 }
 
+// Colour streams of the two RGB-D cameras at 640x480, square pixels, principal point centred.
+// RealSense publishes its 4:3 colour modes by keeping the sensor's vertical field and cropping
+// the sides, so the vertical field of the published figures is kept:
+// - D435i colour 69 x 42 deg at 1920x1080: fy = 240 / tan(21 deg) = 625 px, horizontal 54 deg
+//   (Intel's factory calibrations of the 640x480 colour mode give fx ~ 615);
+// - D455 colour 90 x 65 deg at 1280x800: fy = 240 / tan(32.5 deg) = 377 px, horizontal 81 deg.
+Intrinsics d435i_color_640x480() {
+  return Intrinsics::from_vertical_fov(640, 480, 42.0 * kPi / 180);
+}
+Intrinsics d455_color_640x480() {
+  return Intrinsics::from_vertical_fov(640, 480, 65.0 * kPi / 180);
+}
+
 // "viewer" frames the whole scene for people (closer for one arm, wider for two); "front" and
-// "side" are RGB-D cameras on stands like the hardware setup's; "top" looks straight down.
+// "side" are RGB-D cameras on stands like the hardware setup's, at right angles so that every
+// object shows two sides, about 37 deg down; "top" looks straight down. One arm's cell (the
+// cubes' 2.6 cm markers) has them close: the D435i 0.69 m and the wider D455 0.54 m from the
+// work area's centre (markers 20-28 px wide); two arms' cell spreads over 0.9 m and has them
+// farther: 0.93 and 0.73 m.
 std::vector<Camera> cameras_for(const Vec3& centre, bool dual) {
+  const Vec3 front = dual ? Vec3(0.75, 0.0, 0.55) : Vec3(0.55, 0.0, 0.42);
+  const Vec3 side = dual ? Vec3(0.05, 0.57, 0.45) : Vec3(0.0, 0.43, 0.33);
   return {
-      dual ? look_at("viewer", centre + Vec3(1.0, -0.9, 0.95), centre + Vec3(-0.2, 0, 0.2),
-                             640, 480, 50.0)
-           : look_at("viewer", centre + Vec3(0.8, -0.72, 0.85),
-                             centre + Vec3(-0.17, 0, 0.26), 640, 480, 50.0),
-      look_at("front", centre + Vec3(0.75, 0.0, 0.55), centre + Vec3(0, 0, 0), 640, 480,
-                      42.0),
-      look_at("side", centre + Vec3(0.05, 0.85, 0.5), centre + Vec3(0, 0, 0), 640, 480,
-                      42.0),
+      dual ? look_at("viewer", centre + Vec3(1.0, -0.9, 0.95), centre + Vec3(-0.2, 0, 0.2), 640,
+                     480, 50.0)
+           : look_at("viewer", centre + Vec3(0.8, -0.72, 0.85), centre + Vec3(-0.17, 0, 0.26), 640,
+                     480, 50.0),
+      Camera::look_at("front", d435i_color_640x480(), centre + front, centre),
+      Camera::look_at("side", d455_color_640x480(), centre + side, centre),
       look_at("top", centre + Vec3(0, 0, 1.25), centre, 640, 480, 45.0, Vec3::UnitX()),
   };
 }

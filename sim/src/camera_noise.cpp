@@ -1,0 +1,166 @@
+// The simulated sensor's noise. Every random number is a hash of (seed, camera, frame, stream,
+// pixel): no generator state, so a pixel's noise never depends on the order of evaluation and a
+// frame can be reproduced alone.
+
+#include "narrate/sim/camera_noise.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "narrate/core/error.hpp"
+
+namespace narrate::sim {
+namespace {
+
+std::uint64_t splitmix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ull;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+std::uint64_t fnv1a(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
+  return h;
+}
+
+// Independent streams of one frame's random numbers.
+enum Stream : std::uint64_t { kColour = 1, kDepthPixel = 2, kDepthField = 3, kEdge = 4, kHole = 5 };
+
+class FrameRandom {
+ public:
+  FrameRandom(std::uint64_t seed, const std::string& camera, std::uint64_t frame)
+      : key_(splitmix(seed ^ splitmix(frame ^ splitmix(fnv1a(camera))))) {}
+  std::uint64_t bits(std::uint64_t stream, std::uint64_t index) const {
+    return splitmix(key_ ^ splitmix(stream * 0xd1b54a32d192ed03ull + index));
+  }
+  /// Uniform in [0, 1).
+  double uniform(std::uint64_t stream, std::uint64_t index) const {
+    return static_cast<double>(bits(stream, index) >> 11) * 0x1.0p-53;
+  }
+  /// Zero mean, unit variance: the sum of four 16-bit uniforms (Irwin-Hall, within +-3.46).
+  double normal(std::uint64_t stream, std::uint64_t index) const {
+    const std::uint64_t b = bits(stream, index);
+    double s = 0.0;
+    for (int k = 0; k < 4; ++k) s += static_cast<double>((b >> (16 * k)) & 0xffffu);
+    return (s / 65536.0 - 2.0) * std::sqrt(3.0);
+  }
+
+ private:
+  std::uint64_t key_;
+};
+
+// The smooth part of the depth noise at pixel (u, v): bilinear between unit normals on a grid
+// of nodes, rescaled to unit variance everywhere (interpolation alone would lower it mid-cell).
+double field(const FrameRandom& rnd, int u, int v, int spacing, int nodes_x) {
+  const double fu = static_cast<double>(u) / spacing, fv = static_cast<double>(v) / spacing;
+  const int iu = static_cast<int>(fu), iv = static_cast<int>(fv);
+  const double a = fu - iu, b = fv - iv;
+  auto node = [&](int x, int y) {
+    return rnd.normal(kDepthField, static_cast<std::uint64_t>(y) * nodes_x + x);
+  };
+  const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
+  const double n = w00 * node(iu, iv) + w10 * node(iu + 1, iv) + w01 * node(iu, iv + 1) +
+                   w11 * node(iu + 1, iv + 1);
+  return n / std::sqrt(w00 * w00 + w10 * w10 + w01 * w01 + w11 * w11);
+}
+
+// True when a neighbour of (u, v) has no return or jumps in depth: a stereo matcher finds no
+// match there (occlusion shadow, mixed pixels), so RealSense leaves a hole.
+bool at_edge(const DepthImage& d, int u, int v, const DepthNoise& m) {
+  const float z = d.at(u, v);
+  const double jump = std::max(m.edge_jump_m, m.edge_jump_relative * z);
+  for (int dv = -1; dv <= 1; ++dv)
+    for (int du = -1; du <= 1; ++du) {
+      const int x = u + du, y = v + dv;
+      if ((du == 0 && dv == 0) || x < 0 || y < 0 || x >= d.width || y >= d.height) continue;
+      const float q = d.at(x, y);
+      if (q <= 0.0f || std::abs(q - z) > jump) return true;
+    }
+  return false;
+}
+
+void check_frame(const RgbdFrame& f) {
+  const int w = f.camera.intrinsics.width, h = f.camera.intrinsics.height;
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  if (f.color.width != w || f.color.height != h || f.color.pixels.size() != 3 * n)
+    throw InputError("camera '" + f.camera.name + "': colour image does not match the camera's " +
+                     std::to_string(w) + "x" + std::to_string(h));
+  if (f.depth.width != w || f.depth.height != h || f.depth.metres.size() != n)
+    throw InputError("camera '" + f.camera.name + "': depth image does not match the camera's " +
+                     std::to_string(w) + "x" + std::to_string(h));
+}
+
+}  // namespace
+
+SensorModel realsense_d435i() {
+  SensorModel m;
+  m.model = "RealSense D435i (colour 640x480, depth aligned to colour)";
+  return m;
+}
+
+SensorModel realsense_d455() {
+  SensorModel m;
+  m.model = "RealSense D455 (colour 640x480, depth aligned to colour)";
+  return m;
+}
+
+SensorModel sensor_model_for(const std::string& camera_name) {
+  return camera_name == "side" ? realsense_d455() : realsense_d435i();
+}
+
+SensorImages apply_sensor_noise(const RgbdFrame& ideal, const SensorModel& model,
+                                std::uint64_t seed, std::uint64_t frame_index) {
+  check_frame(ideal);
+  const int w = ideal.camera.intrinsics.width, h = ideal.camera.intrinsics.height;
+  const FrameRandom rnd(seed, ideal.camera.name, frame_index);
+  SensorImages out;
+  out.camera = ideal.camera;
+  out.width = w;
+  out.height = h;
+  out.color = ideal.color;
+  const double cs = model.color.sigma;
+  for (std::size_t i = 0; i < out.color.pixels.size(); ++i) {
+    const double c = out.color.pixels[i] + cs * rnd.normal(kColour, i);
+    out.color.pixels[i] = static_cast<std::uint8_t>(std::clamp(std::lround(c), 0L, 255L));
+  }
+
+  const DepthNoise& m = model.depth;
+  const int spacing = std::max(1, m.correlation_px);
+  const int nodes_x = w / spacing + 2;
+  out.depth_mm.assign(static_cast<std::size_t>(w) * h, 0);
+  for (int v = 0; v < h; ++v)
+    for (int u = 0; u < w; ++u) {
+      const std::size_t i = static_cast<std::size_t>(v) * w + u;
+      const double z = ideal.depth.at(u, v);
+      if (!(z >= m.min_range_m && z <= m.max_range_m)) continue;
+      if (rnd.uniform(kHole, i) < m.random_dropout) continue;
+      if (at_edge(ideal.depth, u, v, m) && rnd.uniform(kEdge, i) < m.edge_dropout) continue;
+      const double sigma = m.sigma_base_m + m.sigma_quadratic * z * z;
+      const double n = std::sqrt(0.5) * rnd.normal(kDepthPixel, i) +
+                       std::sqrt(0.5) * field(rnd, u, v, spacing, nodes_x);
+      const double noisy = z + sigma * n;
+      if (!(noisy >= m.min_range_m && noisy <= m.max_range_m)) continue;
+      const long q = std::lround(noisy * 1000.0);  // whole millimetres
+      out.depth_mm[i] = static_cast<std::uint16_t>(std::clamp(q, 0L, 65535L));
+    }
+  return out;
+}
+
+RgbdFrame render_ideal(const Renderer& renderer, const std::vector<VisualShape>& shapes,
+                       const Camera& camera, const SensorModel& model) {
+  RgbdFrame f = renderer.render(shapes, camera);
+  if (model.color.supersample > 1)
+    f.color = renderer.render_color(shapes, camera, model.color.supersample);
+  return f;
+}
+
+SensorImages render_sensor(const Renderer& renderer, const std::vector<VisualShape>& shapes,
+                           const Camera& camera, const SensorModel& model, std::uint64_t seed,
+                           std::uint64_t frame_index) {
+  return apply_sensor_noise(render_ideal(renderer, shapes, camera, model), model, seed,
+                            frame_index);
+}
+
+}  // namespace narrate::sim
