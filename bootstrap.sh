@@ -26,6 +26,9 @@ packages=(
   # simulator: Bullet (double precision), tinyxml2 (URDF line numbers), OpenCV + contrib aruco
   # (markers, PNG), ffmpeg (mp4)
   libbullet-dev libbullet-extras-dev libtinyxml2-dev libopencv-dev libopencv-contrib-dev ffmpeg
+  # perception: PCL (voxel grid, RANSAC plane, Euclidean clusters). Debian ships PCL's headers
+  # only in libpcl-dev, which pulls every PCL module, VTK and Boost (~0.85 GB installed)
+  libpcl-dev
 )
 
 missing=()

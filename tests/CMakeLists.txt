@@ -34,9 +34,12 @@ target_compile_definitions(test_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                             FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 add_dependencies(test_cli narrate)
 
-# Perception and the simulated cell's sensor: depth to points, the sensor's noise model.
-narrate_test(test_perception perception/test_point_cloud.cpp perception/test_sensor_noise.cpp)
-target_link_libraries(test_perception PRIVATE narrate_perception narrate_sim)
+# Perception on the simulated cell's noisy frames: the sensor model, markers, fusion, depth
+# clusters, calibration.
+narrate_test(test_perception perception/test_point_cloud.cpp perception/test_sensor_noise.cpp
+             perception/test_frames.cpp perception/test_markers.cpp perception/test_fusion.cpp
+             perception/test_clusters.cpp perception/test_calibration.cpp)
+target_link_libraries(test_perception PRIVATE narrate_perception_sim)
 
 # Simulator: robots and URDF loading, scenes and judges, grasps, rendering, video. The render
 # test runs OpenCV's ArUco detector on the images.

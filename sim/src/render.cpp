@@ -548,6 +548,8 @@ RgbImage Renderer::render_color(const std::vector<VisualShape>& shapes, const Ca
   return img;
 }
 
+double marker_side_fraction() { return 1.0 - 2.0 * kMarkerMargin; }
+
 std::vector<std::uint8_t> aruco_marker_bits(int id) {
   if (id < 0 || id >= 50)
     throw InputError("ArUco id " + std::to_string(id) + " is not in DICT_4X4_50 (0-49)");

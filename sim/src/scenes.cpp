@@ -457,6 +457,27 @@ SceneSpec make_scene(Task task, std::uint64_t seed) {
   return s;
 }
 
+ObjectSpec marker_board(const std::string& name, const std::vector<MarkerTile>& tiles) {
+  ObjectSpec b;
+  b.name = name;
+  b.mass = 0.0;
+  double extent = 0.0;
+  for (const MarkerTile& t : tiles) {
+    if (!(t.edge > 0.0 && t.thickness > 0.0))
+      throw InputError("marker board '" + name + "': tile " + std::to_string(t.id) +
+                       " needs edge and thickness > 0");
+    // The marker is printed on every face of a box; the tile's thin sides are too small to read.
+    Pose centre = t.pose;
+    centre.position -= t.pose.orientation * Vec3(0, 0, t.thickness / 2);
+    b.parts.push_back(part("tile_" + std::to_string(t.id),
+                           Shape::box(Vec3(t.edge, t.edge, t.thickness)), centre,
+                           Rgba{0.97, 0.97, 0.97, 1.0}, t.id, false));
+    extent = std::max(extent, t.pose.position.head<2>().norm() + t.edge);
+  }
+  b.size = 2 * extent;
+  return b;
+}
+
 World build_world(const SceneSpec& scene, const WorldOptions& options) {
   World w(options);
   for (const auto& r : scene.robots) w.add_robot(r.name, r.spec, r.base, r.q0);

@@ -17,9 +17,10 @@ PinholeCamera overhead() {
 }
 
 TEST(PinholeCamera, ProjectUnprojectRoundTrip) {
-  const PinholeCamera cam = PinholeCamera::look_at("front", PinholeIntrinsics{}, {1.2, 0.0, 0.6},
-                                                   {0.4, 0.0, 0.0});
-  for (const Eigen::Vector3d& p : {Eigen::Vector3d(0.4, 0.1, 0.02), Eigen::Vector3d(0.6, -0.2, 0.1)}) {
+  const PinholeCamera cam =
+      PinholeCamera::look_at("front", PinholeIntrinsics{}, {1.2, 0.0, 0.6}, {0.4, 0.0, 0.0});
+  for (const Eigen::Vector3d& p :
+       {Eigen::Vector3d(0.4, 0.1, 0.02), Eigen::Vector3d(0.6, -0.2, 0.1)}) {
     const auto px = cam.project(p);
     ASSERT_TRUE(px.has_value());
     const double depth = (cam.world_from_camera.inverse() * p).z();
@@ -55,14 +56,30 @@ TEST(PinholeCamera, RejectsBadIntrinsics) {
 TEST(DepthToPoints, FlatTableAtOneMetre) {
   const PinholeCamera cam = overhead();
   DepthImage img{64, 48, std::vector<float>(64 * 48, 1.0f)};
-  img.depth[5] = 0.0f;                          // no return
-  img.depth[6] = std::nanf("");                 // no return
-  img.depth[7] = 9.0f;                          // beyond range
+  img.depth[5] = 0.0f;           // no return
+  img.depth[6] = std::nanf("");  // no return
+  img.depth[7] = 9.0f;           // beyond range
   const auto pts = depth_to_points(img, cam);
   EXPECT_EQ(pts.size(), 64u * 48u - 3u);
   for (const auto& p : pts) EXPECT_NEAR(p.z(), 0.0, 1e-9);
   img.depth[4] = 0.0f;  // on the stride-4 grid (u = 4 of row 0)
   EXPECT_EQ(depth_to_points(img, cam, {}, 4).size(), 16u * 12u - 1u);
+}
+
+TEST(DepthToPoints, ReportsEachPointsPixel) {
+  const PinholeCamera cam = overhead();
+  DepthImage img{64, 48, std::vector<float>(64 * 48, 1.0f)};
+  img.depth[5] = 0.0f;
+  std::vector<std::size_t> pixels;
+  const auto pts = depth_to_points(img, cam, {}, 1, &pixels);
+  ASSERT_EQ(pixels.size(), pts.size());
+  EXPECT_EQ(pixels[4], 4u);
+  EXPECT_EQ(pixels[5], 6u);  // pixel 5 has no return
+  const std::size_t i = 1000;
+  EXPECT_LT((pts[i] - cam.unproject(static_cast<double>(pixels[i] % 64),
+                                    static_cast<double>(pixels[i] / 64), 1.0))
+                .norm(),
+            1e-12);
 }
 
 TEST(DepthToPoints, MismatchedImageIsRejected) {

@@ -22,9 +22,11 @@ struct DepthRange {
   double max = 4.0;
 };
 
-/// World points of every valid pixel, subsampled by `stride` in both directions.
-/// Throws InputError when the image does not match the camera.
+/// World points of every valid pixel, subsampled by `stride` in both directions; `pixels`, when
+/// given, receives each point's pixel index (v * width + u). Throws InputError when the image
+/// does not match the camera.
 std::vector<Eigen::Vector3d> depth_to_points(const DepthImage& image, const PinholeCamera& camera,
-                                             DepthRange range = {}, int stride = 1);
+                                             DepthRange range = {}, int stride = 1,
+                                             std::vector<std::size_t>* pixels = nullptr);
 
 }  // namespace narrate::perception

@@ -67,6 +67,10 @@ class Renderer {
   std::unique_ptr<Impl> impl_;
 };
 
+/// Side of the marker drawn on a box face (its black border included) over the face's side: a
+/// marker on a 4 cm cube face is 0.66 * 4 cm = 2.64 cm. Perception needs it as the printed size.
+double marker_side_fraction();
+
 /// The bits of ArUco marker `id` of OpenCV's DICT_4X4_50 with its one-cell black border: 6 x 6,
 /// row-major, 1 = white. Throws InputError for an id outside 0-49.
 std::vector<std::uint8_t> aruco_marker_bits(int id);

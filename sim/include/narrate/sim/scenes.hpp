@@ -66,6 +66,21 @@ struct SceneSpec {
 /// seed, without overlaps. The same task and seed give the same scene on every machine.
 SceneSpec make_scene(Task task, std::uint64_t seed);
 
+/// One square tile of a marker board: a thin white box whose top face carries ArUco marker `id`
+/// (DICT_4X4_50, over the middle marker_side_fraction() of the face, its up direction the
+/// tile's +y).
+struct MarkerTile {
+  int id = 0;
+  Pose pose;  ///< centre of the top face, in the board's parent frame (world for a fixture)
+  double edge = 0.0;
+  double thickness = 0.002;
+};
+
+/// A fixture made of marker tiles, drawn only (it never collides): e.g. a calibration board
+/// lying on the table where a person on the real cell would put it. Throws InputError for a
+/// tile without size.
+ObjectSpec marker_board(const std::string& name, const std::vector<MarkerTile>& tiles);
+
 /// A world holding the scene (robots at their initial postures, grippers open).
 World build_world(const SceneSpec& scene, const WorldOptions& options = {});
 

@@ -1,0 +1,53 @@
+// Image files through OpenCV: colour as rgb8, 16-bit depth PNGs as 16UC1 millimetres.
+
+#include <cstring>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "narrate/core/error.hpp"
+#include "narrate/perception/camera_frame.hpp"
+
+namespace narrate::perception {
+
+ColorImage read_color_image(const std::string& path) {
+  cv::Mat bgr;
+  try {
+    bgr = cv::imread(path, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw InputError("cannot read image '" + path + "': " + e.what());
+  }
+  if (bgr.empty()) throw InputError("cannot read image '" + path + "' (missing or not an image)");
+  cv::Mat rgb;
+  cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+  ColorImage img;
+  img.width = rgb.cols;
+  img.height = rgb.rows;
+  img.encoding = "rgb8";
+  img.step = 3 * rgb.cols;
+  img.data.resize(static_cast<std::size_t>(img.step) * img.height);
+  for (int y = 0; y < rgb.rows; ++y)
+    std::memcpy(&img.data[static_cast<std::size_t>(y) * img.step], rgb.ptr(y), img.step);
+  return img;
+}
+
+DepthImageMm read_depth_image(const std::string& path) {
+  cv::Mat mm;
+  try {
+    mm = cv::imread(path, cv::IMREAD_ANYDEPTH);
+  } catch (const cv::Exception& e) {
+    throw InputError("cannot read depth image '" + path + "': " + e.what());
+  }
+  if (mm.empty()) throw InputError("cannot read depth image '" + path + "'");
+  if (mm.type() != CV_16UC1)
+    throw InputError("depth image '" + path + "' is not a 16-bit single-channel image (16UC1, mm)");
+  DepthImageMm d;
+  d.width = mm.cols;
+  d.height = mm.rows;
+  d.data.resize(static_cast<std::size_t>(d.width) * d.height);
+  for (int y = 0; y < mm.rows; ++y)
+    std::memcpy(&d.data[static_cast<std::size_t>(y) * d.width], mm.ptr(y), 2 * d.width);
+  return d;
+}
+
+}  // namespace narrate::perception

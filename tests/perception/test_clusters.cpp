@@ -1,0 +1,113 @@
+// Objects without markers from depth: the table plane, clusters classified by colour and size,
+// the fitted frames against the truth; fixtures left out; cubes are not mistaken for them.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "narrate/perception/scene_estimator.hpp"
+#include "sim_views.hpp"
+
+namespace narrate::perception {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+struct Case {
+  sim::Task task;
+  std::uint64_t seed;
+  std::vector<std::string> objects;
+};
+
+class Clusters : public ::testing::TestWithParam<Case> {};
+
+TEST_P(Clusters, EachCameraClassifiesEveryObjectAndFitsItsFrame) {
+  const Case& c = GetParam();
+  const auto v = testing::view_of(sim::make_scene(c.task, c.seed));
+  SceneEstimator e = testing::estimator_for(v);
+  std::vector<FrameObservations> obs;
+  std::vector<std::string> classes;  // what the cameras classified, both together
+  for (const auto& f : v.frames) {
+    obs.push_back(e.observe(f));
+    const FrameObservations& o = obs.back();
+    ASSERT_TRUE(o.table_plane.has_value()) << f.camera;
+    EXPECT_GT(o.table_plane->z(), 0.999) << f.camera;         // level
+    EXPECT_NEAR(o.table_plane->w(), 0.0, 0.003) << f.camera;  // at z = 0
+    EXPECT_TRUE(o.calibration_warning.empty()) << o.calibration_warning;
+    for (const auto& cl : o.clusters) {
+      EXPECT_THAT(c.objects, ::testing::Contains(cl.object)) << f.camera;
+      classes.push_back(cl.object);
+    }
+  }
+  // Every object by both cameras but one: Cook Steak's steak lies behind the pan's far handle
+  // for the side camera, which sees a sliver of it (too few points to fit).
+  EXPECT_GE(classes.size(), 2 * c.objects.size() - 1);
+  const SceneEstimate est = e.fuse(obs);
+  for (const auto& name : c.objects) {
+    const ObjectEstimate* o = est.find(name);
+    ASSERT_NE(o, nullptr) << name;
+    const sim::ObjectSpec& truth = *v.scene.object(name);
+    EXPECT_EQ(o->source, EstimateSource::Depth);
+    EXPECT_LT((o->position - truth.pose.position).norm(), 0.003) << name;
+    if (o->yaw_observed) {
+      EXPECT_LT(yaw_error(o->yaw, truth.pose.yaw(), o->symmetry), 3.0 * kDeg) << name;
+    }
+    EXPECT_FALSE(o->cameras.empty()) << name;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, Clusters,
+                         ::testing::Values(Case{sim::Task::Clean, 3, {"pan", "sponge"}},
+                                           Case{sim::Task::MoveWet, 3, {"sponge", "pan"}},
+                                           Case{sim::Task::CookSteak, 3, {"pan", "steak"}}),
+                         [](const auto& info) { return sim::task_name(info.param.task); });
+
+TEST(Clusters, CubesAndRobotsAreNotTakenForObjectsWithoutMarkers) {
+  const auto v = testing::view_of(sim::make_scene(sim::Task::L, 2));
+  SceneEstimator e = testing::estimator_for(v);
+  for (const auto& f : v.frames) EXPECT_THAT(e.observe(f).clusters, ::testing::IsEmpty());
+}
+
+TEST(Clusters, AFixtureIsLeftOutOfTheCloudsAndListedFromTheCell) {
+  // Cook Steak's stove is as large and as dark as the pan: only its box from the cell
+  // description keeps it from being classified as one.
+  const auto v = testing::view_of(sim::make_scene(sim::Task::CookSteak, 2));
+  CellDescription without_fixtures = v.cell;
+  without_fixtures.fixtures.clear();
+  SceneEstimator blind(without_fixtures);
+  SceneEstimator e = testing::estimator_for(v);
+  for (const auto& f : v.frames) blind.add_camera(testing::true_calibration(v.scene, f.camera));
+  std::size_t points_without = 0, points_with = 0;
+  int pans_with = 0;
+  for (const auto& f : v.frames) {
+    for (const auto& c : blind.observe(f).clusters)
+      if (c.object == "pan") points_without += c.points.size();
+    for (const auto& c : e.observe(f).clusters)
+      if (c.object == "pan") {
+        points_with += c.points.size();
+        ++pans_with;
+      }
+  }
+  EXPECT_EQ(pans_with, 2);  // one per camera
+  // Without its box the stove's plate is taken for (a part of) the pan.
+  EXPECT_GT(points_without, points_with + points_with / 3);
+  const SceneEstimate est = e.fuse({});
+  ASSERT_NE(est.find("stove"), nullptr);
+  EXPECT_EQ(est.find("stove")->source, EstimateSource::CellDescription);
+}
+
+TEST(Clusters, ACameraThatMovedSinceItsCalibrationIsFlagged) {
+  const auto v = testing::view_of(sim::make_scene(sim::Task::Clean, 1));
+  CameraCalibration moved = testing::true_calibration(v.scene, "front");
+  moved.world_from_camera.translation().z() += 0.03;  // the stand was raised 3 cm
+  SceneEstimator e(v.cell);
+  e.add_camera(moved);
+  const FrameObservations o = e.observe(v.frames.front());
+  EXPECT_THAT(o.calibration_warning, ::testing::HasSubstr("camera 'front' sees the table at z ="));
+  EXPECT_EQ(e.stats().calibration_warnings, 1);
+}
+
+}  // namespace
+}  // namespace narrate::perception
