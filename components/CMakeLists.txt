@@ -21,3 +21,6 @@ target_link_libraries(narrate PRIVATE narrate_nodes)
 # narrate topic, narrate bag (components/introspect):
 target_sources(narrate PRIVATE cli/topic_commands.cpp cli/bag_commands.cpp)
 target_link_libraries(narrate PRIVATE narrate_introspect)
+# narrate perception (perception/, the simulated cell):
+target_sources(narrate PRIVATE cli/perception_commands.cpp)
+target_link_libraries(narrate PRIVATE narrate_perception_sim)

@@ -35,11 +35,15 @@ target_compile_definitions(test_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
 add_dependencies(test_cli narrate)
 
 # Perception on the simulated cell's noisy frames: the sensor model, markers, fusion, depth
-# clusters, calibration.
+# clusters, calibration, the CLI.
 narrate_test(test_perception perception/test_point_cloud.cpp perception/test_sensor_noise.cpp
              perception/test_frames.cpp perception/test_markers.cpp perception/test_fusion.cpp
              perception/test_clusters.cpp perception/test_calibration.cpp)
 target_link_libraries(test_perception PRIVATE narrate_perception_sim)
+narrate_test(test_perception_cli perception/test_perception_cli.cpp)
+target_link_libraries(test_perception_cli PRIVATE narrate_perception_sim nlohmann_json::nlohmann_json)
+target_compile_definitions(test_perception_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+add_dependencies(test_perception_cli narrate)
 
 # Simulator: robots and URDF loading, scenes and judges, grasps, rendering, video. The render
 # test runs OpenCV's ArUco detector on the images.

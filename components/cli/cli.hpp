@@ -130,4 +130,6 @@ bool interrupted();
 void register_topic_commands(Registry& registry);  // narrate topic list|echo
 void register_bag_commands(Registry& registry);    // narrate bag record|info|play
 
+void register_perception_commands(Registry& registry);  // narrate perception ...
+
 }  // namespace narrate::cli
