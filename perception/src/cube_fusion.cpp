@@ -224,18 +224,41 @@ std::optional<CubeFit> fuse_cube(const std::vector<const MarkerObservation*>& se
     }
   }
   if (best_count <= 0) return std::nullopt;
-  // Refine on the agreeing markers, then again with the assignments and inliers the refined
-  // pose gives (a marker's single PnP pose is far less precise than the joint fit).
+  // Refine on the agreeing markers (loosely: a marker's single PnP pose is far less precise than
+  // the joint fit), dropping the worst one until every marker left fits within the bound (one
+  // marker matched to the wrong face would otherwise pull the fit off all of them), then again
+  // with the assignments and inliers the refined pose gives.
   Eigen::Isometry3d pose = best;
   std::vector<const MarkerObservation*> inliers;
   std::vector<Assignment> assignment;
-  for (int round = 0; round < 3; ++round) {
-    const double limit = round == 0 ? 4.0 * bound : bound;
+  for (const MarkerObservation* o : seen) {
+    const Assignment a = assign(*o, views.at(o->camera), best);
+    if (a.rms_px < 4.0 * bound) {
+      inliers.push_back(o);
+      assignment.push_back(a);
+    }
+  }
+  while (true) {
+    pose = refine(inliers, assignment, views, options, best, 6);
+    std::size_t worst = 0;
+    double worst_px = -1.0;
+    for (std::size_t i = 0; i < inliers.size(); ++i) {
+      const double e = assign(*inliers[i], views.at(inliers[i]->camera), pose).rms_px;
+      if (e > worst_px) {
+        worst_px = e;
+        worst = i;
+      }
+    }
+    if (worst_px < bound || inliers.size() == 1) break;
+    inliers.erase(inliers.begin() + static_cast<std::ptrdiff_t>(worst));
+    assignment.erase(assignment.begin() + static_cast<std::ptrdiff_t>(worst));
+  }
+  for (int round = 0; round < 2; ++round) {
     inliers.clear();
     assignment.clear();
     for (const MarkerObservation* o : seen) {
       const Assignment a = assign(*o, views.at(o->camera), pose);
-      if (a.rms_px < limit) {
+      if (a.rms_px < bound) {
         inliers.push_back(o);
         assignment.push_back(a);
       }

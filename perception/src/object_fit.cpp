@@ -219,15 +219,22 @@ ClusterObservation fit_pan(const ObjectModel& m, const std::vector<ColoredPoint>
   }
   ClusterObservation o;
   // Handles: the points beyond the rim. Their principal axis is the handles' direction (a
-  // camera sees one side of a handle, so the points' mean direction would lean that way), turned
-  // to point from the centre to them.
+  // camera sees one side of a handle, so the points' mean direction from the centre leans that
+  // way), turned to point from the centre to them. A handle cut short (by the image border, by
+  // what stands in front of it) leaves a stub that may be wider than long: where the principal
+  // axis is more than 15 deg from the mean direction (taken over the handles' symmetry), the
+  // mean direction is the yaw.
   std::vector<Eigen::Vector2d> all, handle_points;
-  Eigen::Vector2d handle_mean = Eigen::Vector2d::Zero();
+  Eigen::Vector2d handle_mean = Eigen::Vector2d::Zero(), radial = Eigen::Vector2d::Zero();
+  const int k = std::max(1, m.symmetry);
   for (const auto& p : cl) {
     all.push_back(p.p.head<2>());
-    if ((p.p.head<2>() - c).norm() < outer + 0.015) continue;
+    const Eigen::Vector2d d = p.p.head<2>() - c;
+    if (d.norm() < outer + 0.015) continue;
     handle_points.push_back(p.p.head<2>());
     handle_mean += p.p.head<2>();
+    const double a = k * std::atan2(d.y(), d.x());
+    radial += Eigen::Vector2d(std::cos(a), std::sin(a));
   }
   // A few stray points beyond the rim are not a handle.
   o.yaw_observed = handle_points.size() >= 10;
@@ -236,6 +243,8 @@ ClusterObservation fit_pan(const ObjectModel& m, const std::vector<ColoredPoint>
     double phi = principal_angle(handle_points, handle_mean);
     const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
     if (u.dot(handle_mean - c) < 0) phi += kPi;
+    const double theta = std::atan2(radial.y(), radial.x()) / k;
+    if (yaw_error(phi, theta, k) > 15.0 * kPi / 180) phi = theta;
     const double handle = m.handle_angles.empty() ? 0.0 : m.handle_angles.front();
     o.yaw = wrap_yaw(phi - handle, m.symmetry);
   }

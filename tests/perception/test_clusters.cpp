@@ -19,13 +19,14 @@ struct Case {
   sim::Task task;
   std::uint64_t seed;
   std::vector<std::string> objects;
+  std::uint64_t noise_seed = 1;
 };
 
 class Clusters : public ::testing::TestWithParam<Case> {};
 
 TEST_P(Clusters, EachCameraClassifiesEveryObjectAndFitsItsFrame) {
   const Case& c = GetParam();
-  const auto v = testing::view_of(sim::make_scene(c.task, c.seed));
+  const auto v = testing::view_of(sim::make_scene(c.task, c.seed), c.noise_seed);
   SceneEstimator e = testing::estimator_for(v);
   std::vector<FrameObservations> obs;
   std::vector<std::string> classes;  // what the cameras classified, both together
@@ -61,8 +62,14 @@ TEST_P(Clusters, EachCameraClassifiesEveryObjectAndFitsItsFrame) {
 INSTANTIATE_TEST_SUITE_P(Scenes, Clusters,
                          ::testing::Values(Case{sim::Task::Clean, 3, {"pan", "sponge"}},
                                            Case{sim::Task::MoveWet, 3, {"sponge", "pan"}},
-                                           Case{sim::Task::CookSteak, 3, {"pan", "steak"}}),
-                         [](const auto& info) { return sim::task_name(info.param.task); });
+                                           Case{sim::Task::CookSteak, 3, {"pan", "steak"}},
+                                           // The front camera sees a stub of the pan's handle
+                                           // at the image border, wider than long.
+                                           Case{sim::Task::MoveWet, 36, {"sponge", "pan"}, 36}),
+                         [](const auto& info) {
+                           return sim::task_name(info.param.task) + "_" +
+                                  std::to_string(info.param.seed);
+                         });
 
 TEST(Clusters, CubesAndRobotsAreNotTakenForObjectsWithoutMarkers) {
   const auto v = testing::view_of(sim::make_scene(sim::Task::L, 2));

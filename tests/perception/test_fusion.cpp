@@ -17,8 +17,8 @@ constexpr double kPi = std::numbers::pi;
 
 // A task scene seen by both cameras (true poses), with the estimator that observed it.
 struct Observed {
-  explicit Observed(sim::Task task, std::uint64_t seed)
-      : view(testing::view_of(sim::make_scene(task, seed))),
+  explicit Observed(sim::Task task, std::uint64_t seed, std::uint64_t noise_seed = 1)
+      : view(testing::view_of(sim::make_scene(task, seed), noise_seed)),
         estimator(testing::estimator_for(view)) {
     for (const auto& f : view.frames) observations.push_back(estimator.observe(f));
   }
@@ -43,6 +43,20 @@ TEST(CubeFusion, EveryCubeFromSeveralFacesAndBothCamerasWithinTwoMillimetres) {
     EXPECT_GT(c->confidence, 0.5);
     EXPECT_DOUBLE_EQ(c->stamp, 0.5);
   }
+}
+
+TEST(CubeFusion, AMarkerFarOffTheFirstGuessDoesNotLoseTheCube) {
+  // L, seed 31: the blue cube shows two markers to the front camera and one to the side camera
+  // that reprojects 9 px off the best single-marker hypothesis; a fit on all three at once
+  // was pulled off every one of them, and the cube was lost.
+  const Observed o(sim::Task::L, 31, 31);
+  const SceneEstimate est = o.estimator.fuse(o.observations);
+  const ObjectEstimate* c = est.find("blue_cube");
+  ASSERT_NE(c, nullptr);
+  const sim::ObjectSpec& truth = *o.view.scene.object("blue_cube");
+  EXPECT_LT((c->position - truth.pose.position).norm(), 0.002);
+  EXPECT_LT(yaw_error(c->yaw, truth.pose.yaw(), 4), 2.0 * kPi / 180);
+  EXPECT_GE(c->used, 2);
 }
 
 TEST(CubeFusion, AMarkerThatDisagreesIsRejectedAsAnOutlier) {
