@@ -30,6 +30,7 @@ bench: build
 	$(BUILD_DIR)/tests/narrate_bench_mpc
 	$(BUILD_DIR)/tests/narrate_bench_tracker
 	$(BUILD_DIR)/tests/narrate_bench_sim
+	$(BUILD_DIR)/tests/narrate_bench_perception
 	$(BUILD_DIR)/tests/narrate_bench_closed_loop
 	$(BUILD_DIR)/tests/narrate_bench_dds
 

@@ -45,6 +45,10 @@ target_link_libraries(test_perception_cli PRIVATE narrate_perception_sim nlohman
 target_compile_definitions(test_perception_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
 add_dependencies(test_perception_cli narrate)
 
+# Perception figures: narrate_bench_perception prints errors against the truth and frame times.
+add_executable(narrate_bench_perception bench/bench_perception.cpp)
+target_link_libraries(narrate_bench_perception PRIVATE narrate_perception_sim narrate_warnings)
+
 # Simulator: robots and URDF loading, scenes and judges, grasps, rendering, video. The render
 # test runs OpenCV's ArUco detector on the images.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs aruco)
