@@ -153,6 +153,18 @@ std::string camera_info_json(const CameraInfo& info) {
   return j.dump();
 }
 
+namespace {
+
+// An image's size against the camera info's.
+void check_size(const std::string& image, int width, int height, const PinholeIntrinsics& k) {
+  if (width != k.width || height != k.height)
+    throw InputError(image + ".width x height: " + std::to_string(width) + "x" +
+                     std::to_string(height) + " but camera_info is " + std::to_string(k.width) +
+                     "x" + std::to_string(k.height));
+}
+
+}  // namespace
+
 PinholeIntrinsics validate_frame(const CameraFrame& f) {
   const std::string cam = "camera '" + f.camera + "'";
   if (f.camera.empty()) throw InputError("frame: camera name is empty");
@@ -162,10 +174,7 @@ PinholeIntrinsics validate_frame(const CameraFrame& f) {
   if (c.encoding != "rgb8" && c.encoding != "bgr8")
     throw InputError(cam + ": color.encoding: \"" + c.encoding +
                      "\" is not supported (rgb8, bgr8)");
-  if (c.width != k.width || c.height != k.height)
-    throw InputError(cam + ": color.width x height: " + std::to_string(c.width) + "x" +
-                     std::to_string(c.height) + " but camera_info is " + std::to_string(k.width) +
-                     "x" + std::to_string(k.height));
+  check_size(cam + ": color", c.width, c.height, k);
   const int step = c.step > 0 ? c.step : 3 * c.width;
   if (step < 3 * c.width)
     throw InputError(cam + ": color.step: " + std::to_string(step) + " is less than 3 * width");
@@ -177,10 +186,7 @@ PinholeIntrinsics validate_frame(const CameraFrame& f) {
     if (d.encoding != "16UC1")
       throw InputError(cam + ": depth.encoding: \"" + d.encoding +
                        "\" is not supported (16UC1, millimetres)");
-    if (d.width != k.width || d.height != k.height)
-      throw InputError(cam + ": depth.width x height: " + std::to_string(d.width) + "x" +
-                       std::to_string(d.height) + " but camera_info is " + std::to_string(k.width) +
-                       "x" + std::to_string(k.height));
+    check_size(cam + ": depth", d.width, d.height, k);
     if (d.data.size() != static_cast<std::size_t>(d.width) * d.height)
       throw InputError(cam + ": depth.data: " + std::to_string(d.data.size()) + " values for " +
                        std::to_string(d.width) + "x" + std::to_string(d.height));

@@ -5,10 +5,23 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "cv_images.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/perception/camera_frame.hpp"
 
 namespace narrate::perception {
+
+ColorImage detail::to_color_image(const cv::Mat& rgb) {
+  ColorImage img;
+  img.width = rgb.cols;
+  img.height = rgb.rows;
+  img.encoding = "rgb8";
+  img.step = 3 * rgb.cols;
+  img.data.resize(static_cast<std::size_t>(img.step) * img.height);
+  for (int y = 0; y < rgb.rows; ++y)
+    std::memcpy(&img.data[static_cast<std::size_t>(y) * img.step], rgb.ptr(y), img.step);
+  return img;
+}
 
 ColorImage read_color_image(const std::string& path) {
   cv::Mat bgr;
@@ -20,15 +33,7 @@ ColorImage read_color_image(const std::string& path) {
   if (bgr.empty()) throw InputError("cannot read image '" + path + "' (missing or not an image)");
   cv::Mat rgb;
   cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
-  ColorImage img;
-  img.width = rgb.cols;
-  img.height = rgb.rows;
-  img.encoding = "rgb8";
-  img.step = 3 * rgb.cols;
-  img.data.resize(static_cast<std::size_t>(img.step) * img.height);
-  for (int y = 0; y < rgb.rows; ++y)
-    std::memcpy(&img.data[static_cast<std::size_t>(y) * img.step], rgb.ptr(y), img.step);
-  return img;
+  return detail::to_color_image(rgb);
 }
 
 DepthImageMm read_depth_image(const std::string& path) {

@@ -1,10 +1,10 @@
 // Pictures for people: a frame with what perception saw drawn over it (OpenCV drawing).
 
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <cstring>
-
+#include "cv_images.hpp"
 #include "narrate/perception/scene_estimator.hpp"
 
 namespace narrate::perception {
@@ -68,15 +68,7 @@ ColorImage draw_observations(const CameraFrame& frame, const CameraCalibration& 
   for (const ObjectEstimate& e : estimate.objects)
     draw_frame(img, k, cw, e, e.source == EstimateSource::CellDescription ? 0.08 : 0.05);
 
-  ColorImage out;
-  out.width = img.cols;
-  out.height = img.rows;
-  out.encoding = "rgb8";
-  out.step = 3 * img.cols;
-  out.data.resize(static_cast<std::size_t>(out.step) * out.height);
-  for (int y = 0; y < img.rows; ++y)
-    std::memcpy(&out.data[static_cast<std::size_t>(y) * out.step], img.ptr(y), out.step);
-  return out;
+  return detail::to_color_image(img);
 }
 
 }  // namespace narrate::perception
