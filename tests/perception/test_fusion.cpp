@@ -59,6 +59,20 @@ TEST(CubeFusion, AMarkerFarOffTheFirstGuessDoesNotLoseTheCube) {
   EXPECT_GE(c->used, 2);
 }
 
+TEST(CubeFusion, ACubeOneCameraSeesThroughTwoSmallMarkersHasItsYawWithinTwoDegrees) {
+  // Stack, seed 17: the side camera does not see the blue cube; the front camera sees two of its
+  // markers, about 20 px wide. A corner refinement window reaching past their border biased
+  // the corners and the yaw was 3.9 deg off.
+  const Observed o(sim::Task::Stack, 17, 17);
+  const SceneEstimate est = o.estimator.fuse(o.observations);
+  const ObjectEstimate* c = est.find("blue_cube");
+  ASSERT_NE(c, nullptr);
+  ASSERT_EQ(c->cameras, std::vector<std::string>{"front"});  // the premise
+  const sim::ObjectSpec& truth = *o.view.scene.object("blue_cube");
+  EXPECT_LT(yaw_error(c->yaw, truth.pose.yaw(), 4), 2.0 * kPi / 180);
+  EXPECT_LT((c->position - truth.pose.position).norm(), 0.002);
+}
+
 TEST(CubeFusion, AMarkerThatDisagreesIsRejectedAsAnOutlier) {
   Observed o(sim::Task::Stack, 2);
   const SceneEstimate first = o.estimator.fuse(o.observations);

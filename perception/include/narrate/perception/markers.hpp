@@ -36,9 +36,9 @@ struct MarkerPose {
 /// frames; use one per thread.
 class MarkerDetector {
  public:
-  /// `corner_window_px`: half-size of the sub-pixel corner refinement window; small (3) for the
-  /// cubes' 20-30 px markers, larger for big markers (a calibration board's).
-  explicit MarkerDetector(int corner_window_px = 3);
+  /// `corner_window_px`: half-size of the sub-pixel corner refinement window, px. 2 keeps it on
+  /// the border of the cubes' 20-30 px markers (3 reached past it and biased the corners).
+  explicit MarkerDetector(int corner_window_px = 2);
   ~MarkerDetector();
   MarkerDetector(MarkerDetector&&) noexcept;
   MarkerDetector& operator=(MarkerDetector&&) noexcept;
