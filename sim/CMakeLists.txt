@@ -30,6 +30,7 @@ add_library(narrate_sim STATIC
   src/judges/move_wet_judge.cpp
   src/judges/cook_steak_judge.cpp
   src/render.cpp
+  src/camera_noise.cpp
   src/video.cpp
 )
 target_include_directories(narrate_sim PUBLIC include PRIVATE src)
