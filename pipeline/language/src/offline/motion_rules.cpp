@@ -173,8 +173,9 @@ struct ArmSentence {
   std::string text;    // normalized
 };
 
-// The sphere kept around an object to avoid, in its sizes from its centre.
-constexpr double kAvoidEdges = 1.5;
+// The sphere kept around an object to avoid, in its sizes from its centre: a cube's corner lies
+// 0.87 edges out, so the finger points keep 1.5 cm from it.
+constexpr double kAvoidEdges = 1.25;
 
 void add_avoid(Terms& t, const std::string& x, const std::vector<std::string>& names) {
   for (const auto& n : names)
