@@ -709,7 +709,9 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     add_avoid(t, x, parse_avoid(avoid_clause, scene, exclude, t));
   };
   // How far over `target_z` the gripper travels to stay 2 cm over the spheres it will keep
-  // around the objects to avoid (but `least`).
+  // around the objects to avoid (but `least`). Not over the column it starts above (a stack it
+  // has just built): it leaves that downhill, the spheres keep it clear.
+  const TextRobot* start = robot_of(a.suffix, scene);
   auto travel_over = [&](double target_z, double least, std::set<std::string> skip) {
     if (avoid_clause.empty()) return least;
     Terms scratch;
@@ -717,7 +719,8 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     double top = -1e9;
     for (const auto& n : parse_avoid(avoid_clause, scene, skip, scratch))
       if (const TextObject* o = scene.find(n))
-        top = std::max(top, o->position.z() + kAvoidEdges * o->size);
+        if (!start || (start->position - o->position).head<2>().norm() > 0.75 * o->size)
+          top = std::max(top, o->position.z() + kAvoidEdges * o->size);
     return std::max(least, top + kOverSpheres - target_z);
   };
   if (kitchen_motion(a, s, scene, t)) {
