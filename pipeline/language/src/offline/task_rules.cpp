@@ -278,8 +278,9 @@ std::vector<std::string> clean_plan(const Instruction& ins, const SceneText& sce
   const bool along_x = std::abs(std::sin(tool_obj->psi)) < std::sqrt(0.5);
   const char* there = along_x ? "front" : "left";
   const char* back = along_x ? "back" : "right";
-  // Eight strokes of ~0.1 m: the judge's path and contact time with margin for contact flicker.
-  for (int k = 0; k < 8; ++k)
+  // Seven strokes of ~0.1 m: the judge's path (0.3 m on the pan), contact time (3 s) and
+  // reversals (2), with margin for contact flicker.
+  for (int k = 0; k < 7; ++k)
     steps.push_back("scrub " + s + " with " + t + " towards its " + (k % 2 == 0 ? there : back) +
                     " side");
   return steps;
