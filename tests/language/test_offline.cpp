@@ -427,9 +427,9 @@ TEST_F(Offline, LeavesAStackItBuiltWithoutClimbingOverIt) {
   const Design d = od.design(
       "move the gripper to the green cube avoiding the blue cube, the red cube and the orange cube",
       facts);
-  // 2 cm over the orange cube's sphere (1.25 edges), from the green cube's centre; over red's it
-  // would be 0.11.
-  EXPECT_THAT(d.answer.objective, HasSubstr("0.07 * ca.sumsqr"));
+  // 1 cm over the orange cube's sphere (1.25 edges), from the green cube's centre; over red's it
+  // would be 0.10.
+  EXPECT_THAT(d.answer.objective, HasSubstr("0.06 * ca.sumsqr"));
   EXPECT_EQ(d.answer.inequality_constraints.size(), 3u) << "the stack is still avoided";
   EXPECT_LE(largest(evaluate(d.formulation, scene).inequalities), 1e-9);
 }
