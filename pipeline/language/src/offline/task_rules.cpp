@@ -59,8 +59,8 @@ struct Planner {
 
   void pick(const std::string& c) {
     // Up from a released cube just far enough that the fingers are clear of it and the spheres
-    // the next motion keeps around it (1.5 edges from its centre) hold where it starts.
-    if (released) steps.push_back("move the gripper 6 cm up");
+    // the next motion keeps around it (1.25 edges from its centre) hold where it starts.
+    if (released) steps.push_back("move the gripper 5 cm up");
     if (!open) steps.push_back("open_gripper()");
     steps.push_back("move the gripper to " + spoken(c) + avoiding(without(scene.cubes(), {c})));
     steps.push_back("close_gripper()");
@@ -278,8 +278,9 @@ std::vector<std::string> clean_plan(const Instruction& ins, const SceneText& sce
   const bool along_x = std::abs(std::sin(tool_obj->psi)) < std::sqrt(0.5);
   const char* there = along_x ? "front" : "left";
   const char* back = along_x ? "back" : "right";
-  // Eight strokes of ~0.1 m: the judge's path and contact time with margin for contact flicker.
-  for (int k = 0; k < 8; ++k)
+  // Seven strokes of ~0.1 m: the judge's path (0.3 m on the pan), contact time (3 s) and
+  // reversals (2), with margin for contact flicker.
+  for (int k = 0; k < 7; ++k)
     steps.push_back("scrub " + s + " with " + t + " towards its " + (k % 2 == 0 ? there : back) +
                     " side");
   return steps;
