@@ -400,7 +400,7 @@ TEST_F(Offline, GoesStraightToTheGraspAndThePlace) {
   EXPECT_EQ(count(t, " by 5 cm"), 3);
   EXPECT_EQ(count(t, "put the "), 3);
   // Up out of a released cube before the next grasp, and the plan ends with the last release.
-  EXPECT_EQ(count(t, "move the gripper 5 cm up"), 2);
+  EXPECT_EQ(count(t, "move the gripper 6 cm up"), 2);
   EXPECT_EQ(t.back(), "open_gripper()");
   OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
   const Design d = od.design(t[1], facts);
@@ -427,9 +427,9 @@ TEST_F(Offline, LeavesAStackItBuiltWithoutClimbingOverIt) {
   const Design d = od.design(
       "move the gripper to the green cube avoiding the blue cube, the red cube and the orange cube",
       facts);
-  // 1 cm over the orange cube's sphere (1.25 edges), from the green cube's centre; over red's it
-  // would be 0.10.
-  EXPECT_THAT(d.answer.objective, HasSubstr("0.06 * ca.sumsqr"));
+  // 2 cm over the orange cube's sphere (1.25 edges), from the green cube's centre; over red's it
+  // would be 0.11.
+  EXPECT_THAT(d.answer.objective, HasSubstr("0.07 * ca.sumsqr"));
   EXPECT_EQ(d.answer.inequality_constraints.size(), 3u) << "the stack is still avoided";
   EXPECT_LE(largest(evaluate(d.formulation, scene).inequalities), 1e-9);
 }
@@ -470,8 +470,7 @@ TEST_F(Offline, ACubeSetDownNextToAnotherComesDownBesideIt) {
   const auto& g = d.answer.inequality_constraints;
   ASSERT_EQ(g.size(), 3u) << ::testing::PrintToString(g);
   EXPECT_THAT(g, ::testing::Contains("1.2 * blue_cube.size - ca.norm_2(x - blue_cube.position)"));
-  EXPECT_THAT(g,
-              ::testing::Contains("1.25 * green_cube.size - ca.norm_2(x - green_cube.position)"));
+  EXPECT_THAT(g, ::testing::Contains("1.5 * green_cube.size - ca.norm_2(x - green_cube.position)"));
   EXPECT_LE(largest(evaluate(d.formulation, scene).inequalities), 0.0) << "where it starts";
   SceneState placed = scene;
   placed.arms[0].position = scene.objects[0].position + Vec3(1.25 * 0.04, 0.0, 0.002);

@@ -173,9 +173,8 @@ struct ArmSentence {
   std::string text;    // normalized
 };
 
-// The sphere kept around an object to avoid, in its sizes from its centre: a cube's corner lies
-// 0.87 edges out, so the finger points keep 1.5 cm from it.
-constexpr double kAvoidEdges = 1.25;
+// The sphere kept around an object to avoid, in its sizes from its centre.
+constexpr double kAvoidEdges = 1.5;
 
 void add_avoid(Terms& t, const std::string& x, const std::vector<std::string>& names) {
   for (const auto& n : names)
@@ -249,11 +248,11 @@ Vec3 grasp_offset(const std::string& suffix, const std::string& held, const Scen
 // cube, off the target's sides and the table while they travel. Smooth, so the MPC does not
 // chatter between coming down and going up (with a kink at d = r it did, for a second).
 constexpr double kApproachRadius = 0.015;  // m: half the hover 1.5 cm out, the fingers clear
-// Between the cubes on the table the gripper travels 1 cm over the spheres it keeps around them
+// Between the cubes on the table the gripper travels 2 cm over the spheres it keeps around them
 // (kAvoidEdges from their centres): lower, the spheres bent the path down and round them, the
 // solver's answers jumped from one side of a sphere to the other, and in a row of cubes it found
 // no way through (a finger hit one). At least:
-constexpr double kOverSpheres = 0.01;   // m
+constexpr double kOverSpheres = 0.02;   // m
 constexpr double kGraspHover = 0.05;    // m, the fingertips 2 cm over a 4 cm cube's top
 constexpr double kSetDownHover = 0.03;  // m, a held cube's underside over its support
 
@@ -708,7 +707,7 @@ Terms formulate_arm(const ArmSentence& a, const SceneText& scene) {
     for (const auto& r : refs) exclude.insert(r);
     add_avoid(t, x, parse_avoid(avoid_clause, scene, exclude, t));
   };
-  // How far over `target_z` the gripper travels to stay 1 cm over the spheres it will keep
+  // How far over `target_z` the gripper travels to stay 2 cm over the spheres it will keep
   // around the objects to avoid (but `least`). Not over the column it starts above (a stack it
   // has just built): it leaves that downhill, the spheres keep it clear.
   const TextRobot* start = robot_of(a.suffix, scene);

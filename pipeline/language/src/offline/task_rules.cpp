@@ -59,8 +59,8 @@ struct Planner {
 
   void pick(const std::string& c) {
     // Up from a released cube just far enough that the fingers are clear of it and the spheres
-    // the next motion keeps around it (1.25 edges from its centre) hold where it starts.
-    if (released) steps.push_back("move the gripper 5 cm up");
+    // the next motion keeps around it (1.5 edges from its centre) hold where it starts.
+    if (released) steps.push_back("move the gripper 6 cm up");
     if (!open) steps.push_back("open_gripper()");
     steps.push_back("move the gripper to " + spoken(c) + avoiding(without(scene.cubes(), {c})));
     steps.push_back("close_gripper()");
