@@ -422,14 +422,15 @@ TEST_F(Offline, LeavesAStackItBuiltWithoutClimbingOverIt) {
   // Just after a release over a stack the gripper travels over the spheres of the cubes still on
   // the table, not over the stack's (it starts above that and leaves it downhill).
   scene.objects[1].position = scene.objects[0].position + Vec3(0.0, 0.0, 0.04);  // red on blue
-  scene.arms[0].position = scene.arms[0].x0 = scene.objects[1].position + Vec3(0.0, 0.0, 0.05);
+  // Where the 6 cm lift after the release leaves the gripper.
+  scene.arms[0].position = scene.arms[0].x0 = scene.objects[1].position + Vec3(0.0, 0.0, 0.06);
   OptimizationDesigner od(backend, std::string(prompts::get("optimization_designer_one_arm")));
   const Design d = od.design(
       "move the gripper to the green cube avoiding the blue cube, the red cube and the orange cube",
       facts);
-  // 2 cm over the orange cube's sphere (1.25 edges), from the green cube's centre; over red's it
-  // would be 0.11.
-  EXPECT_THAT(d.answer.objective, HasSubstr("0.07 * ca.sumsqr"));
+  // 2 cm over the orange cube's sphere (1.5 edges), from the green cube's centre; over red's it
+  // would be 0.12.
+  EXPECT_THAT(d.answer.objective, HasSubstr("0.08 * ca.sumsqr"));
   EXPECT_EQ(d.answer.inequality_constraints.size(), 3u) << "the stack is still avoided";
   EXPECT_LE(largest(evaluate(d.formulation, scene).inequalities), 1e-9);
 }

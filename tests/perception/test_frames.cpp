@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
 
+#include "common/error_of.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/perception/camera_frame.hpp"
 #include "narrate/perception/scene_estimator.hpp"
@@ -29,15 +31,9 @@ CameraFrame good_frame() {
   return f;
 }
 
-// The message of the InputError `f` throws; empty when it throws none.
 template <typename F>
 std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return narrate::testing::input_error_of(std::forward<F>(f));
 }
 
 TEST(CameraFrame, AGoodFrameGivesItsIntrinsics) {

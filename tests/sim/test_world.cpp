@@ -10,7 +10,9 @@
 #include <limits>
 #include <numbers>
 #include <set>
+#include <utility>
 
+#include "common/error_of.hpp"
 #include "helpers.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -40,15 +42,9 @@ ObjectSpec box(const std::string& name, const Pose& pose, double edge = 0.05, do
   return b;
 }
 
-// The InputError message of `f`, empty when nothing was thrown.
-template <class F>
+template <typename F>
 std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
+  return narrate::testing::input_error_of(std::forward<F>(f));
 }
 
 TEST(WorldObjects, BadSpecsAreRefusedWithTheObjectsName) {
