@@ -253,17 +253,21 @@ TEST(TrajectoryGenerator, SolveTimeLimitIsPerSolve) {
   // so after enough solves every solve stopped at once and returned its starting point.
   SceneState scene = scenarios::cubes(4);
   MpcOptions options;
-  options.max_solve_time_s = 0.15;
+  // The limit is ~100 cold solves, so a loaded machine cannot make one solve reach it, and the
+  // loop runs on past four times the limit in all (Ipopt counted CPU time, here less than wall).
+  options.max_solve_time_s = 0.5;
   TrajectoryGenerator tg(options);
   tg.set_formulation(compile_for(scenarios::above_blue_avoiding_cubes(), scene), {""});
   double total = 0.0;
-  for (int k = 0; total < 0.4 && k < 400; ++k) {
+  int solves = 0;
+  for (; total < 2.0 && solves < 10000; ++solves) {
     tg.reset_warm_start();
     const auto sol = tg.solve(scene);
     total += sol.solve_time_s;
-    ASSERT_EQ(sol.status, SolveStatus::Optimal) << "solve " << k << " after " << total << " s";
+    ASSERT_EQ(sol.status, SolveStatus::Optimal) << "solve " << solves << " after " << total << " s";
     ASSERT_GT(sol.iterations, 0);
   }
+  EXPECT_GE(total, 2.0) << "the solves never added up to four times the limit (" << solves << ")";
 }
 
 TEST(TrajectoryGenerator, ExhaustedTimeBudgetStillGivesASafePlan) {
