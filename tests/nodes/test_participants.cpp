@@ -191,7 +191,9 @@ TEST(Participants, TwoArmsRunAsParticipantsToo) {
       "launch " + kLaunch + "steak.yaml --seed 4 --json --partition " + unique_partition("steak"));
   const CliRun s = testing::run_narrate("run --task steak --seed 4 --json --quiet");
   ASSERT_NE(m.code, 2) << m.err;
-  EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
+  EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)))
+      << "launch exited " << m.code << ":\n"
+      << m.err;
 }
 
 TEST(Participants, TheMpcIsTheOneCompilerAndItsCompileErrorComesBackToTheRevision) {
