@@ -221,9 +221,9 @@ ClusterObservation fit_pan(const ObjectModel& m, const std::vector<ColoredPoint>
   // Handles: the points beyond the rim. Their principal axis is the handles' direction (a
   // camera sees one side of a handle, so the points' mean direction from the centre leans that
   // way), turned to point from the centre to them. A handle cut short (by the image border, by
-  // what stands in front of it) leaves a stub that may be wider than long: where the principal
-  // axis is more than 15 deg from the mean direction (taken over the handles' symmetry), the
-  // mean direction is the yaw.
+  // what stands in front of it) leaves a short piece that may be wider than long: where the
+  // principal axis is more than 15 deg from the mean direction (taken over the handles' symmetry),
+  // the mean direction is the yaw.
   std::vector<Eigen::Vector2d> all, handle_points;
   Eigen::Vector2d handle_mean = Eigen::Vector2d::Zero(), radial = Eigen::Vector2d::Zero();
   const int k = std::max(1, m.symmetry);

@@ -63,8 +63,8 @@ INSTANTIATE_TEST_SUITE_P(Scenes, Clusters,
                          ::testing::Values(Case{sim::Task::Clean, 3, {"pan", "sponge"}},
                                            Case{sim::Task::MoveWet, 3, {"sponge", "pan"}},
                                            Case{sim::Task::CookSteak, 3, {"pan", "steak"}},
-                                           // The front camera sees a stub of the pan's handle
-                                           // at the image border, wider than long.
+                                           // The front camera sees a short piece of the pan's
+                                           // handle at the image border, wider than long.
                                            Case{sim::Task::MoveWet, 36, {"sponge", "pan"}, 36}),
                          [](const auto& info) {
                            return sim::task_name(info.param.task) + "_" +
