@@ -124,10 +124,11 @@ ObjectGeometry geometry_from_msg(const msg::ObjectGeometry& m) {
 
 }  // namespace
 
-msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects) {
+msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects,
+                        bool estimated) {
   msg::SceneSample s;
   s.tick(tick);
-  s.source(msg::SOURCE_GROUND_TRUTH);
+  s.source(estimated ? msg::SOURCE_ESTIMATED : msg::SOURCE_GROUND_TRUTH);
   for (const auto& o : objects) {
     msg::ObjectState m;
     m.name(o.name);
@@ -140,6 +141,11 @@ msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>&
     m.yaw(o.psi);
     m.parent(o.parent);
     m.geometry(geometry_to_msg(o.geometry));
+    m.stamp_s(o.stamp);
+    m.confidence(o.confidence);
+    m.cameras(o.cameras);
+    m.held(o.held);
+    m.stale(o.stale);
     s.objects().push_back(m);
   }
   return s;
@@ -157,6 +163,11 @@ ObjectState object_from_msg(const msg::ObjectState& m) {
   o.psi = m.yaw();
   o.parent = m.parent();
   o.geometry = geometry_from_msg(m.geometry());
+  o.stamp = m.stamp_s();
+  o.confidence = m.confidence();
+  o.cameras = m.cameras();
+  o.held = m.held();
+  o.stale = m.stale();
   return o;
 }
 

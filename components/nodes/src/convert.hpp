@@ -23,7 +23,9 @@ std::vector<episode::ArmInput> from_msg(const msg::RobotStates& s,
                                         const std::vector<std::string>& arms,
                                         const std::vector<int>& dofs);
 
-msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects);
+/// The objects of an MPC tick; `estimated`: perception's estimate (SOURCE_ESTIMATED).
+msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects,
+                        bool estimated = false);
 std::vector<ObjectState> from_msg(const msg::SceneSample& s);
 
 /// The decision with the scene it was made on; a new formulation travels apart (below).

@@ -55,6 +55,13 @@ struct ObjectState {
   Eigen::Vector4d orientation{0.0, 0.0, 0.0, 1.0};  ///< quaternion (x, y, z, w)
   std::string parent;  ///< the object this is a frame of ("pan" for "pan_handle"), else ""
   ObjectGeometry geometry;
+  // Where the pose came from. Ground truth is always current and leaves the defaults; an
+  // estimate (perception) says when it was last observed, by whom and how sure it is.
+  double stamp = -1.0;               ///< sim time of its newest observation, s; < 0: current
+  double confidence = 1.0;           ///< 0 .. 1
+  std::vector<std::string> cameras;  ///< the cameras whose views it comes from
+  bool held = false;   ///< carried by a hand: the pose follows the hand between observations
+  bool stale = false;  ///< not observed for longer than perception trusts an estimate
 };
 
 /// The bounds the controller keeps whatever a formulation says, as the planner is told them
