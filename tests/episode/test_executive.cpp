@@ -448,5 +448,73 @@ TEST(Executive, BadCallsAreRefused) {
   EXPECT_TRUE(ex.decide(0.0, scene(), nullptr, 0).finished) << "an empty plan is done at once";
 }
 
+// ---- stale estimates -----------------------------------------------------------------------
+
+SceneState with_stale_cube(double t, double seen_at) {
+  SceneState s = scene();
+  s.t = t;
+  s.objects[0].stamp = seen_at;
+  s.objects[0].stale = true;
+  return s;
+}
+
+TEST(Executive, AStepOnAStaleEstimateDoesNotStartAndTheArmHoldsSayingWhy) {
+  Executive ex = one_arm();
+  ex.set_plan({motion("move above the blue cube")}, std::make_shared<ScriptedDesigner>());
+  Decision d = ex.decide(1.0, with_stale_cube(1.0, 0.2), nullptr, 0);
+  EXPECT_FALSE(d.formulation);
+  EXPECT_FALSE(d.solve);
+  ASSERT_EQ(d.arms.size(), 1u);
+  EXPECT_TRUE(d.arms[0].hold);
+  EXPECT_THAT(d.arms[0].reason, HasSubstr("blue_cube is stale (not observed for 0.8 s)"));
+  auto events = ex.take_events();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].kind, Event::Kind::Waiting);
+  // Still stale: it holds without repeating the event.
+  d = ex.decide(1.05, with_stale_cube(1.05, 0.2), nullptr, 0);
+  EXPECT_TRUE(d.arms[0].hold);
+  EXPECT_TRUE(ex.take_events().empty());
+  // Observed again: the step starts.
+  SceneState fresh = scene();
+  fresh.t = 1.1;
+  d = ex.decide(1.1, fresh, nullptr, 0);
+  ASSERT_TRUE(d.formulation);
+  EXPECT_TRUE(d.solve);
+  events = ex.take_events();
+  ASSERT_GE(events.size(), 2u);
+  EXPECT_EQ(events[0].kind, Event::Kind::Waiting);
+  EXPECT_THAT(events[0].text, HasSubstr("resumed"));
+  EXPECT_EQ(events[1].kind, Event::Kind::StepStarted);
+}
+
+TEST(Executive, ARunningStepPausesWhileItsObjectIsStaleAndItsTimeLimitWaits) {
+  Progression p;
+  p.max_time = 1.0;
+  Executive ex = one_arm(p);
+  ex.set_plan({motion("move above the blue cube")}, std::make_shared<ScriptedDesigner>());
+  Decision d = ex.decide(0.0, scene(), nullptr, 0);
+  ASSERT_TRUE(d.solve);
+  const int id = d.formulation_id;
+  // Stale for 2 s, longer than t_max: the step holds and does not time out.
+  for (double t = 0.05; t < 2.0; t += 0.05) {
+    d = ex.decide(t, with_stale_cube(t, 0.0), nullptr, id);
+    ASSERT_TRUE(d.arms[0].hold) << t;
+    ASSERT_FALSE(d.solve) << t;
+  }
+  const mpc::MpcSolution far = solved(0.5, -0.1);
+  d = ex.decide(2.0, scene(), nullptr, id);
+  EXPECT_TRUE(d.solve);
+  d = ex.decide(2.05, scene(), &far, id);
+  EXPECT_EQ(ex.steps_done(), 0);  // 0.1 s of its 1 s ran
+}
+
+TEST(Executive, AStaleObjectTheStepDoesNotNameDoesNotHoldIt) {
+  Executive ex = one_arm();
+  ex.set_plan({motion("move the gripper up by 10 cm")}, std::make_shared<ScriptedDesigner>());
+  const Decision d = ex.decide(1.0, with_stale_cube(1.0, 0.0), nullptr, 0);
+  EXPECT_TRUE(d.solve);
+  EXPECT_FALSE(d.arms[0].hold);
+}
+
 }  // namespace
 }  // namespace narrate::episode

@@ -1,6 +1,8 @@
 #include "narrate/episode/executive.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "narrate/core/error.hpp"
@@ -25,6 +27,8 @@ std::string describe(const Event& e, int steps_total) {
       return n + ": no usable formulation: " + e.text;
     case K::SolveHold:
       return n + ": MPC holds: " + e.text;
+    case K::Waiting:
+      return n + ": " + e.text;
     case K::Finished:
       return "plan finished";
   }
@@ -164,6 +168,11 @@ void Executive::begin_step(double t, const SceneState& scene, Decision& d) {
     return;
   }
   const Step& step = steps_[step_];
+  if (const Stale stale = stale_objects(scene); !stale.names.empty()) {
+    pending_begin_ = true;  // it begins when the estimates are fresh again
+    wait(t, stale, d);
+    return;
+  }
   step_t0_ = t;
   small_delta_ = 0;
   revisions_ = 0;
@@ -258,6 +267,60 @@ std::string problem_of(const mpc::MpcSolution& sol) {
 
 }  // namespace
 
+namespace {
+
+// The object's name as words ("red_cube" -> "red cube"), to find it in a sub-task's text.
+std::string spoken(std::string name) {
+  for (char& c : name)
+    if (c == '_') c = ' ';
+  return name;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+}  // namespace
+
+Executive::Stale Executive::stale_objects(const SceneState& scene) const {
+  if (step_ >= static_cast<int>(steps_.size()) || steps_[step_].task.gripper) return {};
+  const std::string text = lower(steps_[step_].task.text);
+  std::string names;
+  double oldest = 0.0;
+  for (const auto& o : scene.objects) {
+    if (!o.stale) continue;
+    const bool named = text.find(spoken(o.name)) != std::string::npos ||
+                       (!o.parent.empty() && text.find(spoken(o.parent)) != std::string::npos);
+    if (!named) continue;
+    names += (names.empty() ? "" : ", ") + o.name;
+    oldest = std::max(oldest, scene.t - o.stamp);
+  }
+  if (names.empty()) return {};
+  char age[32];
+  std::snprintf(age, sizeof age, "%.1f", oldest);
+  return {names,
+          "holding: the estimate of " + names + " is stale (not observed for " + age + " s)"};
+}
+
+void Executive::wait(double t, const Stale& stale, Decision& d) {
+  if (waiting_for_.empty()) waiting_since_ = t;
+  // One event when the wait starts or its objects change, not one per tick as the age grows.
+  if (stale.names != waiting_for_) events_.push_back({Event::Kind::Waiting, t, done_, stale.why});
+  waiting_for_ = stale.names;
+  for (auto& a : d.arms) a.hold = true, a.reason = stale.why;
+  d.solve = false;
+  d.formulation_id = formulation_id_;
+}
+
+void Executive::resume(double t) {
+  // The step's time limit does not run while it waited.
+  if (motion_) step_t0_ += t - waiting_since_;
+  small_delta_ = 0;
+  events_.push_back({Event::Kind::Waiting, t, done_, "resumed: the estimates are fresh again"});
+  waiting_for_.clear();
+}
+
 Decision Executive::decide(double t, const SceneState& scene, const mpc::MpcSolution* last,
                            int solved_with) {
   if (scene.arms.size() != arms_.size())
@@ -275,7 +338,16 @@ Decision Executive::decide(double t, const SceneState& scene, const mpc::MpcSolu
       a.hold = true, a.reason = code_failure_ ? "no usable formulation" : "plan finished";
     return d;
   }
-  if (!started_) {
+  if (const Stale stale = stale_objects(scene); !stale.names.empty()) {
+    wait(t, stale, d);
+    return d;
+  }
+  const bool begin_waited = !waiting_for_.empty() && pending_begin_;
+  if (!waiting_for_.empty()) resume(t);
+  if (begin_waited) {
+    pending_begin_ = false;
+    begin_step(t, scene, d);
+  } else if (!started_) {
     started_ = true;
     begin_step(t, scene, d);
   } else if (replacement_) {

@@ -96,6 +96,8 @@ struct Event {
     Feedback,
     CodeFailure,
     SolveHold,
+    Waiting,  ///< the arms hold until the step's objects are observed again (text: why), or
+              ///< go on (text: "resumed ...")
     Finished
   };
   Kind kind;
@@ -156,7 +158,9 @@ class Executive {
 
   /// One MPC tick at time t: the measured scene (arms: position, yaw, velocity, gripper width;
   /// objects) and the previous tick's solution when the MPC solved then (with `solved_with`,
-  /// the formulation id it used). Returns what to do now.
+  /// the formulation id it used). Returns what to do now. While an object the current motion
+  /// step names (its name or its parent's, as words: "red cube", "pan") is stale, the step does
+  /// not start, or pauses, and every arm holds with the reason (a Waiting event).
   Decision decide(double t, const SceneState& scene, const mpc::MpcSolution* last, int solved_with);
 
   bool finished() const { return finished_; }
@@ -184,6 +188,13 @@ class Executive {
   void take_feedback(double t, const SceneState& scene, Decision& d);
   void settle_gripper_step(double t, const SceneState& scene, Decision& d);
   void progress(double t, const SceneState& scene, const mpc::MpcSolution& sol, Decision& d);
+  struct Stale {
+    std::string names;  // the current step's stale objects ("": none)
+    std::string why;    // what the arms' hold says
+  };
+  Stale stale_objects(const SceneState& scene) const;
+  void wait(double t, const Stale& stale, Decision& d);
+  void resume(double t);
   StepContext context(const SceneState& scene) const;
 
   std::vector<std::string> arms_;
@@ -206,6 +217,9 @@ class Executive {
   double step_t0_ = 0.0;
   int small_delta_ = 0;
   std::vector<Vec3> x0_;
+  std::string waiting_for_;  // the stale objects the arms hold for ("": they do not)
+  double waiting_since_ = 0.0;
+  bool pending_begin_ = false;  // a step waits to begin (not yet started)
   std::vector<Event> events_;
   SolveStatistics stats_;
 };
