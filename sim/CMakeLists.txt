@@ -14,6 +14,7 @@ add_library(narrate_sim STATIC
   src/objects.cpp
   src/arm_control.cpp
   src/world_views.cpp
+  src/posed_visuals.cpp
   src/bounds.cpp
   src/scenes.cpp
   src/thresholds.cpp
