@@ -137,6 +137,18 @@ CameraFrame capture(const sim::Renderer& renderer, const std::vector<sim::Visual
                          stamp);
 }
 
+std::vector<CameraFrame> capture_posed(const sim::SceneSpec& scene, const sim::Renderer& renderer,
+                                       const std::vector<std::string>& cameras,
+                                       const std::vector<sim::RobotPosture>& postures,
+                                       const std::vector<ObjectState>& objects, std::uint64_t seed,
+                                       std::uint64_t frame_index, double stamp) {
+  const auto shapes = sim::posed_visuals(scene, postures, objects);
+  std::vector<CameraFrame> frames;
+  for (const auto& name : cameras)
+    frames.push_back(capture(renderer, shapes, scene.camera(name), seed, frame_index, stamp));
+  return frames;
+}
+
 std::vector<std::string> marker_map_mismatches(const sim::SceneSpec& scene, const MarkerMap& map) {
   std::vector<std::string> out;
   const double fraction = sim::marker_side_fraction();
@@ -197,6 +209,44 @@ CellDescription cell_from_scene(const sim::SceneSpec& scene, const MarkerMap& ma
     cell.objects.push_back(model_of(o, scene.geometry));
   }
   return cell;
+}
+
+namespace {
+
+DescribedObject described(const std::string& name, double size, const ObjectGeometry& geometry,
+                          const std::string& parent, const sim::Pose* fixed_pose, int symmetry) {
+  DescribedObject d;
+  d.state.name = name;
+  d.state.size = size;
+  d.state.geometry = geometry;
+  d.state.parent = parent;
+  d.fixed = fixed_pose != nullptr;
+  d.symmetry = symmetry;
+  if (fixed_pose) {
+    d.state.position = fixed_pose->position;
+    d.state.psi = fixed_pose->yaw();
+    const auto& q = fixed_pose->orientation;
+    d.state.orientation = Eigen::Vector4d(q.x(), q.y(), q.z(), q.w());
+  }
+  return d;
+}
+
+}  // namespace
+
+std::vector<DescribedObject> described_objects(const sim::SceneSpec& scene,
+                                               const CellDescription& cell) {
+  std::vector<DescribedObject> out;
+  for (const ObjectSpec& o : scene.objects) {
+    const int symmetry = o.fixed() ? 1 : yaw_symmetry(cell, o.name);
+    out.push_back(described(o.name, o.size > 0.0 ? o.size : 0.01, o.geometry, "",
+                            o.fixed() ? &o.pose : nullptr, symmetry));
+    for (const auto& f : o.frames) {
+      const sim::Pose at = o.pose * f.pose;
+      out.push_back(described(o.name + "_" + f.name, f.size, f.geometry, o.name,
+                              o.fixed() ? &at : nullptr, symmetry));
+    }
+  }
+  return out;
 }
 
 std::vector<sim::MarkerTile> board_tiles(const CalibrationBoard& board) {

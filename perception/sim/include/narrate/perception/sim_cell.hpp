@@ -10,7 +10,9 @@
 
 #include "narrate/perception/calibration.hpp"
 #include "narrate/perception/scene_estimator.hpp"
+#include "narrate/perception/scene_tracker.hpp"
 #include "narrate/sim/camera_noise.hpp"
+#include "narrate/sim/posed_visuals.hpp"
 #include "narrate/sim/scenes.hpp"
 
 namespace narrate::perception {
@@ -23,6 +25,15 @@ CameraFrame capture(const sim::Renderer& renderer, const std::vector<sim::Visual
                     const sim::Camera& camera, std::uint64_t seed, std::uint64_t frame_index,
                     double stamp = 0.0);
 
+/// Each named camera's noisy frame of the scene posed from published state
+/// (sim::posed_visuals): what the sim source of a camera participant publishes, and what the
+/// one-process run sees, so both see the same pictures.
+std::vector<CameraFrame> capture_posed(const sim::SceneSpec& scene, const sim::Renderer& renderer,
+                                       const std::vector<std::string>& cameras,
+                                       const std::vector<sim::RobotPosture>& postures,
+                                       const std::vector<ObjectState>& objects, std::uint64_t seed,
+                                       std::uint64_t frame_index, double stamp);
+
 /// Where the marker map and the scene's printed markers disagree (id, object, printed size), one
 /// line each; empty when they agree.
 std::vector<std::string> marker_map_mismatches(const sim::SceneSpec& scene, const MarkerMap& map);
@@ -33,6 +44,12 @@ std::vector<std::string> marker_map_mismatches(const sim::SceneSpec& scene, cons
 /// its frames) and the workspace (the table top, up to 0.3 m above it).
 CellDescription cell_from_scene(const sim::SceneSpec& scene,
                                 const MarkerMap& markers = default_marker_map());
+
+/// Every object of the scene as its description gives it, in the order the simulator lists them
+/// (each object, then its frames): sizes, geometry and parents, and the poses of the fixtures.
+/// The poses of movable objects are left for perception to estimate.
+std::vector<DescribedObject> described_objects(const sim::SceneSpec& scene,
+                                               const CellDescription& cell);
 
 /// The board's tiles as the simulator draws them (tile edge = marker_length /
 /// sim::marker_side_fraction()).

@@ -1,0 +1,79 @@
+#pragma once
+// The scene the planner is told with perception in the loop: every object's newest estimate, the
+// objects a hand holds carried with that hand between observations (its markers are hidden
+// while it is held), and how old each estimate is. Estimates in, planner objects out; no camera,
+// no transport, no clock but the sim times it is given.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "narrate/core/scene.hpp"
+#include "narrate/perception/scene_estimator.hpp"
+
+namespace narrate::perception {
+
+/// When an estimate is too old to plan on, and when a hand holds an object.
+struct TrackingOptions {
+  /// An object not observed (nor carried by a hand) for longer than this is stale, s: five
+  /// frames at 10 Hz, so an arm passing in front of one camera does not make it stale.
+  double stale_after_s = 0.5;
+  /// A gripper whose fingers stopped between these widths holds something, m (open: 0.08;
+  /// fully closed, empty: 0).
+  double holding_min_width_m = 0.004;
+  double holding_max_width_m = 0.075;
+  /// The held object is the nearest one whose frame is within this of the tool centre point, m.
+  double grasp_radius_m = 0.06;
+  /// A held object's observed offset from the hand replaces the carried one only when it moved
+  /// less than this, m: an estimate of a half-hidden cube may be off; an object does not slip so.
+  double max_slip_m = 0.02;
+};
+
+/// An object of the cell as its description gives it: name, size, shape and parent, and for a
+/// fixture its fixed pose. Movable objects get their pose from perception.
+struct DescribedObject {
+  ObjectState state;   ///< name, size, geometry, parent; the pose only when `fixed`
+  bool fixed = false;  ///< a fixture (table, sink, stove and their frames): never estimated
+  int symmetry = 1;    ///< its yaw is reported modulo 2 pi / symmetry (cubes 4), as estimated
+};
+
+/// Perception's scene over time (see the file comment). Deterministic: the same estimates and
+/// arm states in the same order give the same objects.
+class SceneTracker {
+ public:
+  /// `described`: every object in the order the planner lists them (a frame after its parent).
+  explicit SceneTracker(std::vector<DescribedObject> described, TrackingOptions options = {});
+
+  /// A new estimate (every camera's frame of one instant), with the arms as they were then.
+  void update(const SceneEstimate& estimate, const std::vector<ArmState>& arms);
+  /// The objects at sim time t for the arms as they are now: the objects seen so far (an object
+  /// never seen is left out), held ones carried with their hand, each with its stamp, cameras,
+  /// confidence and whether it is held or stale; fixtures from the description.
+  std::vector<ObjectState> objects(double t, const std::vector<ArmState>& arms);
+  /// The object each arm holds ("" none), by arm name.
+  std::map<std::string, std::string> holding() const;
+  const TrackingOptions& options() const { return options_; }
+
+ private:
+  struct Track {
+    ObjectState state;  // the newest estimate, or where the hand carried it
+    bool seen = false;
+    bool held = false;
+    std::string held_by;                    // the arm's name ("" is the single arm's)
+    Vec3 offset = Vec3::Zero();             // in the hand's yaw frame, m
+    double yaw_offset = 0.0;                // object yaw - hand yaw, rad
+    Eigen::Vector4d hand_tilt{0, 0, 0, 1};  // the orientation with the hand's yaw taken out
+  };
+  void grasp_or_release(const std::vector<ArmState>& arms);
+  void carry(Track& track, const ArmState& arm) const;
+  void take_offset(Track& track, const ArmState& arm, bool check_slip) const;
+  Track* root_of(const std::string& name);
+  const ArmState* arm_named(const std::vector<ArmState>& arms, const std::string& name) const;
+
+  TrackingOptions options_;
+  std::vector<DescribedObject> described_;
+  std::map<std::string, Track> tracks_;
+  std::map<std::string, std::string> holding_;  // arm -> held object (a root, not a frame)
+};
+
+}  // namespace narrate::perception

@@ -1,0 +1,147 @@
+#include "narrate/perception/scene_tracker.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <limits>
+
+namespace narrate::perception {
+namespace {
+
+Eigen::Quaterniond quaternion(const Eigen::Vector4d& xyzw) {
+  return Eigen::Quaterniond(xyzw[3], xyzw[0], xyzw[1], xyzw[2]);
+}
+
+Eigen::Vector4d xyzw(const Eigen::Quaterniond& q) { return {q.x(), q.y(), q.z(), q.w()}; }
+
+Eigen::Quaterniond about_z(double yaw) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+}
+
+}  // namespace
+
+SceneTracker::SceneTracker(std::vector<DescribedObject> described, TrackingOptions options)
+    : options_(options), described_(std::move(described)) {
+  for (const auto& d : described_)
+    if (!d.fixed) tracks_[d.state.name].state = d.state;
+}
+
+const ArmState* SceneTracker::arm_named(const std::vector<ArmState>& arms,
+                                        const std::string& name) const {
+  for (const auto& a : arms)
+    if (a.name == name) return &a;
+  return nullptr;
+}
+
+SceneTracker::Track* SceneTracker::root_of(const std::string& name) {
+  const auto it = tracks_.find(name);
+  if (it == tracks_.end()) return nullptr;
+  const std::string& parent = it->second.state.parent;
+  if (parent.empty()) return &it->second;
+  const auto p = tracks_.find(parent);
+  return p == tracks_.end() ? &it->second : &p->second;
+}
+
+void SceneTracker::take_offset(Track& track, const ArmState& arm, bool check_slip) const {
+  const Eigen::Quaterniond hand_yaw = about_z(arm.psi);
+  const Vec3 offset = hand_yaw.inverse() * (track.state.position - arm.position);
+  if (check_slip && (offset - track.offset).norm() > options_.max_slip_m) return;
+  track.offset = offset;
+  track.yaw_offset = std::remainder(track.state.psi - arm.psi, 2.0 * M_PI);
+  track.hand_tilt = xyzw(hand_yaw.inverse() * quaternion(track.state.orientation));
+}
+
+void SceneTracker::carry(Track& track, const ArmState& arm) const {
+  const Eigen::Quaterniond hand_yaw = about_z(arm.psi);
+  track.state.position = arm.position + hand_yaw * track.offset;
+  track.state.psi = std::remainder(arm.psi + track.yaw_offset, 2.0 * M_PI);
+  track.state.orientation = xyzw(hand_yaw * quaternion(track.hand_tilt));
+}
+
+void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
+  for (const auto& arm : arms) {
+    const bool closed_on_something = arm.gripper_width > options_.holding_min_width_m &&
+                                     arm.gripper_width < options_.holding_max_width_m;
+    const auto held = holding_.find(arm.name);
+    if (!closed_on_something && held != holding_.end()) {
+      for (auto& [name, track] : tracks_)
+        if (track.held && track.held_by == arm.name) track.held = false;
+      holding_.erase(held);
+    } else if (closed_on_something && held == holding_.end()) {
+      // The object between the fingers: the nearest seen one to the tool centre point.
+      Track* nearest = nullptr;
+      double best = options_.grasp_radius_m;
+      for (auto& [name, track] : tracks_) {
+        const double d = (track.state.position - arm.position).norm();
+        if (track.seen && !track.held && d < best) best = d, nearest = &track;
+      }
+      if (!nearest) continue;
+      Track* root = root_of(nearest->state.name);
+      const std::string object = root->state.name;
+      holding_[arm.name] = object;
+      for (auto& [name, track] : tracks_) {
+        if (name != object && track.state.parent != object) continue;
+        track.held = true;
+        track.held_by = arm.name;
+        take_offset(track, arm, false);
+      }
+    }
+  }
+}
+
+void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmState>& arms) {
+  grasp_or_release(arms);
+  for (auto& [name, track] : tracks_) {
+    const ObjectEstimate* e = estimate.find(name);
+    if (!e) continue;
+    ObjectState seen = track.state;
+    seen.position = e->position;
+    seen.psi = e->yaw;
+    seen.orientation = xyzw(e->orientation);
+    seen.stamp = e->stamp;
+    seen.confidence = e->confidence;
+    seen.cameras = e->cameras;
+    const ArmState* hand = track.held ? arm_named(arms, track.held_by) : nullptr;
+    if (hand) {
+      // Held: the observation corrects where the object sits in the hand.
+      Track observed = track;
+      observed.state = seen;
+      take_offset(observed, *hand, true);
+      track.offset = observed.offset;
+      track.yaw_offset = observed.yaw_offset;
+      track.hand_tilt = observed.hand_tilt;
+      track.state.confidence = seen.confidence;
+      track.state.cameras = seen.cameras;
+    } else {
+      track.state = seen;
+    }
+    track.seen = true;
+  }
+}
+
+std::vector<ObjectState> SceneTracker::objects(double t, const std::vector<ArmState>& arms) {
+  grasp_or_release(arms);
+  std::vector<ObjectState> out;
+  for (const auto& d : described_) {
+    if (d.fixed) {
+      out.push_back(d.state);
+      continue;
+    }
+    Track& track = tracks_.at(d.state.name);
+    if (!track.seen) continue;
+    const ArmState* hand = track.held ? arm_named(arms, track.held_by) : nullptr;
+    if (hand) {
+      carry(track, *hand);
+      track.state.psi = wrap_yaw(track.state.psi, d.symmetry);
+      track.state.stamp = t;  // the hand moved it now
+    }
+    ObjectState o = track.state;
+    o.held = hand != nullptr;
+    o.stale = !o.held && t - o.stamp > options_.stale_after_s;
+    out.push_back(std::move(o));
+  }
+  return out;
+}
+
+std::map<std::string, std::string> SceneTracker::holding() const { return holding_; }
+
+}  // namespace narrate::perception

@@ -1,0 +1,176 @@
+// The scene tracker: held objects carried with the hand, estimates aging into stale ones,
+// fixtures from the description, a never-seen object left out.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "narrate/perception/scene_tracker.hpp"
+
+namespace narrate::perception {
+namespace {
+
+DescribedObject movable(const std::string& name, double size, const std::string& parent = "") {
+  DescribedObject d;
+  d.state.name = name;
+  d.state.size = size;
+  d.state.parent = parent;
+  d.symmetry = 4;
+  return d;
+}
+
+DescribedObject fixture(const std::string& name, const Vec3& at) {
+  DescribedObject d;
+  d.state.name = name;
+  d.state.position = at;
+  d.fixed = true;
+  return d;
+}
+
+ObjectEstimate seen(const std::string& name, const Vec3& at, double t, double yaw = 0.0) {
+  ObjectEstimate e;
+  e.name = name;
+  e.position = at;
+  e.yaw = yaw;
+  e.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+  e.stamp = t;
+  e.cameras = {"front", "side"};
+  e.confidence = 0.9;
+  return e;
+}
+
+SceneEstimate estimate_of(double t, std::vector<ObjectEstimate> objects) {
+  SceneEstimate s;
+  s.stamp = t;
+  s.objects = std::move(objects);
+  return s;
+}
+
+ArmState arm(const Vec3& tcp, double width, double psi = 0.0) {
+  ArmState a;
+  a.position = tcp;
+  a.gripper_width = width;
+  a.psi = psi;
+  return a;
+}
+
+const ObjectState* find(const std::vector<ObjectState>& v, const std::string& name) {
+  for (const auto& o : v)
+    if (o.name == name) return &o;
+  return nullptr;
+}
+
+SceneTracker cube_and_table() {
+  return SceneTracker(
+      {fixture("table", Vec3(0, 0, -0.02)), movable("red_cube", 0.04), movable("blue_cube", 0.04)});
+}
+
+TEST(SceneTracker, ListsSeenObjectsInDescribedOrderWithTheirProvenance) {
+  SceneTracker tracker = cube_and_table();
+  tracker.update(estimate_of(0.0, {seen("red_cube", Vec3(0.5, 0.1, 0.02), 0.0)}),
+                 {arm(Vec3(0.3, 0, 0.4), 0.08)});
+  const auto objects = tracker.objects(0.0, {arm(Vec3(0.3, 0, 0.4), 0.08)});
+  ASSERT_EQ(objects.size(), 2u);  // blue_cube was never seen: left out
+  EXPECT_EQ(objects[0].name, "table");
+  EXPECT_EQ(objects[1].name, "red_cube");
+  EXPECT_DOUBLE_EQ(objects[1].size, 0.04);  // from the description
+  EXPECT_EQ(objects[1].cameras, (std::vector<std::string>{"front", "side"}));
+  EXPECT_DOUBLE_EQ(objects[1].confidence, 0.9);
+  EXPECT_FALSE(objects[1].stale);
+  EXPECT_FALSE(objects[1].held);
+}
+
+TEST(SceneTracker, AnObjectNotObservedForLongerThanTheLimitIsStale) {
+  SceneTracker tracker = cube_and_table();
+  const ArmState away = arm(Vec3(0.3, 0, 0.4), 0.08);
+  tracker.update(estimate_of(0.0, {seen("red_cube", Vec3(0.5, 0.1, 0.02), 0.0)}), {away});
+  ASSERT_LT(tracker.options().stale_after_s, 1.0);
+  tracker.update(estimate_of(0.4, {}), {away});
+  EXPECT_FALSE(find(tracker.objects(0.4, {away}), "red_cube")->stale);
+  tracker.update(estimate_of(1.0, {}), {away});
+  const ObjectState* red = find(tracker.objects(1.0, {away}), "red_cube");
+  ASSERT_NE(red, nullptr);
+  EXPECT_TRUE(red->stale);
+  EXPECT_DOUBLE_EQ(red->stamp, 0.0);
+  EXPECT_DOUBLE_EQ(red->position.x(), 0.5);  // where it was last seen
+  // Seen again: fresh.
+  tracker.update(estimate_of(1.1, {seen("red_cube", Vec3(0.5, 0.1, 0.02), 1.1)}), {away});
+  EXPECT_FALSE(find(tracker.objects(1.1, {away}), "red_cube")->stale);
+}
+
+TEST(SceneTracker, AHeldObjectFollowsTheHandWhileItsMarkersAreHidden) {
+  SceneTracker tracker = cube_and_table();
+  const Vec3 cube(0.5, 0.1, 0.02);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0, 0.1)}),
+                 {arm(cube + Vec3(0, 0, 0.005), 0.08)});
+  // The fingers close on the cube (stopped at its width): it is held.
+  const ArmState grasping = arm(cube + Vec3(0, 0, 0.005), 0.04);
+  tracker.objects(0.5, {grasping});
+  EXPECT_EQ(tracker.holding().at(""), "red_cube");
+  // Lifted and turned with no observation of the cube: it moves with the hand.
+  const ArmState lifted = arm(cube + Vec3(0.1, 0, 0.205), 0.04, 0.5);
+  tracker.update(estimate_of(2.0, {}), {lifted});
+  const ObjectState* red = find(tracker.objects(2.0, {lifted}), "red_cube");
+  ASSERT_NE(red, nullptr);
+  EXPECT_TRUE(red->held);
+  EXPECT_FALSE(red->stale);  // two seconds unseen, but carried
+  EXPECT_NEAR((red->position - (cube + Vec3(0.1, 0, 0.2))).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(red->psi, 0.6, 1e-12);  // the hand turned 0.5 rad; it was at 0.1
+  // Released: it stays where the hand left it, fresh from the release on.
+  const ArmState open = arm(lifted.position, 0.08, 0.5);
+  const ObjectState* left = find(tracker.objects(2.2, {open}), "red_cube");
+  EXPECT_FALSE(left->held);
+  EXPECT_TRUE(tracker.holding().empty());
+  EXPECT_NEAR((left->position - (cube + Vec3(0.1, 0, 0.2))).norm(), 0.0, 1e-12);
+  EXPECT_FALSE(left->stale);
+  EXPECT_TRUE(find(tracker.objects(3.0, {open}), "red_cube")->stale);
+}
+
+TEST(SceneTracker, AnObservationOfAHeldObjectCorrectsItsPlaceInTheHandUnlessItJumped) {
+  SceneTracker tracker = cube_and_table();
+  const Vec3 cube(0.5, 0.1, 0.02);
+  const ArmState grasping = arm(cube, 0.04);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {grasping});
+  tracker.objects(0.0, {grasping});
+  ASSERT_EQ(tracker.holding().at(""), "red_cube");
+  // Seen 5 mm lower in the hand: taken.
+  tracker.update(estimate_of(0.1, {seen("red_cube", cube - Vec3(0, 0, 0.005), 0.1)}), {grasping});
+  EXPECT_NEAR(find(tracker.objects(0.1, {grasping}), "red_cube")->position.z(), 0.015, 1e-12);
+  // "Seen" 10 cm away (a bad fit of a half-hidden cube): the hand's place is kept.
+  tracker.update(estimate_of(0.2, {seen("red_cube", cube + Vec3(0.1, 0, 0), 0.2)}), {grasping});
+  EXPECT_NEAR(find(tracker.objects(0.2, {grasping}), "red_cube")->position.x(), 0.5, 1e-12);
+}
+
+TEST(SceneTracker, AGraspOnAFrameCarriesItsObjectAndItsOtherFrames) {
+  SceneTracker tracker({movable("pan", 0.2), movable("pan_handle_left", 0.03, "pan"),
+                        movable("pan_handle_right", 0.03, "pan")});
+  tracker.update(estimate_of(0.0, {seen("pan", Vec3(0, 0, 0), 0.0),
+                                   seen("pan_handle_left", Vec3(-0.15, 0, 0.02), 0.0),
+                                   seen("pan_handle_right", Vec3(0.15, 0, 0.02), 0.0)}),
+                 {});
+  ArmState left = arm(Vec3(-0.15, 0, 0.02), 0.03);
+  left.name = "left";
+  ArmState right = arm(Vec3(0.3, 0.3, 0.3), 0.08);
+  right.name = "right";
+  tracker.objects(0.1, {left, right});
+  EXPECT_EQ(tracker.holding().at("left"), "pan");
+  left.position += Vec3(0, 0, 0.1);
+  const auto moved = tracker.objects(0.2, {left, right});
+  for (const char* name : {"pan", "pan_handle_left", "pan_handle_right"}) {
+    ASSERT_NE(find(moved, name), nullptr) << name;
+    EXPECT_TRUE(find(moved, name)->held) << name;
+  }
+  EXPECT_NEAR(find(moved, "pan_handle_right")->position.z(), 0.12, 1e-12);
+}
+
+TEST(SceneTracker, AGripperClosedOnNothingOrFarFromEveryObjectHoldsNothing) {
+  SceneTracker tracker = cube_and_table();
+  tracker.update(estimate_of(0.0, {seen("red_cube", Vec3(0.5, 0.1, 0.02), 0.0)}), {});
+  tracker.objects(0.1, {arm(Vec3(0.5, 0.1, 0.02), 0.0)});  // fully closed: empty
+  EXPECT_TRUE(tracker.holding().empty());
+  tracker.objects(0.2, {arm(Vec3(0.2, 0.1, 0.3), 0.04)});  // closed on something, far away
+  EXPECT_TRUE(tracker.holding().empty());
+}
+
+}  // namespace
+}  // namespace narrate::perception
