@@ -111,6 +111,17 @@ struct LanguageFlags {
   /// backend and points `o.llm` at it (the backend must outlive the run).
   std::unique_ptr<language::LlmBackend> apply(runner::RunOptions& o) const;
 };
+
+/// The perception flags `narrate run` and `narrate bench` share (--perception, --scene, ...).
+struct PerceptionFlags {
+  bool perception = false;
+  std::string scene;  ///< "" (default), "estimated", "ground_truth"
+  std::vector<std::string> calibrations;
+  double stale_after = 0.5;
+  void add(ArgParser& p);
+  /// Checks the flags into `o.perception`: --scene estimated needs --perception.
+  void apply(runner::RunOptions& o) const;
+};
 void register_launch_commands(Registry& registry);  // launch_commands.cpp
 
 /// Prints JSON-ready numbers: non-finite values become null.

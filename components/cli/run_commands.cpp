@@ -66,6 +66,7 @@ class TerminalFeedback {
 int run(const std::vector<std::string>& args) {
   runner::RunOptions o;
   LanguageFlags lang;
+  PerceptionFlags seeing;
   int seed = 1;
   bool as_json = false, objective_only = false, quiet = false, interactive = false;
   double time_limit = 0.0;
@@ -81,6 +82,7 @@ int run(const std::vector<std::string>& args) {
   p.option("--query", "TEXT", "the instruction (default: the paper's query for the task)",
            &o.query);
   lang.add(p);
+  seeing.add(p);
   p.flag("--interactive",
          "read feedback from the terminal while the episode runs at real time (\"tp: ...\" or "
          "\"od: ...\")",
@@ -97,6 +99,7 @@ int run(const std::vector<std::string>& args) {
   o.seed = static_cast<unsigned>(seed);
   o.time_limit = time_limit;
   o.mpc.objective_only = objective_only;
+  seeing.apply(o);
   if (!quiet) o.progress = [](const std::string& l) { std::cout << l << "\n" << std::flush; };
 
   const std::unique_ptr<language::LlmBackend> backend = lang.apply(o);
@@ -131,6 +134,14 @@ int run(const std::vector<std::string>& args) {
     std::cout << (r.collision ? ", collision" : "") << (r.code_failure ? ", code failure" : "")
               << "\n";
     for (const auto& reason : r.reasons) std::cout << "  " << reason << "\n";
+    if (r.perception) {
+      const runner::PerceptionFigures& f = *r.perception;
+      std::cout << "perception: " << f.frames << " frames, " << f.latency_ms_median
+                << " ms per frame (p99 " << f.latency_ms_p99 << "), position error median "
+                << f.error_mm_median << " mm, max " << f.error_mm_max << " mm"
+                << (f.worst_object.empty() ? "" : " (" + f.worst_object + ")") << ", "
+                << f.stale_waits << " holds for stale estimates\n";
+    }
   }
   if (as_json) std::cout << runner::verdict_json(r, o.task, o.seed).dump() << "\n";
   return r.success ? kExitOk : kExitTaskFailed;
@@ -176,6 +187,36 @@ std::unique_ptr<language::LlmBackend> LanguageFlags::apply(runner::RunOptions& o
   auto backend = language::make_backend(b);
   o.llm = backend.get();
   return backend;
+}
+
+void PerceptionFlags::add(ArgParser& p) {
+  p.flag("--perception",
+         "perception in the loop: the two simulated RGB-D cameras at 10 Hz, the scene estimated "
+         "from their frames (markers, depth); the plan is made on the estimate",
+         &perception);
+  p.option("--scene", "SOURCE",
+           "what the language and MPC blocks plan on: ground_truth (default without "
+           "--perception) or estimated (default with it; needs --perception)",
+           &scene);
+  p.repeated("--calibration", "FILE.yaml",
+             "a camera's calibration (narrate perception calibrate); default: each camera is "
+             "calibrated from the board before the episode",
+             &calibrations);
+  p.option("--stale-after", "S", "an object not observed for this long is stale (default 0.5)",
+           &stale_after);
+}
+
+void PerceptionFlags::apply(runner::RunOptions& o) const {
+  if (!scene.empty() && scene != "estimated" && scene != "ground_truth")
+    throw UsageError{"--scene must be estimated or ground_truth, found \"" + scene + "\""};
+  if (scene == "estimated" && !perception)
+    throw UsageError{"--scene estimated needs --perception (the estimate comes from the cameras)"};
+  if (!calibrations.empty() && !perception) throw UsageError{"--calibration needs --perception"};
+  if (!(stale_after > 0.0)) throw UsageError{"--stale-after must be > 0"};
+  o.perception.enabled = perception;
+  o.perception.plan_on_estimate = scene != "ground_truth";
+  o.perception.calibration_files = calibrations;
+  o.perception.stale_after_s = stale_after;
 }
 
 void register_run_commands(Registry& registry) {

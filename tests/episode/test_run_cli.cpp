@@ -156,6 +156,38 @@ TEST(RunCli, TheOfflinePlannerCleansThePanAndCooksTheSteak) {
   EXPECT_FALSE(v["code_failure"]);
 }
 
+TEST(RunCli, WithPerceptionThePlanIsMadeOnTheCamerasEstimate) {
+  // A whole Stack episode on the estimate: the cubes are found, stacked, and the figures say how
+  // well they were seen.
+  const CliRun r = testing::run_narrate("run --task stack --seed 2 --perception --json --quiet");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const std::optional<json> v = last_line(r.out);
+  ASSERT_TRUE(v) << r.out;
+  EXPECT_TRUE((*v)["success"]) << (*v)["reasons"].dump();
+  ASSERT_TRUE(v->contains("perception")) << v->dump();
+  const json& p = (*v)["perception"];
+  EXPECT_EQ(p["planned_on"], "estimated");
+  // Two cameras at 10 Hz over the episode's sim time (tick 0 included).
+  const double t = (*v)["time_s"].get<double>();
+  EXPECT_GE(p["frames"].get<long>(), 2 * static_cast<long>(t * 10));
+  EXPECT_EQ(p["rejected_frames"], 0);
+  EXPECT_GT(p["position_error_samples"].get<long>(), 100);
+  EXPECT_LT(p["position_error_mm_median"].get<double>(), 2.0);
+  EXPECT_EQ(p["calibration"].size(), 2u);
+}
+
+TEST(RunCli, PerceptionFlagsAreCheckedTogether) {
+  for (const char* flags : {"--scene estimated", "--scene truth --perception",
+                            "--calibration /nonexistent.yaml", "--perception --stale-after 0"}) {
+    const CliRun r = testing::run_narrate(std::string("run --task stack --quiet ") + flags);
+    EXPECT_EQ(r.code, 2) << flags << ": " << r.err;
+  }
+  const CliRun missing =
+      testing::run_narrate("run --task stack --quiet --perception --calibration /nonexistent.yaml");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_THAT(missing.err, HasSubstr("/nonexistent.yaml"));
+}
+
 TEST(RunCli, BenchWritesTheTablesOfThePaper) {
   const auto dir = std::filesystem::path(::testing::TempDir()) / "narrate_bench_test";
   std::filesystem::remove_all(dir);

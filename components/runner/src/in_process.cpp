@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "narrate/runner/episode_parts.hpp"
+#include "narrate/runner/scene_perception.hpp"
 #include "narrate/sim/scenes.hpp"
 
 namespace narrate::runner {
@@ -52,9 +53,30 @@ RunResult run_episode(const RunOptions& options) {
   mpc.max_solve_time_s = std::max(mpc.max_solve_time_s, 5.0);  // lockstep: never wall-clock bound
   episode::Episode ep(episode_arms(sim.scene()), mpc, options.progression, sim.tick_period());
   EpisodePlan plan(options, names);
+  std::optional<ScenePerception> perception;
+  std::optional<SimCameras> cameras;
+  if (options.perception.enabled) {
+    perception.emplace(sim.scene(), episode_arms(sim.scene()), options.perception, options.seed,
+                       sim.tick_period());
+    cameras.emplace(sim.scene(), options.perception.cameras, options.seed,
+                    options.perception.frame_period_s);
+  }
+  // What the language and MPC blocks plan on (asked at MPC ticks): the truth, or perception's
+  // estimate of it, from the cameras' frames of this instant when one is due.
+  const auto objects = [&] {
+    std::vector<ObjectState> truth = sim.objects();
+    if (!perception) return truth;
+    const double t = sim.time();
+    const auto arms = sim.inputs();
+    if (perception->frame_due(t))
+      perception->take_frames(t, arms, cameras->capture(t, arms, truth), &truth);
+    std::vector<ObjectState> estimate = perception->objects(t, arms);
+    return options.perception.plan_on_estimate ? estimate : truth;
+  };
+  long stale_waits = 0;
   sim.start_clock();  // tick 0: the plan is made at it, as in the multi-process run
   const bool planned =
-      plan.start(sim.query(), ep.observe(sim.time(), sim.inputs(), sim.objects()), ep.executive());
+      plan.start(sim.query(), ep.observe(sim.time(), sim.inputs(), objects()), ep.executive());
   if (!planned) {
     // Nothing to execute: the arms hold while the judge watches the scene settle.
     sim.hold_arms();
@@ -69,11 +91,13 @@ RunResult run_episode(const RunOptions& options) {
     plan.deliver_due(t, ticks % ep.mpc_every() == 0, ep.scene(), ep.executive());
     ++ticks;
     std::pair<std::vector<episode::ArmOutput>, bool> answer;
-    answer.first = ep.tick(t, sim.inputs(), [&sim] { return sim.objects(); });
+    answer.first = ep.tick(t, sim.inputs(), objects);
     answer.second = ep.finished();
-    for (const episode::Event& e : ep.take_events())
+    for (const episode::Event& e : ep.take_events()) {
+      stale_waits += e.kind == episode::Event::Kind::Waiting && e.text.rfind("holding", 0) == 0;
       if (options.progress)
         options.progress(progress_line(e.t, episode::describe(e, ep.executive().steps_total())));
+    }
     if (!due) due = answer;  // tick 0
     sim.apply(due->first);
     sim.step();
@@ -89,6 +113,11 @@ RunResult run_episode(const RunOptions& options) {
   r.statistics = ep.statistics();
   r.steps_done = ep.executive().steps_done();
   r.steps_total = ep.executive().steps_total();
+  if (perception) {
+    r.perception = perception->figures();
+    r.perception->stale_waits = stale_waits;
+    r.perception->planned_on_estimate = options.perception.plan_on_estimate;
+  }
   return r;
 }
 

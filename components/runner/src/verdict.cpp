@@ -15,7 +15,7 @@ nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigne
   const auto& st = r.statistics;
   std::vector<double> times = st.mpc.solve_times;
   std::sort(times.begin(), times.end());
-  return {
+  json j = {
       {"task", task},
       {"seed", seed},
       {"success", r.success},
@@ -42,6 +42,21 @@ nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigne
       {"designer", r.designer},
       {"query", r.query},
       {"plan", r.plan}};
+  if (r.perception) {
+    const PerceptionFigures& f = *r.perception;
+    j["perception"] = {{"frames", f.frames},
+                       {"rejected_frames", f.rejected_frames},
+                       {"latency_ms_median", f.latency_ms_median},
+                       {"latency_ms_p99", f.latency_ms_p99},
+                       {"position_error_mm_median", f.error_mm_median},
+                       {"position_error_mm_max", f.error_mm_max},
+                       {"position_error_samples", f.error_samples},
+                       {"worst_object", f.worst_object},
+                       {"stale_waits", f.stale_waits},
+                       {"calibration", f.calibration},
+                       {"planned_on", f.planned_on_estimate ? "estimated" : "ground_truth"}};
+  }
+  return j;
 }
 
 }  // namespace narrate::runner

@@ -11,6 +11,7 @@
 
 #include "narrate/episode/episode.hpp"
 #include "narrate/language/llm.hpp"
+#include "narrate/runner/perception_options.hpp"
 #include "narrate/sim/world.hpp"
 
 namespace narrate::runner {
@@ -46,6 +47,8 @@ struct RunOptions {
   double time_limit = 0.0;   ///< sim s; 0 = the task's limit
   double settle_time = 1.0;  ///< sim s after the plan before judging (objects come to rest)
   std::string video_path;    ///< mp4 from the viewer camera; "" = none
+  /// Perception in the loop: cameras, scene estimate, and whether the plan is made on it.
+  PerceptionOptions perception;
   /// Progress lines ("t=3.20 s  step 2/12 started: ...") as they happen.
   std::function<void(const std::string&)> progress;
   /// Called after every physics step with what the judges see (tests, custom measures).
@@ -72,6 +75,7 @@ struct RunResult {
   std::string designer;           ///< "plan file", "offline", "openai:...", "replay:..."
   std::string query;              ///< the instruction (and what the judge checked)
   std::vector<std::string> plan;  ///< the sub-tasks as planned (and re-planned)
+  std::optional<PerceptionFigures> perception;  ///< with perception in the loop
 };
 
 /// Arm names of a task as the dialect sees them ({""} or {"left", "right"}).

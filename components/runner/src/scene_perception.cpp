@@ -1,0 +1,213 @@
+#include "narrate/runner/scene_perception.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+
+#include "narrate/core/error.hpp"
+#include "narrate/perception/sim_cell.hpp"
+#include "narrate/sim/render.hpp"
+
+namespace narrate::runner {
+namespace {
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
+}
+
+int frame_ticks_of(const PerceptionOptions& o, double tick_period) {
+  if (!(o.frame_period_s > 0.0) || !std::isfinite(o.frame_period_s))
+    throw InputError("perception: the frame period must be a time > 0 s, found " +
+                     std::to_string(o.frame_period_s));
+  if (o.cameras.empty()) throw InputError("perception: no cameras");
+  return std::max(1, static_cast<int>(std::lround(o.frame_period_s / tick_period)));
+}
+
+perception::CameraCalibration calibration_of(const sim::SceneSpec& scene,
+                                             const PerceptionOptions& o, const std::string& camera,
+                                             unsigned seed) {
+  for (const auto& path : o.calibration_files) {
+    perception::CameraCalibration c = perception::read_calibration(path);
+    if (c.camera == camera) return c;
+  }
+  if (!o.calibration_files.empty())
+    throw InputError("perception: no calibration file for camera '" + camera + "'");
+  return perception::calibrate_scene_camera(scene, camera, perception::default_calibration_board(),
+                                            10, seed);
+}
+
+std::string calibration_line(const sim::SceneSpec& scene, const perception::CameraCalibration& c) {
+  const Eigen::Isometry3d truth = scene.camera(c.camera).world_from_camera;
+  const perception::PoseError e = perception::pose_error(c.world_from_camera, truth);
+  char line[128];
+  std::snprintf(line, sizeof line, "%s: %.2f mm, %.3f deg off the true pose", c.camera.c_str(),
+                e.position_m * 1e3, e.rotation_rad * 180.0 / std::numbers::pi);
+  return line;
+}
+
+std::vector<sim::RobotPosture> postures_of(const sim::SceneSpec& scene,
+                                           const std::vector<episode::ArmInput>& in) {
+  std::vector<sim::RobotPosture> p;
+  for (std::size_t i = 0; i < scene.robots.size() && i < in.size(); ++i)
+    p.push_back({scene.robots[i].name,
+                 std::vector<double>(in[i].q.data(), in[i].q.data() + in[i].q.size()),
+                 in[i].gripper_width});
+  return p;
+}
+
+}  // namespace
+
+// ---- SimCameras ------------------------------------------------------------------------------
+
+struct SimCameras::Impl {
+  sim::SceneSpec scene;
+  std::vector<std::string> cameras;
+  unsigned seed;
+  double frame_period;
+  sim::Renderer renderer;
+};
+
+SimCameras::SimCameras(const sim::SceneSpec& scene, std::vector<std::string> cameras, unsigned seed,
+                       double frame_period_s)
+    : impl_(std::make_unique<Impl>(Impl{scene, std::move(cameras), seed, frame_period_s,
+                                        sim::Renderer()})) {
+  for (const auto& c : impl_->cameras) scene.camera(c);  // throws for a camera the scene lacks
+}
+SimCameras::~SimCameras() = default;
+SimCameras::SimCameras(SimCameras&&) noexcept = default;
+SimCameras& SimCameras::operator=(SimCameras&&) noexcept = default;
+
+std::vector<perception::CameraFrame> SimCameras::capture(
+    double t, const std::vector<episode::ArmInput>& arms,
+    const std::vector<ObjectState>& objects) const {
+  const Impl& m = *impl_;
+  const auto frame_index = static_cast<std::uint64_t>(std::llround(t / m.frame_period));
+  return perception::capture_posed(m.scene, m.renderer, m.cameras, postures_of(m.scene, arms),
+                                   objects, m.seed, frame_index, t);
+}
+
+// ---- ScenePerception -------------------------------------------------------------------------
+
+struct ScenePerception::Impl {
+  PerceptionOptions options;
+  double tick_period;
+  int frame_ticks;
+  perception::SceneEstimator estimator;
+  perception::SceneTracker tracker;
+  std::vector<episode::ArmObserver> observers;
+  std::vector<ArmState> arms;
+  long long observed_tick = -1;  // the tick the arms were last observed at
+  long long frame_tick = -1;     // the tick of the last frame taken
+  std::vector<perception::FrameObservations> latest;
+  std::vector<double> latency_ms, error_mm;
+  PerceptionFigures figures;
+
+  Impl(const sim::SceneSpec& s, const std::vector<episode::ArmSetup>& setups,
+       const PerceptionOptions& o, unsigned seed, double tp)
+      : options(o),
+        tick_period(tp),
+        frame_ticks(frame_ticks_of(o, tp)),
+        estimator(perception::cell_from_scene(s)),
+        tracker(perception::described_objects(s, estimator.cell()),
+                perception::TrackingOptions{.stale_after_s = o.stale_after_s}) {
+    for (const auto& camera : o.cameras) {
+      const perception::CameraCalibration c = calibration_of(s, o, camera, seed);
+      estimator.add_camera(c);
+      figures.calibration.push_back(calibration_line(s, c));
+    }
+    for (const auto& a : setups) {
+      observers.emplace_back(a.model);
+      ArmState st;
+      st.name = a.name;
+      st.hand = a.hand;
+      arms.push_back(st);
+    }
+  }
+
+  long long tick_of(double t) const { return std::llround(t / tick_period); }
+
+  void observe_arms(double t, const std::vector<episode::ArmInput>& in) {
+    const long long tick = tick_of(t);
+    if (tick == observed_tick) return;  // once per tick: the observers unwrap the yaw
+    observed_tick = tick;
+    for (std::size_t i = 0; i < observers.size() && i < in.size(); ++i)
+      observers[i].observe(in[i].q, in[i].qd, in[i].gripper_width, arms[i]);
+  }
+
+  void score(double t, const std::vector<ObjectState>& planned,
+             const std::vector<ObjectState>& truth) {
+    for (const auto& o : planned) {
+      if (o.held || !o.parent.empty() || o.stamp != t || o.cameras.empty()) continue;
+      for (const auto& g : truth)
+        if (g.name == o.name) {
+          const double e = (o.position - g.position).norm() * 1e3;
+          error_mm.push_back(e);
+          if (e >= figures.error_mm_max) figures.error_mm_max = e, figures.worst_object = o.name;
+        }
+    }
+  }
+};
+
+ScenePerception::ScenePerception(const sim::SceneSpec& scene,
+                                 const std::vector<episode::ArmSetup>& arms,
+                                 const PerceptionOptions& options, unsigned seed,
+                                 double tick_period)
+    : impl_(std::make_unique<Impl>(scene, arms, options, seed, tick_period)) {}
+ScenePerception::~ScenePerception() = default;
+ScenePerception::ScenePerception(ScenePerception&&) noexcept = default;
+ScenePerception& ScenePerception::operator=(ScenePerception&&) noexcept = default;
+
+bool ScenePerception::frame_due(double t) const {
+  const long long tick = impl_->tick_of(t);
+  return tick % impl_->frame_ticks == 0 && tick != impl_->frame_tick;
+}
+
+void ScenePerception::take_frames(double t, const std::vector<episode::ArmInput>& arms,
+                                  const std::vector<perception::CameraFrame>& frames,
+                                  const std::vector<ObjectState>* truth) {
+  Impl& m = *impl_;
+  m.frame_tick = m.tick_of(t);
+  m.observe_arms(t, arms);
+  m.latest.clear();
+  for (const auto& f : frames) {
+    const auto t0 = std::chrono::steady_clock::now();
+    try {
+      m.latest.push_back(m.estimator.observe(f));
+    } catch (const InputError&) {
+      continue;  // counted by the estimator; what it would have shown ages
+    }
+    m.latency_ms.push_back(
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+  }
+  m.tracker.update(m.estimator.fuse(m.latest), m.arms);
+  m.figures.frames += static_cast<long>(frames.size());
+  if (truth) m.score(t, m.tracker.objects(t, m.arms), *truth);
+}
+
+std::vector<ObjectState> ScenePerception::objects(double t,
+                                                  const std::vector<episode::ArmInput>& arms) {
+  impl_->observe_arms(t, arms);
+  return impl_->tracker.objects(t, impl_->arms);
+}
+
+const std::vector<perception::FrameObservations>& ScenePerception::observations() const {
+  return impl_->latest;
+}
+
+const std::vector<std::string>& ScenePerception::cameras() const { return impl_->options.cameras; }
+
+PerceptionFigures ScenePerception::figures() const {
+  PerceptionFigures f = impl_->figures;
+  f.rejected_frames = impl_->estimator.stats().rejected_frames;
+  f.latency_ms_median = percentile(impl_->latency_ms, 0.5);
+  f.latency_ms_p99 = percentile(impl_->latency_ms, 0.99);
+  f.error_mm_median = percentile(impl_->error_mm, 0.5);
+  f.error_samples = static_cast<long>(impl_->error_mm.size());
+  return f;
+}
+
+}  // namespace narrate::runner
