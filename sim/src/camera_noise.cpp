@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "narrate/core/error.hpp"
+#include "narrate/core/fnv1a.hpp"
 
 namespace narrate::sim {
 namespace {
@@ -19,19 +20,13 @@ std::uint64_t splitmix(std::uint64_t z) {
   return z ^ (z >> 31);
 }
 
-std::uint64_t fnv1a(const std::string& s) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ull;
-  return h;
-}
-
 // Independent streams of one frame's random numbers.
 enum Stream : std::uint64_t { kColour = 1, kDepthPixel = 2, kDepthField = 3, kEdge = 4, kHole = 5 };
 
 class FrameRandom {
  public:
   FrameRandom(std::uint64_t seed, const std::string& camera, std::uint64_t frame)
-      : key_(splitmix(seed ^ splitmix(frame ^ splitmix(fnv1a(camera))))) {}
+      : key_(splitmix(seed ^ splitmix(frame ^ splitmix(fnv1a64(camera))))) {}
   std::uint64_t bits(std::uint64_t stream, std::uint64_t index) const {
     return splitmix(key_ ^ splitmix(stream * 0xd1b54a32d192ed03ull + index));
   }
