@@ -563,16 +563,39 @@ std::vector<std::uint8_t> aruco_marker_bits(int id) {
   return bits;
 }
 
-void write_png(const std::string& path, const RgbImage& image) {
+namespace {
+
+// OpenCV's channel order for an RGB image; `what` names it in the error.
+cv::Mat to_bgr(const RgbImage& image, const std::string& what) {
   if (image.width <= 0 || image.height <= 0 ||
       image.pixels.size() != 3 * static_cast<std::size_t>(image.width) * image.height)
-    throw InputError("cannot write '" + path + "': the image is empty or malformed");
+    throw InputError("cannot write " + what + ": the image is empty or malformed");
   cv::Mat bgr(image.height, image.width, CV_8UC3);
   for (int y = 0; y < image.height; ++y)
     for (int x = 0; x < image.width; ++x) {
       const std::uint8_t* p = image.at(x, y);
       bgr.at<cv::Vec3b>(y, x) = cv::Vec3b(p[2], p[1], p[0]);
     }
+  return bgr;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_png(const RgbImage& image) {
+  const cv::Mat bgr = to_bgr(image, "a PNG");
+  std::vector<std::uint8_t> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", bgr, bytes);
+  } catch (const cv::Exception& e) {
+    throw InputError(std::string("cannot encode a PNG: ") + e.what());
+  }
+  if (!ok) throw InputError("cannot encode a PNG (OpenCV has no PNG encoder)");
+  return bytes;
+}
+
+void write_png(const std::string& path, const RgbImage& image) {
+  const cv::Mat bgr = to_bgr(image, "'" + path + "'");
   bool ok = false;
   try {
     ok = cv::imwrite(path, bgr);

@@ -31,8 +31,7 @@ cv::Mat to_mat(const RgbImage& img) {
 
 TEST(Render, ASphereLandsWhereThePinholeModelSaysWithMetricDepth) {
   // Camera 1 m above the origin looking down; a 2 cm sphere at (0.1, 0.05, 0.3).
-  const Camera cam =
-      look_at("down", Vec3(0, 0, 1.0), Vec3::Zero(), 640, 480, 45.0, Vec3::UnitX());
+  const Camera cam = look_at("down", Vec3(0, 0, 1.0), Vec3::Zero(), 640, 480, 45.0, Vec3::UnitX());
   const Vec3 c(0.1, 0.05, 0.3);
   RenderOptions o;
   o.shadows = false;
@@ -65,8 +64,7 @@ TEST(Render, ASphereLandsWhereThePinholeModelSaysWithMetricDepth) {
 }
 
 TEST(Render, BoxDepthIsThePlaneDistance) {
-  const Camera cam =
-      look_at("down", Vec3(0, 0, 0.8), Vec3::Zero(), 320, 240, 40.0, Vec3::UnitX());
+  const Camera cam = look_at("down", Vec3(0, 0, 0.8), Vec3::Zero(), 320, 240, 40.0, Vec3::UnitX());
   const RgbdFrame f = Renderer().render(
       {shape(Shape::box(Vec3(0.4, 0.4, 0.1)), Vec3(0, 0, 0.05), {0.5, 0.5, 0.5, 1})}, cam);
   for (int v = 100; v < 140; v += 7)
@@ -170,6 +168,21 @@ TEST(Render, PngsAreWrittenAndBadOnesRefused) {
   bad.intrinsics.width = 0;
   EXPECT_THROW(r.render(w.visuals(), bad), InputError);
   std::filesystem::remove_all(dir);
+}
+
+TEST(Render, PngBytesAreTheFilesBytes) {
+  const SceneSpec scene = make_scene(Task::Stack, 0);
+  World w = build_world(scene);
+  const RgbImage img = Renderer().render_color(w.visuals(), scene.camera("front"), 1);
+  const std::vector<std::uint8_t> png = encode_png(img);
+  const cv::Mat back = cv::imdecode(png, cv::IMREAD_COLOR);
+  ASSERT_EQ(back.cols, 640);
+  ASSERT_EQ(back.rows, 480);
+  EXPECT_EQ(cv::norm(back, to_mat(img), cv::NORM_INF), 0.0);  // lossless
+  EXPECT_THROW(encode_png(RgbImage{}), InputError);
+  RgbImage short_rows = img;
+  short_rows.pixels.pop_back();
+  EXPECT_THROW(encode_png(short_rows), InputError);
 }
 
 }  // namespace

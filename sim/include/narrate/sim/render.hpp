@@ -75,6 +75,9 @@ double marker_side_fraction();
 /// row-major, 1 = white. Throws InputError for an id outside 0-49.
 std::vector<std::uint8_t> aruco_marker_bits(int id);
 
+/// An 8-bit RGB image as the bytes of a PNG file (to send it without a file); throws InputError
+/// when the image is empty or malformed.
+std::vector<std::uint8_t> encode_png(const RgbImage& image);
 /// Writes an 8-bit RGB PNG; throws InputError naming the path on failure.
 void write_png(const std::string& path, const RgbImage& image);
 /// Writes depth as a 16-bit PNG in millimetres (the RealSense convention); 0 = no depth.
