@@ -54,17 +54,21 @@ Plan TaskPlanner::ask(const std::vector<std::string>& arms) {
 }
 
 Plan TaskPlanner::plan(const std::string& instruction, const SceneFacts& facts,
-                       const std::vector<std::string>& arms) {
+                       const std::vector<std::string>& arms, std::vector<ChatImage> view) {
   messages_.resize(1);  // keep the system prompt only
-  messages_.push_back({"user", describe_scene(facts) + "Instruction: " + instruction});
+  messages_.push_back(
+      {"user", describe_scene(facts) + "Instruction: " + instruction, std::move(view)});
   return ask(arms);
 }
 
 Plan TaskPlanner::replan(const std::string& feedback, const SceneFacts& facts,
-                         const std::vector<std::string>& arms, std::size_t done_tasks) {
-  messages_.push_back({"user", describe_scene(facts) + "Sub-tasks done so far: " +
-                                   std::to_string(done_tasks) + ".\nFeedback: " + feedback +
-                                   "\nWrite the plan for what remains, from the current state."});
+                         const std::vector<std::string>& arms, std::size_t done_tasks,
+                         std::vector<ChatImage> view) {
+  messages_.push_back({"user",
+                       describe_scene(facts) + "Sub-tasks done so far: " +
+                           std::to_string(done_tasks) + ".\nFeedback: " + feedback +
+                           "\nWrite the plan for what remains, from the current state.",
+                       std::move(view)});
   return ask(arms);
 }
 

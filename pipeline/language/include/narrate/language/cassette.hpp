@@ -1,13 +1,16 @@
 #pragma once
 // Recording and replaying model traffic, so an LLM run can be reproduced exactly. A cassette
 // is JSON lines: one {"purpose", "messages", "response"} object per exchange, appended and
-// flushed as it happens (nothing is lost if the run dies). Keys are never recorded.
+// flushed as it happens (nothing is lost if the run dies). Keys are never recorded. A message's
+// images are recorded by their digest ("images": [{"mime_type", "bytes", "fnv1a64"}]), not their
+// bytes, and replay compares the digests: a request that shows another image is a mismatch.
 
 #include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "narrate/language/chat_image.hpp"
 #include "narrate/language/llm.hpp"
 
 namespace narrate::language {
@@ -36,7 +39,8 @@ class ReplayBackend : public LlmBackend {
 
  private:
   struct Exchange {
-    ChatRequest request;
+    ChatRequest request;  ///< the recorded text (its messages carry no image bytes)
+    std::vector<std::vector<ImageDigest>> images;  ///< per message, the recorded images
     ChatResponse response;
   };
   std::string path_;

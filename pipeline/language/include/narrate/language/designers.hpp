@@ -19,13 +19,17 @@ namespace narrate::language {
 class TaskPlanner {
  public:
   TaskPlanner(LlmBackend& backend, std::string system_prompt, int max_attempts = 2);
-  /// A fresh plan for an instruction (starts a new conversation). Throws InputError when no
-  /// attempt gives a usable plan (the episode's Cd failure) or LlmError when the model fails.
+  /// A fresh plan for an instruction (starts a new conversation). `view`: images the request
+  /// shows with the scene text (with --vision the front camera's; the system prompt says what
+  /// they are). Throws InputError when no attempt gives a usable plan (the episode's Cd
+  /// failure) or LlmError when the model fails.
   Plan plan(const std::string& instruction, const SceneFacts& facts,
-            const std::vector<std::string>& arms);
-  /// Re-plans from the current state after a person's feedback, continuing the conversation.
+            const std::vector<std::string>& arms, std::vector<ChatImage> view = {});
+  /// Re-plans from the current state after a person's feedback, continuing the conversation
+  /// (its earlier messages keep their images); `view` as for plan().
   Plan replan(const std::string& feedback, const SceneFacts& facts,
-              const std::vector<std::string>& arms, std::size_t done_tasks);
+              const std::vector<std::string>& arms, std::size_t done_tasks,
+              std::vector<ChatImage> view = {});
   const std::vector<ChatMessage>& conversation() const { return messages_; }
 
  private:

@@ -3,6 +3,7 @@
 // any OpenAI-compatible Chat Completions server, the offline rule-based planner, and replay of
 // a recorded cassette.
 
+#include <cstdint>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -10,10 +11,19 @@
 
 namespace narrate::language {
 
-/// One chat message ("system", "user" or "assistant").
+/// An image a chat message shows the model: an encoded image file's bytes and their MIME type.
+/// Sent as a base64 data URL (chat_image.hpp); a cassette records its digest only.
+struct ChatImage {
+  std::string mime_type = "image/png";
+  std::vector<std::uint8_t> bytes;  ///< the file's bytes (PNG: the signature first)
+};
+
+/// One chat message ("system", "user" or "assistant"), with the images it shows (with --vision
+/// the Task Planner's user messages carry the front camera's view; other messages none).
 struct ChatMessage {
   std::string role;
   std::string content;
+  std::vector<ChatImage> images = {};
 };
 
 /// A request to the model; `purpose` ("tp", "od") tells recordings and the offline planner
