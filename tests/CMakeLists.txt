@@ -129,7 +129,7 @@ narrate_test(test_language_loop episode/test_language_loop.cpp)
 target_link_libraries(test_language_loop PRIVATE narrate_runner narrate_language PkgConfig::CPP_HTTPLIB
                                                  nlohmann_json::nlohmann_json)
 narrate_test(test_run_cli episode/test_run_cli.cpp)
-target_link_libraries(test_run_cli PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(test_run_cli PRIVATE nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
 target_compile_definitions(test_run_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                 NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_run_cli narrate)

@@ -85,6 +85,10 @@ int run(const std::vector<std::string>& args) {
          "read feedback from the terminal while the episode runs at real time (\"tp: ...\" or "
          "\"od: ...\")",
          &interactive);
+  p.flag("--vision",
+         "the Task Planner's requests also show the front camera's current image (PNG, as an "
+         "image content part)",
+         &o.vision);
   p.option("--video", "FILE.mp4", "record the viewer camera", &o.video_path);
   p.option("--time-limit", "S", "sim seconds (default: the task's)", &time_limit);
   p.flag("--objective-only", "drop the OD constraints (NARRATE† ablation)", &objective_only);
@@ -100,6 +104,8 @@ int run(const std::vector<std::string>& args) {
   if (!quiet) o.progress = [](const std::string& l) { std::cout << l << "\n" << std::flush; };
 
   const std::unique_ptr<language::LlmBackend> backend = lang.apply(o);
+  if (o.vision && !backend)
+    throw UsageError{"--vision shows the image to the Task Planner: it needs --llm, not --plan"};
   spdlog::info("run: task {} seed {} {}", o.task, o.seed,
                backend ? "language backend " + backend->describe() : "plan " + lang.plan);
   std::unique_ptr<TerminalFeedback> terminal;

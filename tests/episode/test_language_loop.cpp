@@ -187,6 +187,59 @@ TEST(LanguageLoop, FeedbackReachesTheDesignerAndThePlanner) {
   EXPECT_EQ(r.plan.back(), "stay where you are");
 }
 
+// The images a cassette line's messages show, one count per message.
+std::vector<std::size_t> images_per_message(const nlohmann::json& line) {
+  std::vector<std::size_t> n;
+  for (const auto& m : line["messages"]) n.push_back(m.contains("images") ? m["images"].size() : 0);
+  return n;
+}
+
+TEST(LanguageLoop, AVisionRunShowsTheTaskPlannerTheCameraAndReplays) {
+  const std::string cassette = temp("narrate_vision_cassette.jsonl");
+  RunOptions o;
+  o.task = "stack";
+  o.seed = 2;
+  o.vision = true;
+  o.feedback = {parse_feedback("4:tp:stop")};
+  language::RecordingBackend recorder(std::make_unique<language::OfflineBackend>(), cassette);
+  o.llm = &recorder;
+  const RunResult seen = run_episode(o);
+  EXPECT_EQ(seen.plan.back(), "stay where you are");
+
+  // The plan and the re-plan show an image each; the Optimization Designer none.
+  std::vector<nlohmann::json> tp, od;
+  std::ifstream in(cassette);
+  for (std::string line; std::getline(in, line);) {
+    const auto j = nlohmann::json::parse(line);
+    (j["purpose"] == "tp" ? tp : od).push_back(j);
+  }
+  ASSERT_EQ(tp.size(), 2u);
+  ASSERT_FALSE(od.empty());
+  EXPECT_THAT(tp[0]["messages"][0]["content"].get<std::string>(),
+              HasSubstr("front camera's current image"));
+  EXPECT_EQ(images_per_message(tp[0]), (std::vector<std::size_t>{0, 1}));
+  EXPECT_EQ(images_per_message(tp[1]), (std::vector<std::size_t>{0, 1, 0, 1}));
+  const auto& first = tp[0]["messages"][1]["images"][0];
+  const auto& later = tp[1]["messages"][3]["images"][0];
+  EXPECT_EQ(first["mime_type"], "image/png");
+  EXPECT_GT(first["bytes"].get<std::size_t>(), 100000u);
+  EXPECT_NE(first["fnv1a64"], later["fnv1a64"]) << "the re-plan shows the scene as it is then";
+  for (const auto& j : od)
+    for (std::size_t n : images_per_message(j)) EXPECT_EQ(n, 0u);
+
+  // The same seed renders the same images: the run replays from its cassette.
+  language::ReplayBackend replay(cassette);
+  o.llm = &replay;
+  const RunResult replayed = run_episode(o);
+  EXPECT_EQ(replayed.final_objects, seen.final_objects);
+  EXPECT_EQ(replay.remaining(), 0u);
+  // Without vision the Task Planner is asked something else.
+  language::ReplayBackend blind(cassette);
+  o.llm = &blind;
+  o.vision = false;
+  EXPECT_THROW(run_episode(o), language::LlmError);
+}
+
 TEST(LanguageLoop, FeedbackSpecificationsAreChecked) {
   const Feedback f = parse_feedback("2.5:od:go twice as fast");
   EXPECT_DOUBLE_EQ(f.at_s, 2.5);

@@ -1,5 +1,5 @@
 // `narrate run` as users call it: a scripted plan in, progress and the verdict out; bad input
-// named with exit code 2.
+// named with exit code 2; --vision against a local OpenAI-compatible server.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,6 +11,8 @@
 #include <sstream>
 
 #include "cli/run_cli.hpp"
+#include "common/png_header.hpp"
+#include "language/fake_openai_server.hpp"
 
 namespace narrate {
 namespace {
@@ -18,6 +20,7 @@ namespace {
 using nlohmann::json;
 using testing::CliRun;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const std::string kPlans = std::string(NARRATE_SOURCE_DIR) + "/prompts/plans/";
 
@@ -154,6 +157,81 @@ TEST(RunCli, TheOfflinePlannerCleansThePanAndCooksTheSteak) {
   const json& v = *v_line;
   EXPECT_THAT(v["plan"].dump(), HasSubstr("sink"));
   EXPECT_FALSE(v["code_failure"]);
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Base64 (RFC 4648) decoded; the test's own, so the client's encoder is checked independently.
+std::vector<std::uint8_t> from_base64(const std::string& text) {
+  static const std::string kAlphabet =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::vector<std::uint8_t> out;
+  std::uint32_t bits = 0;
+  int have = 0;
+  for (const char c : text) {
+    if (c == '=') break;
+    const auto v = kAlphabet.find(c);
+    if (v == std::string::npos) return {};
+    bits = (bits << 6) | static_cast<std::uint32_t>(v);
+    if ((have += 6) >= 8) out.push_back(static_cast<std::uint8_t>(bits >> (have -= 8)));
+  }
+  return out;
+}
+
+TEST(RunCli, VisionShowsTheFrontCameraToTheTaskPlannerOnly) {
+  testing::FakeOpenAiServer server;
+  const std::string od =
+      read_file(std::string(NARRATE_SOURCE_DIR) + "/tests/fixtures/od_above_blue.json");
+  ASSERT_THAT(od, HasSubstr("objective"));
+  server.script(
+      {{200, "", R"(["move the gripper 10 cm above the blue cube avoiding the other cubes"])"},
+       {200, "", od}},
+      /*repeat_last=*/true);
+  const CliRun r = testing::run_narrate(
+      "run --task stack --seed 2 --vision --llm openai --model fake-model --base-url " +
+      server.base_url() + " --api-key-env NARRATE_TEST_NO_KEY --time-limit 1 --json --quiet");
+  EXPECT_EQ(r.code, 1) << r.err << r.out;  // one motion is no stack: the judge says no
+  const auto seen = server.received();
+  ASSERT_GE(seen.size(), 2u) << r.err;
+
+  // The Task Planner's request: its prompt says what the image is; the instruction's message
+  // is one text part and one image part, a 640x480 PNG as a data URL.
+  const json& tp = seen[0].body["messages"];
+  ASSERT_EQ(tp.size(), 2u);
+  EXPECT_THAT(tp[0]["content"].get<std::string>(), HasSubstr("front camera's current image"));
+  const json& parts = tp[1]["content"];
+  ASSERT_TRUE(parts.is_array()) << parts.dump().substr(0, 300);
+  ASSERT_EQ(parts.size(), 2u);
+  EXPECT_EQ(parts[0]["type"], "text");
+  EXPECT_THAT(parts[0]["text"].get<std::string>(), HasSubstr("Instruction: "));
+  EXPECT_EQ(parts[1]["type"], "image_url");
+  const std::string url = parts[1]["image_url"]["url"];
+  const std::string prefix = "data:image/png;base64,";
+  ASSERT_EQ(url.rfind(prefix, 0), 0u) << url.substr(0, 40);
+  const std::vector<std::uint8_t> png = from_base64(url.substr(prefix.size()));
+  const auto size = testing::png_size(png);
+  ASSERT_TRUE(size) << "not a PNG: " << url.substr(0, 60);
+  EXPECT_EQ(size->width, 640u);
+  EXPECT_EQ(size->height, 480u);
+  EXPECT_GT(png.size(), 100000u) << "a noisy camera image compresses little";
+
+  // The Optimization Designer's requests show no image and say nothing of one.
+  for (std::size_t i = 1; i < seen.size(); ++i)
+    for (const json& m : seen[i].body["messages"]) {
+      ASSERT_TRUE(m["content"].is_string()) << "request " << i;
+      EXPECT_THAT(m["content"].get<std::string>(), Not(HasSubstr("front camera"))) << i;
+    }
+
+  // Without a language model there is no one to show the image to.
+  const CliRun plan_file =
+      testing::run_narrate("run --task stack --vision --plan " + kPlans + "stack.json");
+  EXPECT_EQ(plan_file.code, 2);
+  EXPECT_THAT(plan_file.err, HasSubstr("--vision"));
 }
 
 TEST(RunCli, BenchWritesTheTablesOfThePaper) {

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <regex>
 #include <set>
 
@@ -124,9 +125,16 @@ const char* const kPrompts[] = {"task_planner_one_arm", "task_planner_two_arms",
 bool two_arms(const std::string& prompt) { return prompt.find("two_arms") != std::string::npos; }
 
 TEST(Prompts, AllFourAreEmbedded) {
-  EXPECT_EQ(prompts::names().size(), 4u);
+  EXPECT_EQ(prompts::names().size(), 5u);  // the four and the Task Planner's vision sentence
   EXPECT_THROW(prompts::get("no_such_prompt"), std::out_of_range);
-  for (auto name : prompts::names()) EXPECT_GT(prompts::get(name).size(), 500u) << name;
+  for (const char* name : kPrompts) EXPECT_GT(prompts::get(name).size(), 500u) << name;
+}
+
+TEST(Prompts, TheVisionSentenceSaysWhatTheImageIs) {
+  const std::string v(prompts::get("task_planner_vision"));
+  EXPECT_THAT(v, HasSubstr("front camera's current image of the scene"));
+  EXPECT_EQ(std::count(v.begin(), v.end(), '\n'), 1) << "one sentence on one line";
+  EXPECT_EQ(v.find('.'), v.size() - 2) << "one sentence";
 }
 
 TEST(Prompts, EveryExampleShowsItsSceneAsTheModelSeesIt) {

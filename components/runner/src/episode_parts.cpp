@@ -3,11 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <thread>
 
 #include "narrate/core/error.hpp"
 #include "narrate/sim/bounds.hpp"
+#include "narrate/sim/camera_noise.hpp"
 
 namespace narrate::runner {
 
@@ -85,6 +87,16 @@ std::vector<episode::ArmInput> SimulatedEpisode::inputs() const {
 }
 
 std::vector<ObjectState> SimulatedEpisode::objects() const { return world_.scene_state().objects; }
+
+language::ChatImage SimulatedEpisode::front_view() const {
+  const sim::Camera& camera = scene_.camera("front");
+  // The frame index is the physics step: the noise of a view depends on when it was taken.
+  const auto frame = static_cast<std::uint64_t>(std::llround(world_.time() / world_.time_step()));
+  const sim::SensorImages images =
+      sim::render_sensor(renderer_, world_.visuals(), camera, sim::sensor_model_for(camera.name),
+                         options_.seed, frame);
+  return {"image/png", sim::encode_png(images.color)};
+}
 
 void SimulatedEpisode::apply(const std::vector<episode::ArmOutput>& out) {
   if (out.size() != robots_.size())
@@ -190,17 +202,27 @@ void EpisodePlan::note(const std::vector<episode::Step>& steps, const std::strin
   }
 }
 
+std::vector<language::ChatImage> EpisodePlan::view() const {
+  if (!options_.vision) return {};
+  return {view_()};
+}
+
 bool EpisodePlan::start(const std::string& query, const SceneState& scene,
                         episode::Executive& executive) {
   std::vector<episode::Step> steps = options_.plan;
   if (steps.empty() && options_.llm) {
+    if (options_.vision && !view_)
+      throw InputError(
+          "vision: this composition has no camera image for the Task Planner (run it in one "
+          "process: narrate run --vision)");
     // The language blocks are told the MPC's bounds, so no rule copies them.
     language_ = std::make_shared<episode::LanguageDesigner>(
         *options_.llm, arms_, options_.design_attempts, by_,
-        MotionLimits{options_.mpc.max_speed, options_.mpc.max_yaw_rate});
+        MotionLimits{options_.mpc.max_speed, options_.mpc.max_yaw_rate}, options_.vision);
     designer_ = language_;
     try {
-      steps = language_->plan(query, scene, std::vector<std::string>(scene.arms.size(), "open"));
+      steps = language_->plan(query, scene, std::vector<std::string>(scene.arms.size(), "open"),
+                              view());
       note(steps, "plan (" + designer_->describe() + ") for \"" + query + "\":");
     } catch (const InputError& e) {
       // The Task Planner gave no usable plan: Cd, the arms hold.
@@ -232,8 +254,8 @@ void EpisodePlan::deliver(double t, const Feedback& f, const SceneState& scene,
     return;
   }
   try {
-    auto steps =
-        language_->replan(f.text, scene, executive.gripper_facts(scene), executive.steps_done());
+    auto steps = language_->replan(f.text, scene, executive.gripper_facts(scene),
+                                   executive.steps_done(), view());
     note(steps, "new plan:");
     executive.replace_remaining(std::move(steps));
   } catch (const std::exception& e) {

@@ -52,6 +52,7 @@ RunResult run_episode(const RunOptions& options) {
   mpc.max_solve_time_s = std::max(mpc.max_solve_time_s, 5.0);  // lockstep: never wall-clock bound
   episode::Episode ep(episode_arms(sim.scene()), mpc, options.progression, sim.tick_period());
   EpisodePlan plan(options, names);
+  plan.set_view([&sim] { return sim.front_view(); });
   sim.start_clock();  // tick 0: the plan is made at it, as in the multi-process run
   const bool planned =
       plan.start(sim.query(), ep.observe(sim.time(), sim.inputs(), sim.objects()), ep.executive());

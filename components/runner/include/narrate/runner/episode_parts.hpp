@@ -5,6 +5,7 @@
 // process; the DDS participants use one each.
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,6 +13,7 @@
 
 #include "narrate/episode/episode.hpp"
 #include "narrate/episode/language_designer.hpp"
+#include "narrate/language/llm.hpp"
 #include "narrate/runner/in_process.hpp"
 #include "narrate/sim/checkers.hpp"
 #include "narrate/sim/render.hpp"
@@ -50,6 +52,9 @@ class SimulatedEpisode {
   /// Measured joint states and gripper widths, in the order of episode_arms().
   std::vector<episode::ArmInput> inputs() const;
   std::vector<ObjectState> objects() const;
+  /// The front camera's view now, as the simulated camera gives it (rendered, with the sensor
+  /// model's noise for the run's seed and this physics step) encoded as a PNG.
+  language::ChatImage front_view() const;
   /// Torques and gripper commands for the next step.
   void apply(const std::vector<episode::ArmOutput>& out);
   /// Starts the episode's wall clock (real-time factor, `--real-time` pacing) now: just before
@@ -97,6 +102,9 @@ class EpisodePlan {
   /// plan file's). False when the Task Planner gave no usable plan (a Cd failure: `error()`).
   /// Throws language::LlmError when the backend fails outright.
   bool start(const std::string& query, const SceneState& scene, episode::Executive& executive);
+  /// Where the Task Planner's image comes from with RunOptions::vision, called when a request
+  /// is made (SimulatedEpisode::front_view in one process). Set it before start().
+  void set_view(std::function<language::ChatImage()> view) { view_ = std::move(view); }
   /// Delivers the scripted feedback due at sim time t (and what poll_feedback has) to the
   /// Task Planner (re-plan from `scene`) or the executive (the OD, at its next MPC tick).
   void deliver_due(double t, bool mpc_tick, const SceneState& scene, episode::Executive& executive);
@@ -109,7 +117,9 @@ class EpisodePlan {
 
  private:
   void note(const std::vector<episode::Step>& steps, const std::string& title);
+  std::vector<language::ChatImage> view() const;
   const RunOptions& options_;
+  std::function<language::ChatImage()> view_;
   std::vector<std::string> arms_;
   episode::CompiledBy by_;
   std::shared_ptr<episode::Designer> designer_;

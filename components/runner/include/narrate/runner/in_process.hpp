@@ -36,7 +36,10 @@ struct RunOptions {
   /// With no plan: the language model the Task Planner and the Optimization Designer ask
   /// (not owned); the plan comes from the query.
   language::LlmBackend* llm = nullptr;
-  int design_attempts = 2;         ///< answers per TP/OD request before it counts as failed
+  int design_attempts = 2;  ///< answers per TP/OD request before it counts as failed
+  /// The Task Planner's requests (the plan, a re-plan after feedback) also show the front
+  /// camera's current image (a noisy 640x480 PNG); the Optimization Designer's never do.
+  bool vision = false;
   std::vector<Feedback> feedback;  ///< scripted messages (sorted by time)
   /// Polled at every MPC tick for a message typed by a person (--interactive); may be empty.
   std::function<std::optional<Feedback>()> poll_feedback;

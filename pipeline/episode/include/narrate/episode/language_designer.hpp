@@ -19,18 +19,24 @@ class LanguageDesigner : public Designer {
   /// `arms`: {""} or {"left", "right"}; `max_attempts`: answers per request the parsers may
   /// reject before the request fails; `by`: who compiles the answers (the Optimization Designer
   /// checks their syntax only, so a compile error takes the executive's retry in every
-  /// composition); `limits`: the controller's bounds, told with the scene.
+  /// composition); `limits`: the controller's bounds, told with the scene; `vision`: the Task
+  /// Planner's prompt also says that its requests show the front camera's image
+  /// (prompts/task_planner_vision.md).
   LanguageDesigner(language::LlmBackend& backend, std::vector<std::string> arms,
                    int max_attempts = 2, CompiledBy by = CompiledBy::Designer,
-                   MotionLimits limits = {});
+                   MotionLimits limits = {}, bool vision = false);
 
-  /// The Task Planner's plan for an instruction. Throws InputError (no usable plan after the
-  /// retries) or language::LlmError (the backend failed, or the offline rules do not cover it).
+  /// The Task Planner's plan for an instruction; `view`: the images its request shows (the
+  /// front camera's, with vision; the Optimization Designer is never shown one). Throws
+  /// InputError (no usable plan after the retries) or language::LlmError (the backend failed,
+  /// or the offline rules do not cover it).
   std::vector<Step> plan(const std::string& instruction, const SceneState& scene,
-                         const std::vector<std::string>& grippers);
+                         const std::vector<std::string>& grippers,
+                         std::vector<language::ChatImage> view = {});
   /// A new plan for what remains after a person's feedback to the Task Planner.
   std::vector<Step> replan(const std::string& feedback, const SceneState& scene,
-                           const std::vector<std::string>& grippers, int steps_done);
+                           const std::vector<std::string>& grippers, int steps_done,
+                           std::vector<language::ChatImage> view = {});
 
   Formulated design(const StepContext& ctx) override;
   Formulated revise(const StepContext& ctx, const std::string& problem) override;
