@@ -105,7 +105,8 @@ target_compile_definitions(narrate_bench_tracker PRIVATE NARRATE_SOURCE_DIR="${P
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 narrate_test(test_language language/test_backends.cpp language/test_plan.cpp
              language/test_designers.cpp language/test_prompts.cpp language/test_offline.cpp
-             language/test_instruction.cpp language/test_scene_description.cpp)
+             language/test_instruction.cpp language/test_scene_description.cpp
+             language/test_chat_images.cpp)
 target_link_libraries(test_language PRIVATE narrate_language narrate_prompts PkgConfig::CPP_HTTPLIB
                                             nlohmann_json::nlohmann_json)
 # The offline planner's rules are tested directly too (they are private to the library).
@@ -129,7 +130,7 @@ narrate_test(test_language_loop episode/test_language_loop.cpp)
 target_link_libraries(test_language_loop PRIVATE narrate_runner narrate_language PkgConfig::CPP_HTTPLIB
                                                  nlohmann_json::nlohmann_json)
 narrate_test(test_run_cli episode/test_run_cli.cpp)
-target_link_libraries(test_run_cli PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(test_run_cli PRIVATE nlohmann_json::nlohmann_json PkgConfig::CPP_HTTPLIB)
 target_compile_definitions(test_run_cli PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                 NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_run_cli narrate)

@@ -74,6 +74,7 @@ RunResult run_episode(const RunOptions& options) {
     return options.perception.plan_on_estimate ? estimate : truth;
   };
   long stale_waits = 0;
+  plan.set_view([&sim] { return sim.front_view(); });
   sim.start_clock();  // tick 0: the plan is made at it, as in the multi-process run
   const bool planned =
       plan.start(sim.query(), ep.observe(sim.time(), sim.inputs(), objects()), ep.executive());
