@@ -88,11 +88,25 @@ void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
   }
 }
 
+bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t) const {
+  const bool fresh = track.seen && t - track.state.stamp <= options_.stale_after_s;
+  const bool jumped = (e.position - track.state.position).norm() > options_.max_jump_m;
+  const bool less_sure = e.confidence < options_.doubt_ratio * track.state.confidence;
+  if (!track.held && fresh && jumped && less_sure && ++track.doubted < options_.doubt_frames)
+    return true;
+  track.doubted = 0;
+  return false;
+}
+
 void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmState>& arms) {
   grasp_or_release(arms);
   for (auto& [name, track] : tracks_) {
     const ObjectEstimate* e = estimate.find(name);
     if (!e) continue;
+    if (doubt(track, *e, estimate.stamp)) {
+      ++doubted_total_;
+      continue;
+    }
     ObjectState seen = track.state;
     seen.position = e->position;
     seen.psi = e->yaw;

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
 
 #include "narrate/core/error.hpp"
 #include "narrate/core/fnv1a.hpp"
@@ -46,15 +47,21 @@ class FrameRandom {
   std::uint64_t key_;
 };
 
+// The unit normals at the nodes of the smooth field's grid (drawn once per frame, not four
+// times per pixel), row-major, nodes_x a row.
+std::vector<double> field_nodes(const FrameRandom& rnd, int nodes_x, int nodes_y) {
+  std::vector<double> nodes(static_cast<std::size_t>(nodes_x) * nodes_y);
+  for (std::size_t k = 0; k < nodes.size(); ++k) nodes[k] = rnd.normal(kDepthField, k);
+  return nodes;
+}
+
 // The smooth part of the depth noise at pixel (u, v): bilinear between unit normals on a grid
 // of nodes, rescaled to unit variance everywhere (interpolation alone would lower it mid-cell).
-double field(const FrameRandom& rnd, int u, int v, int spacing, int nodes_x) {
+double field(const std::vector<double>& nodes, int u, int v, int spacing, int nodes_x) {
   const double fu = static_cast<double>(u) / spacing, fv = static_cast<double>(v) / spacing;
   const int iu = static_cast<int>(fu), iv = static_cast<int>(fv);
   const double a = fu - iu, b = fv - iv;
-  auto node = [&](int x, int y) {
-    return rnd.normal(kDepthField, static_cast<std::uint64_t>(y) * nodes_x + x);
-  };
+  auto node = [&](int x, int y) { return nodes[static_cast<std::size_t>(y) * nodes_x + x]; };
   const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
   const double n = w00 * node(iu, iv) + w10 * node(iu + 1, iv) + w01 * node(iu, iv + 1) +
                    w11 * node(iu + 1, iv + 1);
@@ -74,6 +81,15 @@ bool at_edge(const DepthImage& d, int u, int v, const DepthNoise& m) {
       if (q <= 0.0f || std::abs(q - z) > jump) return true;
     }
   return false;
+}
+
+// std::lround, to the same integer, without a library call for the values >= 0 that a frame
+// rounds a million times.
+long round_half_up(double x) {
+  if (x < 0.0) return std::lround(x);
+  long r = static_cast<long>(x + 0.5);
+  if (static_cast<double>(r) - x > 0.5) --r;  // x + 0.5 rounded up to the next integer
+  return r;
 }
 
 void check_frame(const RgbdFrame& f) {
@@ -118,12 +134,13 @@ SensorImages apply_sensor_noise(const RgbdFrame& ideal, const SensorModel& model
   const double cs = model.color.sigma;
   for (std::size_t i = 0; i < out.color.pixels.size(); ++i) {
     const double c = out.color.pixels[i] + cs * rnd.normal(kColour, i);
-    out.color.pixels[i] = static_cast<std::uint8_t>(std::clamp(std::lround(c), 0L, 255L));
+    out.color.pixels[i] = static_cast<std::uint8_t>(std::clamp(round_half_up(c), 0L, 255L));
   }
 
   const DepthNoise& m = model.depth;
   const int spacing = std::max(1, m.correlation_px);
   const int nodes_x = w / spacing + 2;
+  const std::vector<double> nodes = field_nodes(rnd, nodes_x, h / spacing + 2);
   out.depth_mm.assign(static_cast<std::size_t>(w) * h, 0);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
@@ -134,10 +151,10 @@ SensorImages apply_sensor_noise(const RgbdFrame& ideal, const SensorModel& model
       if (at_edge(ideal.depth, u, v, m) && rnd.uniform(kEdge, i) < m.edge_dropout) continue;
       const double sigma = m.sigma_base_m + m.sigma_quadratic * z * z;
       const double n = std::sqrt(0.5) * rnd.normal(kDepthPixel, i) +
-                       std::sqrt(0.5) * field(rnd, u, v, spacing, nodes_x);
+                       std::sqrt(0.5) * field(nodes, u, v, spacing, nodes_x);
       const double noisy = z + sigma * n;
       if (!(noisy >= m.min_range_m && noisy <= m.max_range_m)) continue;
-      const long q = std::lround(noisy * 1000.0);  // whole millimetres
+      const long q = round_half_up(noisy * 1000.0);  // whole millimetres
       out.depth_mm[i] = static_cast<std::uint16_t>(std::clamp(q, 0L, 65535L));
     }
   return out;
@@ -156,6 +173,28 @@ SensorImages render_sensor(const Renderer& renderer, const std::vector<VisualSha
                            std::uint64_t frame_index) {
   return apply_sensor_noise(render_ideal(renderer, shapes, camera, model), model, seed,
                             frame_index);
+}
+
+std::vector<SensorImages> render_sensors(const Renderer& renderer,
+                                         const std::vector<VisualShape>& shapes,
+                                         const std::vector<Camera>& cameras, std::uint64_t seed,
+                                         std::uint64_t frame_index) {
+  std::vector<SensorModel> models;
+  std::vector<int> supersample;
+  for (const auto& c : cameras) {
+    models.push_back(sensor_model_for(c.name));
+    supersample.push_back(models.back().color.supersample);
+  }
+  const std::vector<RgbdFrame> ideal = renderer.render_views(shapes, cameras, supersample);
+  std::vector<SensorImages> out(cameras.size());
+  const auto one = [&](std::size_t i) {
+    out[i] = apply_sensor_noise(ideal[i], models[i], seed, frame_index);
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t i = 1; i < cameras.size(); ++i) threads.emplace_back(one, i);
+  if (!cameras.empty()) one(0);
+  for (auto& t : threads) t.join();
+  return out;
 }
 
 }  // namespace narrate::sim

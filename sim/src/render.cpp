@@ -14,6 +14,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <thread>
 
 #include "narrate/core/error.hpp"
 
@@ -256,14 +257,20 @@ struct ShadowMap {
 
 }  // namespace
 
+// What one camera's drawing writes: its G-buffer and its resolved colours.
+struct View {
+  GBuffer g;
+  std::vector<Col> out;
+};
+
 struct Renderer::Impl {
   RenderOptions options;
   // Scratch reused from frame to frame (large buffers would otherwise fault in every frame).
   std::vector<Triangle> tris;
   std::vector<Surface> surfaces;
-  GBuffer g;
   ShadowMap shadow;
-  std::vector<Col> out;
+  View view;                 // the calling thread's view
+  std::vector<View> extra;   // further views drawn in parallel by render_views
   std::vector<std::vector<std::uint8_t>> markers;  // bits per marker id used, loaded lazily
   std::vector<int> marker_ids;
 
@@ -376,7 +383,10 @@ struct Renderer::Impl {
     return markers[s.marker][row * 6 + col] ? s.tint : Vec3(0.04, 0.04, 0.04);
   }
 
-  void draw(const Camera& cam) {
+  // Draws the prepared triangles into `view`'s G-buffer; `depth_only` writes depth alone.
+  // Reads only what prepare() left, so several views may be drawn at once.
+  void draw(const Camera& cam, View& view, bool depth_only) const {
+    GBuffer& g = view.g;
     const Intrinsics& k = cam.intrinsics;
     g.reset(k.width, k.height);
     const Eigen::Matrix3d Rt = cam.world_from_camera.linear().transpose();
@@ -418,8 +428,9 @@ struct Renderer::Impl {
           const double z = 1.0 / iz;
           const std::size_t idx = static_cast<std::size_t>(y) * k.width + x;
           if (!(z < g.depth[idx])) return;
-          const double w0 = b0 * A.iz * z, w1 = b1 * B.iz * z, w2 = b2 * C.iz * z;
           g.depth[idx] = static_cast<float>(z);
+          if (depth_only) return;
+          const double w0 = b0 * A.iz * z, w1 = b1 * B.iz * z, w2 = b2 * C.iz * z;
           const Vertex &va = *A.src, &vb = *B.src, &vc = *C.src;
           g.ambient[idx] = static_cast<float>(w0 * va.n.x() + w1 * vb.n.x() + w2 * vc.n.x());
           g.diffuse[idx] = static_cast<float>(w0 * va.n.y() + w1 * vb.n.y() + w2 * vc.n.y());
@@ -433,7 +444,9 @@ struct Renderer::Impl {
   }
 
   // Final colours (linear floats) from the G-buffer, with shadows and the background.
-  void resolve(const Camera& cam, bool shadows) {
+  void resolve(const Camera& cam, bool shadows, View& view) const {
+    const GBuffer& g = view.g;
+    std::vector<Col>& out = view.out;
     const Intrinsics& k = cam.intrinsics;
     const Eigen::Matrix3d R = cam.world_from_camera.linear();
     // Light-space position of pixel (x, y) at depth z: z * (M * ((x - cx) / fx, (y - cy) / fy, 1))
@@ -467,23 +480,40 @@ struct Renderer::Impl {
     }
   }
 
-  const std::vector<Col>& render_linear(const std::vector<VisualShape>& shapes, const Camera& cam,
-                                        DepthImage* depth) {
+  // Tessellates the shapes and draws the shadow map: what every camera of the instant shares.
+  void prepare(const std::vector<VisualShape>& shapes) {
     tris.clear();
     surfaces.clear();
     tessellate(shapes, tris, surfaces);
-    draw(cam);
     if (options.shadows) shadow_map();
-    resolve(cam, options.shadows);
-    if (depth) {
-      depth->width = g.width;
-      depth->height = g.height;
-      depth->metres.resize(g.depth.size());
-      for (std::size_t i = 0; i < g.depth.size(); ++i)
-        depth->metres[i] = std::isfinite(g.depth[i]) ? g.depth[i] : 0.0f;
-    }
-    return out;
   }
+
+  // Colours (linear) of a prepared scene from `cam` into `view`.
+  const std::vector<Col>& shade(const Camera& cam, View& view) const {
+    draw(cam, view, false);
+    resolve(cam, options.shadows, view);
+    return view.out;
+  }
+
+  static void take_depth(const GBuffer& g, DepthImage& depth) {
+    depth.width = g.width;
+    depth.height = g.height;
+    depth.metres.resize(g.depth.size());
+    for (std::size_t i = 0; i < g.depth.size(); ++i)
+      depth.metres[i] = std::isfinite(g.depth[i]) ? g.depth[i] : 0.0f;
+  }
+
+  const std::vector<Col>& render_linear(const std::vector<VisualShape>& shapes, const Camera& cam,
+                                        DepthImage* depth) {
+    prepare(shapes);
+    shade(cam, view);
+    if (depth) take_depth(view.g, *depth);
+    return view.out;
+  }
+
+  // One camera's frame of a prepared scene: depth at the camera's resolution, colour rendered
+  // `s` times larger and averaged (s = 1: the same pass gives both).
+  void render_view(const Camera& cam, int s, View& v, RgbdFrame& f) const;
 };
 
 namespace {
@@ -512,25 +542,21 @@ Renderer::~Renderer() = default;
 Renderer::Renderer(Renderer&&) noexcept = default;
 Renderer& Renderer::operator=(Renderer&&) noexcept = default;
 
-RgbdFrame Renderer::render(const std::vector<VisualShape>& shapes, const Camera& camera) const {
-  check_camera(camera);
-  RgbdFrame f;
-  f.camera = camera;
-  const std::vector<Col>& c = impl_->render_linear(shapes, camera, &f.depth);
-  f.color.width = camera.intrinsics.width;
-  f.color.height = camera.intrinsics.height;
-  f.color.pixels.resize(3 * c.size());
+namespace {
+
+// Linear colours of a w x h image as rgb8.
+RgbImage to_image(const std::vector<Col>& c, int w, int h) {
+  RgbImage img;
+  img.width = w;
+  img.height = h;
+  img.pixels.resize(3 * c.size());
   for (std::size_t i = 0; i < c.size(); ++i)
-    for (int k = 0; k < 3; ++k) f.color.pixels[3 * i + k] = to_byte(c[i][k]);
-  return f;
+    for (int k = 0; k < 3; ++k) img.pixels[3 * i + k] = to_byte(c[i][k]);
+  return img;
 }
 
-RgbImage Renderer::render_color(const std::vector<VisualShape>& shapes, const Camera& camera,
-                                int supersample) const {
-  check_camera(camera);
-  const int s = std::clamp(supersample, 1, 4);
-  const int w = camera.intrinsics.width, h = camera.intrinsics.height;
-  const std::vector<Col>& c = impl_->render_linear(shapes, camera.resized(w * s, h * s), nullptr);
+// A (w s) x (h s) image of linear colours averaged down to w x h, as rgb8.
+RgbImage average(const std::vector<Col>& c, int w, int h, int s) {
   RgbImage img;
   img.width = w;
   img.height = h;
@@ -546,6 +572,61 @@ RgbImage Renderer::render_color(const std::vector<VisualShape>& shapes, const Ca
         img.pixels[3 * (static_cast<std::size_t>(y) * w + x) + k] = to_byte(sum[k]);
     }
   return img;
+}
+
+}  // namespace
+
+void Renderer::Impl::render_view(const Camera& cam, int s, View& v, RgbdFrame& f) const {
+  const int w = cam.intrinsics.width, h = cam.intrinsics.height;
+  f.camera = cam;
+  if (s == 1) {
+    f.color = to_image(shade(cam, v), w, h);
+    take_depth(v.g, f.depth);
+    return;
+  }
+  draw(cam, v, true);
+  take_depth(v.g, f.depth);
+  f.color = average(shade(cam.resized(w * s, h * s), v), w, h, s);
+}
+
+RgbdFrame Renderer::render(const std::vector<VisualShape>& shapes, const Camera& camera) const {
+  check_camera(camera);
+  RgbdFrame f;
+  f.camera = camera;
+  const std::vector<Col>& c = impl_->render_linear(shapes, camera, &f.depth);
+  f.color = to_image(c, camera.intrinsics.width, camera.intrinsics.height);
+  return f;
+}
+
+RgbImage Renderer::render_color(const std::vector<VisualShape>& shapes, const Camera& camera,
+                                int supersample) const {
+  check_camera(camera);
+  const int s = std::clamp(supersample, 1, 4);
+  const int w = camera.intrinsics.width, h = camera.intrinsics.height;
+  return average(impl_->render_linear(shapes, camera.resized(w * s, h * s), nullptr), w, h, s);
+}
+
+std::vector<RgbdFrame> Renderer::render_views(const std::vector<VisualShape>& shapes,
+                                              const std::vector<Camera>& cameras,
+                                              const std::vector<int>& supersample) const {
+  if (supersample.size() != cameras.size())
+    throw InputError("render_views: " + std::to_string(supersample.size()) +
+                     " supersampling factors for " + std::to_string(cameras.size()) + " cameras");
+  for (const auto& c : cameras) check_camera(c);
+  Impl& m = *impl_;
+  m.prepare(shapes);
+  if (m.extra.size() + 1 < cameras.size()) m.extra.resize(cameras.size() - 1);
+  std::vector<RgbdFrame> frames(cameras.size());
+  const auto one = [&](std::size_t i) {
+    m.render_view(cameras[i], std::clamp(supersample[i], 1, 4), i == 0 ? m.view : m.extra[i - 1],
+                  frames[i]);
+  };
+  // One thread per further camera; each draws into its own view of the shared triangles.
+  std::vector<std::thread> threads;
+  for (std::size_t i = 1; i < cameras.size(); ++i) threads.emplace_back(one, i);
+  if (!cameras.empty()) one(0);
+  for (auto& t : threads) t.join();
+  return frames;
 }
 
 double marker_side_fraction() { return 1.0 - 2.0 * kMarkerMargin; }

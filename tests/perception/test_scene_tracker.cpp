@@ -172,5 +172,32 @@ TEST(SceneTracker, AGripperClosedOnNothingOrFarFromEveryObjectHoldsNothing) {
   EXPECT_TRUE(tracker.holding().empty());
 }
 
+TEST(SceneTracker, ALessSureEstimateThatJumpsIsDoubtedUntilItRepeats) {
+  SceneTracker tracker = cube_and_table();
+  const ArmState away = arm(Vec3(0.3, 0, 0.4), 0.08);
+  const Vec3 cube(0.5, 0.1, 0.02);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {away});  // confidence 0.9
+  ObjectEstimate wrong_face = seen("red_cube", cube + Vec3(0.012, 0, -0.018), 0.1);
+  wrong_face.confidence = 0.39;  // one camera
+  wrong_face.cameras = {"front"};
+  ASSERT_GE(tracker.options().doubt_frames, 2);
+  for (int k = 1; k < tracker.options().doubt_frames; ++k) {
+    wrong_face.stamp = 0.1 * k;
+    tracker.update(estimate_of(wrong_face.stamp, {wrong_face}), {away});
+    const ObjectState* red = find(tracker.objects(wrong_face.stamp, {away}), "red_cube");
+    EXPECT_NEAR((red->position - cube).norm(), 0.0, 1e-12) << k;
+  }
+  EXPECT_EQ(tracker.doubted(), tracker.options().doubt_frames - 1);
+  // Said again: taken (the cube may really have moved).
+  wrong_face.stamp = 0.1 * tracker.options().doubt_frames;
+  tracker.update(estimate_of(wrong_face.stamp, {wrong_face}), {away});
+  EXPECT_NEAR(find(tracker.objects(wrong_face.stamp, {away}), "red_cube")->position.z(), 0.002,
+              1e-12);
+  // As sure as the track, or close to it: taken at once.
+  ObjectEstimate both = seen("red_cube", cube + Vec3(0, 0.03, 0), 1.0);
+  tracker.update(estimate_of(1.0, {both}), {away});
+  EXPECT_NEAR(find(tracker.objects(1.0, {away}), "red_cube")->position.y(), 0.13, 1e-12);
+}
+
 }  // namespace
 }  // namespace narrate::perception

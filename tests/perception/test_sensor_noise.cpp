@@ -9,6 +9,8 @@
 #include "narrate/core/error.hpp"
 #include "narrate/sim/camera_noise.hpp"
 #include "narrate/sim/render.hpp"
+#include "narrate/sim/scenes.hpp"
+#include "narrate/sim/world.hpp"
 
 namespace narrate::sim {
 namespace {
@@ -126,6 +128,24 @@ TEST(SensorNoise, AFrameThatDoesNotMatchItsCameraIsRejected) {
 TEST(SensorNoise, EachSceneCameraHasItsModel) {
   EXPECT_THAT(sensor_model_for("front").model, ::testing::HasSubstr("D435i"));
   EXPECT_THAT(sensor_model_for("side").model, ::testing::HasSubstr("D455"));
+}
+
+TEST(SensorNoise, CamerasRenderedTogetherGiveEachCamerasOwnImagesBitForBit) {
+  // render_sensors shares the tessellation and the shadow map and draws the cameras at once;
+  // what each camera sees must not change for it.
+  const SceneSpec scene = make_scene(Task::Stack, 4);
+  const auto shapes = build_world(scene).visuals();
+  const Renderer renderer;
+  const std::vector<Camera> cameras{scene.camera("front"), scene.camera("side")};
+  const auto together = render_sensors(renderer, shapes, cameras, 7, 3);
+  ASSERT_EQ(together.size(), 2u);
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    const SensorImages alone = render_sensor(renderer, shapes, cameras[i],
+                                             sensor_model_for(cameras[i].name), 7, 3);
+    EXPECT_EQ(together[i].color.pixels, alone.color.pixels) << cameras[i].name;
+    EXPECT_EQ(together[i].depth_mm, alone.depth_mm) << cameras[i].name;
+  }
+  EXPECT_THROW(renderer.render_views(shapes, cameras, {2}), InputError);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <numbers>
 
 #include "narrate/core/error.hpp"
@@ -146,6 +147,8 @@ struct ScenePerception::Impl {
         if (g.name == o.name) {
           const double e = (o.position - g.position).norm() * 1e3;
           error_mm.push_back(e);
+          if (e > 3.0 && std::getenv("NARRATE_DEBUG_PERCEPTION"))
+            std::fprintf(stderr, "t=%.2f %s err %.1f mm est (%.4f %.4f %.4f) truth (%.4f %.4f %.4f) cams %zu conf %.2f\n", t, o.name.c_str(), e, o.position.x(), o.position.y(), o.position.z(), g.position.x(), g.position.y(), g.position.z(), o.cameras.size(), o.confidence);
           if (e >= figures.error_mm_max) figures.error_mm_max = e, figures.worst_object = o.name;
         }
     }

@@ -142,10 +142,12 @@ std::vector<CameraFrame> capture_posed(const sim::SceneSpec& scene, const sim::R
                                        const std::vector<sim::RobotPosture>& postures,
                                        const std::vector<ObjectState>& objects, std::uint64_t seed,
                                        std::uint64_t frame_index, double stamp) {
-  const auto shapes = sim::posed_visuals(scene, postures, objects);
+  std::vector<sim::Camera> views;
+  for (const auto& name : cameras) views.push_back(scene.camera(name));
   std::vector<CameraFrame> frames;
-  for (const auto& name : cameras)
-    frames.push_back(capture(renderer, shapes, scene.camera(name), seed, frame_index, stamp));
+  for (const auto& images : sim::render_sensors(
+           renderer, sim::posed_visuals(scene, postures, objects), views, seed, frame_index))
+    frames.push_back(to_camera_frame(images, stamp));
   return frames;
 }
 

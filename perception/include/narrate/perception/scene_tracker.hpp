@@ -27,6 +27,14 @@ struct TrackingOptions {
   /// A held object's observed offset from the hand replaces the carried one only when it moved
   /// less than this, m: an estimate of a half-hidden cube may be off; an object does not slip so.
   double max_slip_m = 0.02;
+  /// An estimate that moves a freshly estimated object by more than `max_jump_m` while being
+  /// less sure of it (confidence below `doubt_ratio` times the object's) is doubted: the object
+  /// keeps its pose until `doubt_frames` estimates in a row say so. One camera seeing one small
+  /// marker of a cube may put it on the wrong face (2 cm off); an object that really moved is
+  /// seen so again, or by both cameras.
+  double max_jump_m = 0.01;
+  double doubt_ratio = 0.75;
+  int doubt_frames = 3;
 };
 
 /// An object of the cell as its description gives it: name, size, shape and parent, and for a
@@ -52,12 +60,15 @@ class SceneTracker {
   std::vector<ObjectState> objects(double t, const std::vector<ArmState>& arms);
   /// The object each arm holds ("" none), by arm name.
   std::map<std::string, std::string> holding() const;
+  /// Estimates doubted so far (see TrackingOptions::max_jump_m).
+  long doubted() const { return doubted_total_; }
   const TrackingOptions& options() const { return options_; }
 
  private:
   struct Track {
     ObjectState state;  // the newest estimate, or where the hand carried it
     bool seen = false;
+    int doubted = 0;  // estimates in a row doubted (see TrackingOptions::max_jump_m)
     bool held = false;
     std::string held_by;                    // the arm's name ("" is the single arm's)
     Vec3 offset = Vec3::Zero();             // in the hand's yaw frame, m
@@ -67,6 +78,7 @@ class SceneTracker {
   void grasp_or_release(const std::vector<ArmState>& arms);
   void carry(Track& track, const ArmState& arm) const;
   void take_offset(Track& track, const ArmState& arm, bool check_slip) const;
+  bool doubt(Track& track, const ObjectEstimate& e, double t) const;
   Track* root_of(const std::string& name);
   const ArmState* arm_named(const std::vector<ArmState>& arms, const std::string& name) const;
 
@@ -74,6 +86,7 @@ class SceneTracker {
   std::vector<DescribedObject> described_;
   std::map<std::string, Track> tracks_;
   std::map<std::string, std::string> holding_;  // arm -> held object (a root, not a frame)
+  long doubted_total_ = 0;
 };
 
 }  // namespace narrate::perception

@@ -81,4 +81,12 @@ SensorImages render_sensor(const Renderer& renderer, const std::vector<VisualSha
                            const Camera& camera, const SensorModel& model, std::uint64_t seed,
                            std::uint64_t frame_index);
 
+/// Every camera's noisy frame of one instant, each through its own sensor model (by camera
+/// name): the same images render_sensor gives, rendered together (Renderer::render_views) and
+/// the noise applied to each camera at once, one thread per camera.
+std::vector<SensorImages> render_sensors(const Renderer& renderer,
+                                         const std::vector<VisualShape>& shapes,
+                                         const std::vector<Camera>& cameras, std::uint64_t seed,
+                                         std::uint64_t frame_index);
+
 }  // namespace narrate::sim

@@ -58,6 +58,13 @@ class Renderer {
 
   /// RGB and depth at the camera's resolution.
   RgbdFrame render(const std::vector<VisualShape>& shapes, const Camera& camera) const;
+  /// Every camera's frame of one instant: depth as render() gives it and colour as
+  /// render_color() with that camera's `supersample` gives it, bit for bit, with the shapes
+  /// tessellated and the shadow map drawn once for all of them and the cameras drawn at once
+  /// (one thread each). Throws InputError for a bad camera or a wrong number of factors.
+  std::vector<RgbdFrame> render_views(const std::vector<VisualShape>& shapes,
+                                      const std::vector<Camera>& cameras,
+                                      const std::vector<int>& supersample) const;
   /// RGB only, anti-aliased by rendering `supersample` times larger and averaging (for people).
   RgbImage render_color(const std::vector<VisualShape>& shapes, const Camera& camera,
                         int supersample = 2) const;
