@@ -42,7 +42,6 @@ struct MarkerDetector::Impl {
     p->cornerRefinementMinAccuracy = 0.01;
     p->minMarkerPerimeterRate = 0.02;
   }
-  mutable cv::Mat gray;
 };
 
 MarkerDetector::MarkerDetector(int corner_window_px)
@@ -58,11 +57,12 @@ std::vector<MarkerCorners> MarkerDetector::detect(const ColorImage& image) const
     throw InputError("marker detection: the colour image is empty or shorter than its size");
   const cv::Mat colour(image.height, image.width, CV_8UC3,
                        const_cast<std::uint8_t*>(image.data.data()), static_cast<size_t>(step));
-  cv::cvtColor(colour, impl_->gray,
-               image.encoding == "bgr8" ? cv::COLOR_BGR2GRAY : cv::COLOR_RGB2GRAY);
+  // A local grey image, not a member: detect() is const and runs on several cameras at once.
+  cv::Mat gray;
+  cv::cvtColor(colour, gray, image.encoding == "bgr8" ? cv::COLOR_BGR2GRAY : cv::COLOR_RGB2GRAY);
   std::vector<std::vector<cv::Point2f>> corners, rejected;
   std::vector<int> ids;
-  cv::aruco::detectMarkers(impl_->gray, impl_->dictionary, corners, ids, impl_->params, rejected);
+  cv::aruco::detectMarkers(gray, impl_->dictionary, corners, ids, impl_->params, rejected);
   std::vector<MarkerCorners> out;
   out.reserve(ids.size());
   for (std::size_t i = 0; i < ids.size(); ++i) {

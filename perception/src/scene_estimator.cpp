@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
+#include <thread>
 
 #include "estimator_parts.hpp"
 #include "narrate/core/error.hpp"
@@ -306,6 +307,43 @@ FrameObservations SceneEstimator::observe(const CameraFrame& frame) {
   out.depth_ms = ms_since(t0);
   impl_->stats.unknown_markers += out.unknown_markers;
   if (!out.calibration_warning.empty()) ++impl_->stats.calibration_warnings;
+  return out;
+}
+
+std::vector<FrameObservations> SceneEstimator::observe_all(const std::vector<CameraFrame>& frames) {
+  std::vector<const CameraFrame*> valid;
+  std::vector<const detail::CameraView*> views;
+  for (const auto& f : frames) {
+    ++impl_->stats.frames;
+    try {
+      const PinholeIntrinsics k = validate_frame(f);
+      views.push_back(&impl_->view_of(f, k));
+      valid.push_back(&f);
+    } catch (const InputError& e) {
+      ++impl_->stats.rejected_frames;
+      impl_->stats.last_rejection = e.what();
+    }
+  }
+  std::vector<FrameObservations> out(valid.size());
+  const auto one = [&](std::size_t i) {
+    const CameraFrame& f = *valid[i];
+    out[i].camera = f.camera;
+    out[i].stamp = f.stamp;
+    auto t0 = std::chrono::steady_clock::now();
+    impl_->observe_markers(f, *views[i], out[i]);
+    out[i].marker_ms = ms_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    impl_->observe_depth(f, *views[i], out[i]);
+    out[i].depth_ms = ms_since(t0);
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t i = 1; i < valid.size(); ++i) threads.emplace_back(one, i);
+  if (!valid.empty()) one(0);
+  for (auto& t : threads) t.join();
+  for (const auto& o : out) {
+    impl_->stats.unknown_markers += o.unknown_markers;
+    if (!o.calibration_warning.empty()) ++impl_->stats.calibration_warnings;
+  }
   return out;
 }
 

@@ -27,6 +27,30 @@ struct Observed {
   std::vector<FrameObservations> observations;
 };
 
+TEST(CubeFusion, FramesObservedTogetherGiveWhatEachGivesAloneAndABadOneIsLeftOut) {
+  const testing::View v = testing::view_of(sim::make_scene(sim::Task::Stack, 5));
+  SceneEstimator alone = testing::estimator_for(v), together = testing::estimator_for(v);
+  std::vector<CameraFrame> frames = v.frames;
+  CameraFrame bad = frames[0];
+  bad.color.width = 320;  // does not match its camera info
+  frames.insert(frames.begin() + 1, bad);
+  const std::vector<FrameObservations> seen = together.observe_all(frames);
+  ASSERT_EQ(seen.size(), v.frames.size());
+  EXPECT_EQ(together.stats().rejected_frames, 1);
+  EXPECT_THAT(together.stats().last_rejection, ::testing::HasSubstr("front"));
+  for (std::size_t i = 0; i < v.frames.size(); ++i) {
+    const FrameObservations one = alone.observe(v.frames[i]);
+    EXPECT_EQ(seen[i].camera, one.camera);
+    ASSERT_EQ(seen[i].markers.size(), one.markers.size()) << one.camera;
+    for (std::size_t k = 0; k < one.markers.size(); ++k)
+      EXPECT_TRUE(
+          seen[i].markers[k].world_from_object.isApprox(one.markers[k].world_from_object, 0.0));
+    ASSERT_EQ(seen[i].clusters.size(), one.clusters.size()) << one.camera;
+    for (std::size_t k = 0; k < one.clusters.size(); ++k)
+      EXPECT_EQ(seen[i].clusters[k].position, one.clusters[k].position);
+  }
+}
+
 TEST(CubeFusion, EveryCubeFromSeveralFacesAndBothCamerasWithinTwoMillimetres) {
   const Observed o(sim::Task::Pyramid, 3);
   const SceneEstimate est = o.estimator.fuse(o.observations);

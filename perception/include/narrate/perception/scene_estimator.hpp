@@ -189,6 +189,10 @@ class SceneEstimator {
   /// a frame that fails validation, an uncalibrated camera or intrinsics that differ from the
   /// calibration's (the frame is counted as rejected).
   FrameObservations observe(const CameraFrame& frame);
+  /// The same for the frames of one instant, each camera's work on its own thread: the
+  /// observations of the frames that pass validation, in their order; a frame that fails is
+  /// counted (stats().rejected_frames, last_rejection) and left out, never thrown.
+  std::vector<FrameObservations> observe_all(const std::vector<CameraFrame>& frames);
   /// The scene from the latest observations of each camera: cubes fused over markers and
   /// cameras, objects without markers over cameras, fixtures from the cell description.
   SceneEstimate fuse(const std::vector<FrameObservations>& observations) const;
