@@ -28,6 +28,7 @@ add_library(narrate_perception STATIC
   src/object_fit.cpp
   src/scene_estimator.cpp
   src/scene_tracker.cpp
+  src/visibility.cpp
   src/overlay.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/embedded_config.cpp)
 target_include_directories(narrate_perception PUBLIC include PRIVATE src)

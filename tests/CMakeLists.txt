@@ -60,7 +60,8 @@ add_dependencies(test_bench narrate)
 narrate_test(test_perception perception/test_point_cloud.cpp perception/test_sensor_noise.cpp
              perception/test_frames.cpp perception/test_markers.cpp perception/test_fusion.cpp
              perception/test_clusters.cpp perception/test_calibration.cpp
-             perception/test_scene_tracker.cpp perception/test_posed_visuals.cpp)
+             perception/test_scene_tracker.cpp perception/test_posed_visuals.cpp
+             perception/test_visibility.cpp)
 target_link_libraries(test_perception PRIVATE narrate_perception_sim)
 narrate_test(test_perception_cli perception/test_perception_cli.cpp)
 target_link_libraries(test_perception_cli PRIVATE narrate_perception_sim nlohmann_json::nlohmann_json)

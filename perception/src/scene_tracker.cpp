@@ -89,7 +89,7 @@ void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
 }
 
 bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t) const {
-  const bool fresh = track.seen && t - track.state.stamp <= options_.stale_after_s;
+  const bool fresh = track.seen && t - track.accounted <= options_.stale_after_s;
   const bool jumped = (e.position - track.state.position).norm() > options_.max_jump_m;
   const bool less_sure = e.confidence < options_.doubt_ratio * track.state.confidence;
   if (!track.held && fresh && jumped && less_sure && ++track.doubted < options_.doubt_frames)
@@ -129,7 +129,14 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
       track.state = seen;
     }
     track.seen = true;
+    track.accounted = std::max(track.accounted, e->stamp);
   }
+}
+
+void SceneTracker::hidden(const std::string& name, double t) {
+  const auto it = tracks_.find(name);
+  if (it != tracks_.end() && it->second.seen)
+    it->second.accounted = std::max(it->second.accounted, t);
 }
 
 std::vector<ObjectState> SceneTracker::objects(double t, const std::vector<ArmState>& arms) {
@@ -147,10 +154,11 @@ std::vector<ObjectState> SceneTracker::objects(double t, const std::vector<ArmSt
       carry(track, *hand);
       track.state.psi = wrap_yaw(track.state.psi, d.symmetry);
       track.state.stamp = t;  // the hand moved it now
+      track.accounted = t;
     }
     ObjectState o = track.state;
     o.held = hand != nullptr;
-    o.stale = !o.held && t - o.stamp > options_.stale_after_s;
+    o.stale = !o.held && t - track.accounted > options_.stale_after_s;
     out.push_back(std::move(o));
   }
   return out;

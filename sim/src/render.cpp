@@ -269,8 +269,8 @@ struct Renderer::Impl {
   std::vector<Triangle> tris;
   std::vector<Surface> surfaces;
   ShadowMap shadow;
-  View view;                 // the calling thread's view
-  std::vector<View> extra;   // further views drawn in parallel by render_views
+  View view;                // the calling thread's view
+  std::vector<View> extra;  // further views drawn in parallel by render_views
   std::vector<std::vector<std::uint8_t>> markers;  // bits per marker id used, loaded lazily
   std::vector<int> marker_ids;
 

@@ -487,25 +487,26 @@ TEST(Executive, AStepOnAStaleEstimateDoesNotStartAndTheArmHoldsSayingWhy) {
   EXPECT_EQ(events[1].kind, Event::Kind::StepStarted);
 }
 
-TEST(Executive, ARunningStepPausesWhileItsObjectIsStaleAndItsTimeLimitWaits) {
-  Progression p;
-  p.max_time = 1.0;
-  Executive ex = one_arm(p);
-  ex.set_plan({motion("move above the blue cube")}, std::make_shared<ScriptedDesigner>());
+TEST(Executive, ARunningStepGoesOnWhenItsObjectGoesStaleAndTheNextOneWaits) {
+  Executive ex = one_arm();
+  ex.set_plan({motion("move above the blue cube"), motion("move to the blue cube")},
+              std::make_shared<ScriptedDesigner>());
   Decision d = ex.decide(0.0, scene(), nullptr, 0);
   ASSERT_TRUE(d.solve);
   const int id = d.formulation_id;
-  // Stale for 2 s, longer than t_max: the step holds and does not time out.
-  for (double t = 0.05; t < 2.0; t += 0.05) {
-    d = ex.decide(t, with_stale_cube(t, 0.0), nullptr, id);
-    ASSERT_TRUE(d.arms[0].hold) << t;
-    ASSERT_FALSE(d.solve) << t;
-  }
+  // The arm hides the cube: the step it was formulated for runs on.
   const mpc::MpcSolution far = solved(0.5, -0.1);
-  d = ex.decide(2.0, scene(), nullptr, id);
+  d = ex.decide(1.0, with_stale_cube(1.0, 0.2), &far, id);
   EXPECT_TRUE(d.solve);
-  d = ex.decide(2.05, scene(), &far, id);
-  EXPECT_EQ(ex.steps_done(), 0);  // 0.1 s of its 1 s ran
+  EXPECT_FALSE(d.arms[0].hold);
+  // It ends; the next one names the stale cube and waits.
+  const mpc::MpcSolution near = solved(1e-5, -1e-3);
+  d = ex.decide(1.05, with_stale_cube(1.05, 0.2), &near, id);
+  EXPECT_EQ(ex.steps_done(), 1);
+  EXPECT_FALSE(d.formulation);
+  EXPECT_FALSE(d.solve);
+  EXPECT_TRUE(d.arms[0].hold);
+  EXPECT_THAT(d.arms[0].reason, HasSubstr("stale"));
 }
 
 TEST(Executive, AStaleObjectTheStepDoesNotNameDoesNotHoldIt) {

@@ -140,8 +140,8 @@ TEST(SensorNoise, CamerasRenderedTogetherGiveEachCamerasOwnImagesBitForBit) {
   const auto together = render_sensors(renderer, shapes, cameras, 7, 3);
   ASSERT_EQ(together.size(), 2u);
   for (std::size_t i = 0; i < cameras.size(); ++i) {
-    const SensorImages alone = render_sensor(renderer, shapes, cameras[i],
-                                             sensor_model_for(cameras[i].name), 7, 3);
+    const SensorImages alone =
+        render_sensor(renderer, shapes, cameras[i], sensor_model_for(cameras[i].name), 7, 3);
     EXPECT_EQ(together[i].color.pixels, alone.color.pixels) << cameras[i].name;
     EXPECT_EQ(together[i].depth_mm, alone.depth_mm) << cameras[i].name;
   }

@@ -4,11 +4,12 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <map>
 #include <numbers>
 
 #include "narrate/core/error.hpp"
 #include "narrate/perception/sim_cell.hpp"
+#include "narrate/perception/visibility.hpp"
 #include "narrate/sim/render.hpp"
 
 namespace narrate::runner {
@@ -74,8 +75,8 @@ struct SimCameras::Impl {
 
 SimCameras::SimCameras(const sim::SceneSpec& scene, std::vector<std::string> cameras, unsigned seed,
                        double frame_period_s)
-    : impl_(std::make_unique<Impl>(Impl{scene, std::move(cameras), seed, frame_period_s,
-                                        sim::Renderer()})) {
+    : impl_(std::make_unique<Impl>(
+          Impl{scene, std::move(cameras), seed, frame_period_s, sim::Renderer()})) {
   for (const auto& c : impl_->cameras) scene.camera(c);  // throws for a camera the scene lacks
 }
 SimCameras::~SimCameras() = default;
@@ -104,6 +105,7 @@ struct ScenePerception::Impl {
   long long observed_tick = -1;  // the tick the arms were last observed at
   long long frame_tick = -1;     // the tick of the last frame taken
   std::vector<perception::FrameObservations> latest;
+  std::map<std::string, perception::CameraCalibration> calibrations;
   std::vector<double> latency_ms, error_mm;
   PerceptionFigures figures;
 
@@ -118,6 +120,7 @@ struct ScenePerception::Impl {
     for (const auto& camera : o.cameras) {
       const perception::CameraCalibration c = calibration_of(s, o, camera, seed);
       estimator.add_camera(c);
+      calibrations[camera] = c;
       figures.calibration.push_back(calibration_line(s, c));
     }
     for (const auto& a : setups) {
@@ -130,6 +133,25 @@ struct ScenePerception::Impl {
   }
 
   long long tick_of(double t) const { return std::llround(t / tick_period); }
+
+  // Objects not observed in this instant's frames that something stands in front of in a
+  // camera: hidden there, not gone — the other camera may see only a part too small to find
+  // (a cube's markers cut by its neighbour). Absent only when no camera has a reason not to
+  // see it, or no camera delivers.
+  void account_hidden(double t, const std::vector<perception::CameraFrame>& frames) {
+    for (const ObjectState& o : tracker.objects(t, arms)) {
+      if (o.held || o.stamp >= t || o.stamp < 0.0) continue;  // observed now, or a fixture
+      for (const auto& f : frames) {
+        const auto c = calibrations.find(f.camera);
+        if (c != calibrations.end() &&
+            perception::visibility(f, c->second, o.position, std::max(0.01, o.size / 2)) ==
+                perception::Visibility::Hidden) {
+          tracker.hidden(o.name, t);
+          break;
+        }
+      }
+    }
+  }
 
   void observe_arms(double t, const std::vector<episode::ArmInput>& in) {
     const long long tick = tick_of(t);
@@ -147,8 +169,6 @@ struct ScenePerception::Impl {
         if (g.name == o.name) {
           const double e = (o.position - g.position).norm() * 1e3;
           error_mm.push_back(e);
-          if (e > 3.0 && std::getenv("NARRATE_DEBUG_PERCEPTION"))
-            std::fprintf(stderr, "t=%.2f %s err %.1f mm est (%.4f %.4f %.4f) truth (%.4f %.4f %.4f) cams %zu conf %.2f\n", t, o.name.c_str(), e, o.position.x(), o.position.y(), o.position.z(), g.position.x(), g.position.y(), g.position.z(), o.cameras.size(), o.confidence);
           if (e >= figures.error_mm_max) figures.error_mm_max = e, figures.worst_object = o.name;
         }
     }
@@ -175,18 +195,10 @@ void ScenePerception::take_frames(double t, const std::vector<episode::ArmInput>
   Impl& m = *impl_;
   m.frame_tick = m.tick_of(t);
   m.observe_arms(t, arms);
-  m.latest.clear();
-  for (const auto& f : frames) {
-    const auto t0 = std::chrono::steady_clock::now();
-    try {
-      m.latest.push_back(m.estimator.observe(f));
-    } catch (const InputError&) {
-      continue;  // counted by the estimator; what it would have shown ages
-    }
-    m.latency_ms.push_back(
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-  }
+  m.latest = m.estimator.observe_all(frames);
+  for (const auto& o : m.latest) m.latency_ms.push_back(o.marker_ms + o.depth_ms);
   m.tracker.update(m.estimator.fuse(m.latest), m.arms);
+  m.account_hidden(t, frames);
   m.figures.frames += static_cast<long>(frames.size());
   if (truth) m.score(t, m.tracker.objects(t, m.arms), *truth);
 }

@@ -304,7 +304,6 @@ Executive::Stale Executive::stale_objects(const SceneState& scene) const {
 }
 
 void Executive::wait(double t, const Stale& stale, Decision& d) {
-  if (waiting_for_.empty()) waiting_since_ = t;
   // One event when the wait starts or its objects change, not one per tick as the age grows.
   if (stale.names != waiting_for_) events_.push_back({Event::Kind::Waiting, t, done_, stale.why});
   waiting_for_ = stale.names;
@@ -314,9 +313,6 @@ void Executive::wait(double t, const Stale& stale, Decision& d) {
 }
 
 void Executive::resume(double t) {
-  // The step's time limit does not run while it waited.
-  if (motion_) step_t0_ += t - waiting_since_;
-  small_delta_ = 0;
   events_.push_back({Event::Kind::Waiting, t, done_, "resumed: the estimates are fresh again"});
   waiting_for_.clear();
 }
@@ -338,13 +334,13 @@ Decision Executive::decide(double t, const SceneState& scene, const mpc::MpcSolu
       a.hold = true, a.reason = code_failure_ ? "no usable formulation" : "plan finished";
     return d;
   }
-  if (const Stale stale = stale_objects(scene); !stale.names.empty()) {
-    wait(t, stale, d);
-    return d;
-  }
-  const bool begin_waited = !waiting_for_.empty() && pending_begin_;
-  if (!waiting_for_.empty()) resume(t);
-  if (begin_waited) {
+  if (pending_begin_) {
+    // A step waits to begin until the objects it names are observed again.
+    if (const Stale stale = stale_objects(scene); !stale.names.empty()) {
+      wait(t, stale, d);
+      return d;
+    }
+    resume(t);
     pending_begin_ = false;
     begin_step(t, scene, d);
   } else if (!started_) {

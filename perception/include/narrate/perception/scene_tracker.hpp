@@ -15,8 +15,8 @@ namespace narrate::perception {
 
 /// When an estimate is too old to plan on, and when a hand holds an object.
 struct TrackingOptions {
-  /// An object not observed (nor carried by a hand) for longer than this is stale, s: five
-  /// frames at 10 Hz, so an arm passing in front of one camera does not make it stale.
+  /// An object neither observed, nor carried by a hand, nor known to be hidden behind something
+  /// for longer than this is stale, s (five frames at 10 Hz).
   double stale_after_s = 0.5;
   /// A gripper whose fingers stopped between these widths holds something, m (open: 0.08;
   /// fully closed, empty: 0).
@@ -58,6 +58,10 @@ class SceneTracker {
   /// never seen is left out), held ones carried with their hand, each with its stamp, cameras,
   /// confidence and whether it is held or stale; fixtures from the description.
   std::vector<ObjectState> objects(double t, const std::vector<ArmState>& arms);
+  /// An object not observed at sim time t is known to be hidden there (something stands in
+  /// front of it in every camera that could see it): it keeps its estimate, and is not stale
+  /// before `stale_after_s` from t.
+  void hidden(const std::string& name, double t);
   /// The object each arm holds ("" none), by arm name.
   std::map<std::string, std::string> holding() const;
   /// Estimates doubted so far (see TrackingOptions::max_jump_m).
@@ -68,7 +72,8 @@ class SceneTracker {
   struct Track {
     ObjectState state;  // the newest estimate, or where the hand carried it
     bool seen = false;
-    int doubted = 0;  // estimates in a row doubted (see TrackingOptions::max_jump_m)
+    double accounted = -1.0;  // newest time it was observed, carried or known to be hidden, s
+    int doubted = 0;          // estimates in a row doubted (see TrackingOptions::max_jump_m)
     bool held = false;
     std::string held_by;                    // the arm's name ("" is the single arm's)
     Vec3 offset = Vec3::Zero();             // in the hand's yaw frame, m

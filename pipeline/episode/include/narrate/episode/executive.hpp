@@ -158,9 +158,11 @@ class Executive {
 
   /// One MPC tick at time t: the measured scene (arms: position, yaw, velocity, gripper width;
   /// objects) and the previous tick's solution when the MPC solved then (with `solved_with`,
-  /// the formulation id it used). Returns what to do now. While an object the current motion
-  /// step names (its name or its parent's, as words: "red cube", "pan") is stale, the step does
-  /// not start, or pauses, and every arm holds with the reason (a Waiting event).
+  /// the formulation id it used). Returns what to do now. While an object a motion step names
+  /// (its name or its parent's, as words: "red cube", "pan") is stale, the step does not start
+  /// and every arm holds with the reason (a Waiting event). A running step goes on: it was
+  /// formulated on a fresh estimate, and an arm that stopped where it hides an object would
+  /// wait for ever.
   Decision decide(double t, const SceneState& scene, const mpc::MpcSolution* last, int solved_with);
 
   bool finished() const { return finished_; }
@@ -217,8 +219,7 @@ class Executive {
   double step_t0_ = 0.0;
   int small_delta_ = 0;
   std::vector<Vec3> x0_;
-  std::string waiting_for_;  // the stale objects the arms hold for ("": they do not)
-  double waiting_since_ = 0.0;
+  std::string waiting_for_;     // the stale objects the arms hold for ("": they do not)
   bool pending_begin_ = false;  // a step waits to begin (not yet started)
   std::vector<Event> events_;
   SolveStatistics stats_;
