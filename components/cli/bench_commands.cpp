@@ -121,7 +121,8 @@ Ran run_episodes(const bench::Options& o, const std::vector<bench::Episode>& epi
 }
 
 int run_bench(const std::vector<std::string>& args) {
-  std::string tasks_arg = "stack,pyramid,l,clean,wet,steak", out_dir = "bench-results", shard_arg;
+  std::string tasks_arg = "stack,pyramid,l,clean,wet,steak", out_dir = "bench-results", shard_arg,
+              beside_dir;
   bench::Options o;
   int jobs = 2;
   ArgParser p(
@@ -149,6 +150,14 @@ int run_bench(const std::vector<std::string>& args) {
   p.flag("--objective-only", "drop the OD constraints (the NARRATE† ablation)", &o.objective_only);
   p.option("--time-limit", "S", "sim seconds per episode (default: each task's limit)",
            &o.time_limit_s);
+  p.flag("--perception",
+         "perception in the loop: every episode plans on the cameras' estimate (narrate run "
+         "--perception); results.md adds a perception table with the paper's real-world row",
+         &o.perception);
+  p.option("--beside", "DIR",
+           "a benchmark of the same tasks whose rates results.md shows beside these (e.g. the "
+           "ground-truth run beside a --perception one): DIR/results.json",
+           &beside_dir);
   p.option("--jobs", "J", "episodes at once (default 2: this machine's cores)", &jobs);
   p.option("--shard", "I/N", "run only shard I of N (1 <= I <= N) and write DIR/shard-I-of-N.json",
            &shard_arg);
@@ -165,6 +174,8 @@ int run_bench(const std::vector<std::string>& args) {
   o.tasks = parse_tasks(tasks_arg);
   const std::optional<bench::Shard> shard =
       p.given("--shard") ? std::optional(bench::Shard::parse(shard_arg)) : std::nullopt;
+  // Read before the episodes run: a bad --beside costs nothing.
+  const json beside = beside_dir.empty() ? json(nullptr) : bench::beside_json(beside_dir);
   fs::create_directories(out_dir);
 
   const std::vector<bench::Episode> all = bench::episode_list(o);
@@ -194,7 +205,8 @@ int run_bench(const std::vector<std::string>& args) {
               << " episodes); combine the shards with: narrate bench merge " << out_dir << "\n";
     return kExitOk;
   }
-  const json results = bench::results_json(o, facts, ran.rows);
+  json results = bench::results_json(o, facts, ran.rows);
+  if (!beside.is_null()) results["beside"] = beside;
   write_file(fs::path(out_dir) / "results.json", results.dump(2) + "\n");
   write_file(fs::path(out_dir) / "results.md", bench::results_md(results));
   std::cout << "\n"

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
+#include <fstream>
 #include <map>
 #include <set>
 #include <sstream>
@@ -66,9 +67,9 @@ const PaperEfficiency kPaperTable2[] = {
 
 // The verdict fields an episode's row keeps.
 const char* kRowFields[] = {
-    "success",         "collision",     "planning_failure",      "code_failure",
-    "time_s",          "ee_distance_m", "ee_distance_per_arm_m", "reasons",
-    "real_time_factor"};
+    "success",          "collision",     "planning_failure",      "code_failure",
+    "time_s",           "ee_distance_m", "ee_distance_per_arm_m", "reasons",
+    "real_time_factor", "perception"};
 
 constexpr int kShardFormat = 1;
 
@@ -100,6 +101,9 @@ struct Stats {
   std::vector<double> time, dist;
   std::map<std::string, std::vector<double>> arm_dist;  // per arm, successful runs
   std::vector<unsigned> failed;
+  // Perception in the loop, every run with figures: per-run medians and maxima, frames.
+  std::vector<double> latency_median, error_median, error_max, rtf;
+  long frames = 0, stale_waits = 0;
 };
 
 Stats stats_of(const json& rows, const std::string& task) {
@@ -113,6 +117,17 @@ Stats stats_of(const json& rows, const std::string& task) {
       ++s.pl;
       s.failed.push_back(seed);
       continue;
+    }
+    if (row.contains("perception") && row["perception"].is_object()) {
+      const json& p = row["perception"];
+      s.latency_median.push_back(p.value("latency_ms_median", 0.0));
+      if (p.value("position_error_samples", 0L) > 0) {
+        s.error_median.push_back(p.value("position_error_mm_median", 0.0));
+        s.error_max.push_back(p.value("position_error_mm_max", 0.0));
+      }
+      s.frames += p.value("frames", 0L);
+      s.stale_waits += p.value("stale_waits", 0L);
+      s.rtf.push_back(row.value("real_time_factor", 0.0));
     }
     const bool ok = row.at("success").get<bool>();
     const bool cd = row.value("code_failure", false);
@@ -133,21 +148,39 @@ Stats stats_of(const json& rows, const std::string& task) {
   return s;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+double largest(const std::vector<double>& v) {
+  return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());
+}
+
 json task_json(const Stats& s) {
   json arms = json::object();
   for (const auto& [arm, d] : s.arm_dist) arms[arm] = {{"mean", mean(d)}, {"std", stdev(d)}};
-  return {{"runs", s.runs},
-          {"success_rate", pct(s.success, s.runs)},
-          {"co", pct(s.co, s.runs)},
-          {"pl", pct(s.pl, s.runs)},
-          {"cd", pct(s.cd, s.runs)},
-          {"errors", s.errors},
-          {"time_s_mean", mean(s.time)},
-          {"time_s_std", stdev(s.time)},
-          {"ee_distance_m_mean", mean(s.dist)},
-          {"ee_distance_m_std", stdev(s.dist)},
-          {"ee_distance_per_arm_m", arms},
-          {"failed_seeds", s.failed}};
+  json t = {{"runs", s.runs},
+            {"success_rate", pct(s.success, s.runs)},
+            {"co", pct(s.co, s.runs)},
+            {"pl", pct(s.pl, s.runs)},
+            {"cd", pct(s.cd, s.runs)},
+            {"errors", s.errors},
+            {"time_s_mean", mean(s.time)},
+            {"time_s_std", stdev(s.time)},
+            {"ee_distance_m_mean", mean(s.dist)},
+            {"ee_distance_m_std", stdev(s.dist)},
+            {"ee_distance_per_arm_m", arms},
+            {"failed_seeds", s.failed}};
+  if (!s.latency_median.empty())
+    t["perception"] = {{"frames", s.frames},
+                       {"latency_ms_median", median(s.latency_median)},
+                       {"position_error_mm_median", median(s.error_median)},
+                       {"position_error_mm_max", largest(s.error_max)},
+                       {"stale_waits", s.stale_waits},
+                       {"real_time_factor_median", median(s.rtf)}};
+  return t;
 }
 
 // What judged the episodes: progression and judge thresholds of the build that ran them.
@@ -278,7 +311,8 @@ json Options::to_json() const {
           {"model", model},
           {"base_url", base_url},
           {"objective_only", objective_only},
-          {"time_limit_s", time_limit_s}};
+          {"time_limit_s", time_limit_s},
+          {"perception", perception}};
 }
 
 Options Options::from_json(const json& j, const std::string& where) {
@@ -291,6 +325,8 @@ Options Options::from_json(const json& j, const std::string& where) {
   o.base_url = get<std::string>(j, "base_url", where);
   o.objective_only = get<bool>(j, "objective_only", where);
   o.time_limit_s = get<double>(j, "time_limit_s", where);
+  // Results written before perception was in the loop have no key: those ran on the truth.
+  o.perception = j.contains("perception") ? get<bool>(j, "perception", where) : false;
   for (const std::string& t : o.tasks) {
     try {
       if (sim::task_name(sim::parse_task(t)) == t) continue;
@@ -309,6 +345,7 @@ std::vector<std::string> Options::run_flags() const {
   if (!base_url.empty()) a.insert(a.end(), {"--base-url", base_url});
   if (objective_only) a.push_back("--objective-only");
   if (time_limit_s > 0.0) a.insert(a.end(), {"--time-limit", json_number(time_limit_s)});
+  if (perception) a.push_back("--perception");
   return a;
 }
 
@@ -447,6 +484,27 @@ json merge_shards(const std::vector<json>& shards, const std::vector<std::string
 
 // ---- results.json --------------------------------------------------------------------------
 
+json beside_json(const std::string& dir) {
+  const std::string path = dir + "/results.json";
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot read (written by narrate bench --out " + dir + ")");
+  const json r = json::parse(in, nullptr, false);
+  if (!r.is_object() || !r.contains("tasks") || !r.contains("options"))
+    throw InputError(path + ": not the results.json of narrate bench");
+  json tasks = json::object();
+  for (const auto& [name, t] : r["tasks"].items())
+    tasks[name] = {{"success_rate", field(t, "success_rate", path)},
+                   {"co", field(t, "co", path)},
+                   {"pl", field(t, "pl", path)},
+                   {"cd", field(t, "cd", path)},
+                   {"runs", field(t, "runs", path)}};
+  const Options o = Options::from_json(r["options"], path + ": options");
+  return {{"from", path},
+          {"commit", r.value("commit", std::string("?"))},
+          {"perception", o.perception},
+          {"tasks", tasks}};
+}
+
 json results_json(const Options& o, const RunFacts& facts, const json& rows) {
   json results = {{"options", o.to_json()},
                   // The keys results.json had before "options" (kept for what reads them).
@@ -561,6 +619,64 @@ void table2(std::ostringstream& md, const json& r, const std::string& ours) {
         "per-task table below gives it per arm too.\n\n";
 }
 
+// The paper's real-world table (NARRATE, 10 runs each; the two-arm tasks were not run there).
+struct RealWorldRow {
+  const char* task;
+  const char* sr;
+  const char* co_pl_cd;
+};
+const RealWorldRow kPaperRealWorld[] = {{"stack", "70", "30 / 0 / 0"},
+                                        {"pyramid", "90", "0 / 10 / 0"},
+                                        {"l", "70", "0 / 30 / 0"},
+                                        {"clean", "90", "0 / 10 / 0"},
+                                        {"wet", "–", "–"},
+                                        {"steak", "–", "–"}};
+
+std::string rates(const json& t) {
+  return fmt("%.0f", t["success_rate"].get<double>()) + " | " + fmt("%.0f", t["co"].get<double>()) +
+         " / " + fmt("%.0f", t["pl"].get<double>()) + " / " + fmt("%.0f", t["cd"].get<double>());
+}
+
+void perception_table(std::ostringstream& md, const json& r) {
+  const bool beside = r.contains("beside");
+  md << "## Perception in the loop\n\nThe plan is made on the cameras' estimate; the judge uses "
+        "the truth.";
+  if (beside)
+    md << " Beside: `" << r["beside"]["from"].get<std::string>() << "` (commit `"
+       << r["beside"]["commit"].get<std::string>() << "`"
+       << (r["beside"]["perception"].get<bool>() ? ", perception" : ", ground truth") << ").";
+  md << "\n\n| task | SR % | Co / Pl / Cd % | paper real world SR % | Co / Pl / Cd % |"
+     << (beside ? " beside SR % | Co / Pl / Cd % |" : "")
+     << " frames | latency ms (median) | error mm (median of medians) | error mm (max) | stale "
+        "holds | real time × (median) |\n|---|---|---|---|---|"
+     << (beside ? "---|---|" : "") << "---|---|---|---|---|---|\n";
+  for (const json& name : r["options"]["tasks"]) {
+    const std::string t = name.get<std::string>();
+    const json& s = r["tasks"][t];
+    md << "| " << t << " | " << rates(s) << " |";
+    for (const auto& row : kPaperRealWorld)
+      if (t == row.task) md << " " << row.sr << " | " << row.co_pl_cd << " |";
+    if (beside) {
+      const json& b = r["beside"]["tasks"];
+      md << " " << (b.contains(t) ? rates(b[t]) : std::string("– | –")) << " |";
+    }
+    if (!s.contains("perception")) {
+      md << " – | – | – | – | – | – |\n";
+      continue;
+    }
+    const json& p = s["perception"];
+    md << " " << p["frames"].get<long>() << " | "
+       << fmt("%.1f", p["latency_ms_median"].get<double>()) << " | "
+       << fmt("%.2f", p["position_error_mm_median"].get<double>()) << " | "
+       << fmt("%.1f", p["position_error_mm_max"].get<double>()) << " | "
+       << p["stale_waits"].get<long>() << " | "
+       << fmt("%.2f", p["real_time_factor_median"].get<double>()) << " |\n";
+  }
+  md << "\nError: objects observed in a frame and not in a hand, against the truth at that "
+        "instant (each run's median, then the median over the runs; the max over every frame of "
+        "every run).\n\n";
+}
+
 void per_task_table(std::ostringstream& md, const json& r) {
   md << "## Per task\n\n| task | runs | SR % | Co % | Pl % | Cd % | time s | distance m | "
         "distance per arm m | failed seeds |\n|---|---|---|---|---|---|---|---|---|---|\n";
@@ -584,11 +700,13 @@ void per_task_table(std::ostringstream& md, const json& r) {
 std::string results_md(const json& r) {
   const json& o = r["options"];
   const std::string ours = "this build (" + o["backend"].get<std::string>() +
-                           (o["objective_only"].get<bool>() ? ", objective only" : "") + ")";
+                           (o["objective_only"].get<bool>() ? ", objective only" : "") +
+                           (o.value("perception", false) ? ", perception in the loop" : "") + ")";
   std::ostringstream md;
   md << "# narrate bench\n\n" << run_line(r);
   table1(md, r, ours);
   table2(md, r, ours);
+  if (o.value("perception", false)) perception_table(md, r);
   per_task_table(md, r);
   const json& p = r["progression"];
   md << "\nCo, Pl and Cd are not exclusive (a run can collide and fail). Sub-task progression: J ≤ "

@@ -19,6 +19,7 @@ struct Options {
   std::string backend = "offline", model, base_url;
   bool objective_only = false;
   double time_limit_s = 0.0;  ///< sim seconds per episode; 0: each task's own limit
+  bool perception = false;    ///< perception in the loop: the plan is made on the estimate
 
   nlohmann::json to_json() const;
   /// Throws InputError naming `where` for a missing or mistyped field.
@@ -26,6 +27,10 @@ struct Options {
   /// The `narrate run` flags every episode gets, after --task and --seed.
   std::vector<std::string> run_flags() const;
 };
+
+/// The rates of another benchmark's results (DIR/results.json) to show beside these: its
+/// options, commit and per task SR / Co / Pl / Cd. Throws InputError naming the file.
+nlohmann::json beside_json(const std::string& dir);
 
 /// One episode of the list.
 struct Episode {

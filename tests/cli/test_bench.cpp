@@ -225,5 +225,37 @@ TEST(BenchShards, BadShardFlagsAreExitTwoNamingTheFlag) {
   EXPECT_THAT(merge.err, HasSubstr("missing SHARDS"));
 }
 
+TEST(BenchPerception, PerceptionRunsShowTheirFiguresBesideAGroundTruthRun) {
+  const fs::path truth = fresh_dir("truth"), seen = fresh_dir("seen");
+  const std::string common = "bench --tasks stack --runs 1 --seed 2 --time-limit 2 --jobs 1 ";
+  const CliRun t = testing::run_narrate(common + "--out " + truth.string());
+  ASSERT_EQ(t.code, 0) << t.err;
+  const CliRun p = testing::run_narrate(common + "--perception --beside " + truth.string() +
+                                        " --out " + seen.string());
+  ASSERT_EQ(p.code, 0) << p.err << p.out;
+  const json r = read_json(seen / "results.json");
+  EXPECT_TRUE(r["options"]["perception"]);
+  ASSERT_TRUE(r["tasks"]["stack"].contains("perception")) << r["tasks"].dump();
+  EXPECT_GE(r["tasks"]["stack"]["perception"]["frames"].get<long>(), 2 * 20);
+  EXPECT_TRUE(r["episodes"][0].contains("perception"));
+  EXPECT_FALSE(r["beside"]["perception"]);
+  EXPECT_TRUE(r["beside"]["tasks"].contains("stack"));
+  const std::string md = read_text(seen / "results.md");
+  EXPECT_THAT(md, HasSubstr("## Perception in the loop"));
+  EXPECT_THAT(md, HasSubstr("paper real world SR %"));
+  EXPECT_THAT(md, HasSubstr("beside SR %"));
+  EXPECT_THAT(md, HasSubstr("perception in the loop)"));  // the method's name in Tables I, II
+  // A ground-truth run's results.md has no perception table.
+  EXPECT_THAT(read_text(truth / "results.md"), ::testing::Not(HasSubstr("## Perception")));
+}
+
+TEST(BenchPerception, ABesideDirectoryWithoutResultsIsExitTwoNamingIt) {
+  const fs::path empty = fresh_dir("empty");
+  const CliRun r = testing::run_narrate("bench --tasks stack --runs 1 --perception --beside " +
+                                        empty.string() + " --out " + fresh_dir("x").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr((empty / "results.json").string()));
+}
+
 }  // namespace
 }  // namespace narrate
