@@ -91,7 +91,8 @@ void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
 bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t) const {
   const bool fresh = track.seen && t - track.accounted <= options_.stale_after_s;
   const bool jumped = (e.position - track.state.position).norm() > options_.max_jump_m;
-  const bool less_sure = e.confidence < options_.doubt_ratio * track.state.confidence;
+  const bool less_sure = e.cameras.size() < track.state.cameras.size() ||
+                         e.confidence < options_.doubt_ratio * track.state.confidence;
   if (!track.held && fresh && jumped && less_sure && ++track.doubted < options_.doubt_frames)
     return true;
   track.doubted = 0;

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
+
+#include "narrate/core/error.hpp"
 
 namespace narrate::perception {
 
@@ -30,6 +34,42 @@ Visibility visibility(const CameraFrame& frame, const CameraCalibration& calibra
     }
   if (returns < 4) return Visibility::Unknown;
   return 2 * nearer > returns ? Visibility::Hidden : Visibility::Visible;
+}
+
+long remove_known_surface(CameraFrame& frame, const std::vector<float>& surface_m,
+                          double tolerance_m, int grow_px) {
+  const int w = frame.depth.width, h = frame.depth.height;
+  if (!frame.has_depth()) return 0;
+  if (surface_m.size() != frame.depth.data.size())
+    throw InputError("camera '" + frame.camera + "': the robot's depth is " +
+                     std::to_string(surface_m.size()) + " pixels, the frame's " +
+                     std::to_string(frame.depth.data.size()));
+  // The nearest known surface within grow_px of each pixel: rows, then columns.
+  const float none = std::numeric_limits<float>::infinity();
+  std::vector<float> rows(surface_m.size(), none), nearest(surface_m.size(), none);
+  const auto at = [w](int x, int y) { return static_cast<std::size_t>(y) * w + x; };
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int dx = -grow_px; dx <= grow_px; ++dx) {
+        const int xx = x + dx;
+        if (xx < 0 || xx >= w) continue;
+        const float s = surface_m[at(xx, y)];
+        if (s > 0.0f) rows[at(x, y)] = std::min(rows[at(x, y)], s);
+      }
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int dy = -grow_px; dy <= grow_px; ++dy) {
+        const int yy = y + dy;
+        if (yy < 0 || yy >= h) continue;
+        nearest[at(x, y)] = std::min(nearest[at(x, y)], rows[at(x, yy)]);
+      }
+  long removed = 0;
+  for (std::size_t i = 0; i < frame.depth.data.size(); ++i) {
+    std::uint16_t& mm = frame.depth.data[i];
+    if (mm == 0 || nearest[i] == none) continue;
+    if (mm >= (nearest[i] - tolerance_m) * 1000.0) mm = 0, ++removed;
+  }
+  return removed;
 }
 
 }  // namespace narrate::perception

@@ -62,9 +62,8 @@ Pose pose_of(const ObjectSpec& o, const std::vector<ObjectState>& objects) {
 
 }  // namespace
 
-std::vector<VisualShape> posed_visuals(const SceneSpec& scene,
-                                       const std::vector<RobotPosture>& postures,
-                                       const std::vector<ObjectState>& objects) {
+std::vector<VisualShape> posed_robot_visuals(const SceneSpec& scene,
+                                             const std::vector<RobotPosture>& postures) {
   for (const auto& p : postures) {
     const bool known = std::any_of(scene.robots.begin(), scene.robots.end(),
                                    [&](const RobotPlacement& r) { return r.name == p.robot; });
@@ -76,6 +75,13 @@ std::vector<VisualShape> posed_visuals(const SceneSpec& scene,
     const std::vector<double> arm = p ? p->arm_q : (r.q0.empty() ? r.spec.home : r.q0);
     add_robot(r, movable_positions(r, arm, p ? p->gripper_width : 0.08), out);
   }
+  return out;
+}
+
+std::vector<VisualShape> posed_visuals(const SceneSpec& scene,
+                                       const std::vector<RobotPosture>& postures,
+                                       const std::vector<ObjectState>& objects) {
+  std::vector<VisualShape> out = posed_robot_visuals(scene, postures);
   for (const auto& o : scene.objects) {
     const Pose at = pose_of(o, objects);
     for (const auto& part : o.parts) out.push_back({part.shape, at * part.pose, part.appearance});

@@ -606,6 +606,27 @@ RgbImage Renderer::render_color(const std::vector<VisualShape>& shapes, const Ca
   return average(impl_->render_linear(shapes, camera.resized(w * s, h * s), nullptr), w, h, s);
 }
 
+std::vector<DepthImage> Renderer::render_depths(const std::vector<VisualShape>& shapes,
+                                                const std::vector<Camera>& cameras) const {
+  for (const auto& c : cameras) check_camera(c);
+  Impl& m = *impl_;
+  m.tris.clear();
+  m.surfaces.clear();
+  m.tessellate(shapes, m.tris, m.surfaces);
+  if (m.extra.size() + 1 < cameras.size()) m.extra.resize(cameras.size() - 1);
+  std::vector<DepthImage> depths(cameras.size());
+  const auto one = [&](std::size_t i) {
+    View& v = i == 0 ? m.view : m.extra[i - 1];
+    m.draw(cameras[i], v, true);
+    Impl::take_depth(v.g, depths[i]);
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t i = 1; i < cameras.size(); ++i) threads.emplace_back(one, i);
+  if (!cameras.empty()) one(0);
+  for (auto& t : threads) t.join();
+  return depths;
+}
+
 std::vector<RgbdFrame> Renderer::render_views(const std::vector<VisualShape>& shapes,
                                               const std::vector<Camera>& cameras,
                                               const std::vector<int>& supersample) const {

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "narrate/core/error.hpp"
 #include "narrate/perception/scene_tracker.hpp"
 #include "narrate/perception/visibility.hpp"
 
@@ -71,6 +72,26 @@ TEST(SceneTracker, AnObjectKnownToBeHiddenKeepsItsEstimateFresh) {
   EXPECT_DOUBLE_EQ(objects[0].stamp, 0.0);  // still its last observation
   EXPECT_TRUE(tracker.objects(3.5 * limit, {})[0].stale);
   tracker.hidden("no_such_object", 1.0);  // ignored
+}
+
+TEST(Visibility, TheSelfFilterRemovesTheRobotsDepthButNotWhatItHoldsInFront) {
+  Flat view(1000);
+  std::vector<float> robot(view.frame.depth.data.size(), 0.0f);
+  const auto at = [&](int x, int y) { return static_cast<std::size_t>(y) * 640 + x; };
+  for (int y = 200; y < 280; ++y)
+    for (int x = 300; x < 340; ++x) robot[at(x, y)] = 0.6f;  // the hand, 0.6 m away
+  view.patch(40, 600);                                       // the sensor sees it (noise aside)...
+  for (int y = 235; y < 245; ++y)
+    for (int x = 315; x < 325; ++x)
+      view.frame.depth.data[at(x, y)] = 550;  // ...and a cube it holds 5 cm in front
+  const long removed = remove_known_surface(view.frame, robot, 0.015, 2);
+  EXPECT_GT(removed, 40 * 80 - 100);
+  EXPECT_EQ(view.frame.depth.data[at(320, 210)], 0);     // the hand
+  EXPECT_EQ(view.frame.depth.data[at(320, 240)], 550);   // the cube in front of it
+  EXPECT_EQ(view.frame.depth.data[at(299, 240)], 0);     // within 2 px of its silhouette
+  EXPECT_EQ(view.frame.depth.data[at(200, 240)], 1000);  // the table away from it
+  EXPECT_THROW(remove_known_surface(view.frame, std::vector<float>(10, 0.0f), 0.015, 2),
+               InputError);
 }
 
 }  // namespace

@@ -61,6 +61,11 @@ std::vector<sim::RobotPosture> postures_of(const sim::SceneSpec& scene,
   return p;
 }
 
+// The self-filter removes depth within 1.5 cm of the robot's surface and 2 px of its silhouette:
+// the depth noise at 1 m (2.4 mm), a calibration 2 mm off, mixed pixels at its edges.
+constexpr double kSelfFilterTolerance_m = 0.015;
+constexpr int kSelfFilterGrow_px = 2;
+
 }  // namespace
 
 // ---- SimCameras ------------------------------------------------------------------------------
@@ -95,6 +100,8 @@ std::vector<perception::CameraFrame> SimCameras::capture(
 // ---- ScenePerception -------------------------------------------------------------------------
 
 struct ScenePerception::Impl {
+  sim::SceneSpec scene;
+  sim::Renderer renderer;  // the robot self-filter's
   PerceptionOptions options;
   double tick_period;
   int frame_ticks;
@@ -111,7 +118,8 @@ struct ScenePerception::Impl {
 
   Impl(const sim::SceneSpec& s, const std::vector<episode::ArmSetup>& setups,
        const PerceptionOptions& o, unsigned seed, double tp)
-      : options(o),
+      : scene(s),
+        options(o),
         tick_period(tp),
         frame_ticks(frame_ticks_of(o, tp)),
         estimator(perception::cell_from_scene(s)),
@@ -133,6 +141,36 @@ struct ScenePerception::Impl {
   }
 
   long long tick_of(double t) const { return std::llround(t / tick_period); }
+
+  // The robot self-filter: each frame without the depth of the robot's own links, rendered from
+  // its model at the measured joint state through the calibrated camera (never the simulator's
+  // camera pose), so the hand over an object does not join its cluster.
+  std::vector<perception::CameraFrame> without_robot(
+      const std::vector<episode::ArmInput>& in,
+      const std::vector<perception::CameraFrame>& frames) const {
+    std::vector<sim::Camera> cameras;
+    std::vector<std::size_t> which;
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const auto c = calibrations.find(frames[i].camera);
+      if (c == calibrations.end() || !frames[i].has_depth()) continue;
+      sim::Camera cam;
+      cam.name = c->first;
+      cam.intrinsics = c->second.info.intrinsics("camera '" + c->first + "'");
+      cam.world_from_camera = c->second.world_from_camera;
+      if (cam.intrinsics.width != frames[i].depth.width ||
+          cam.intrinsics.height != frames[i].depth.height)
+        continue;  // validation refuses it
+      cameras.push_back(cam);
+      which.push_back(i);
+    }
+    std::vector<perception::CameraFrame> out = frames;
+    const auto robot =
+        renderer.render_depths(sim::posed_robot_visuals(scene, postures_of(scene, in)), cameras);
+    for (std::size_t k = 0; k < which.size(); ++k)
+      perception::remove_known_surface(out[which[k]], robot[k].metres, kSelfFilterTolerance_m,
+                                       kSelfFilterGrow_px);
+    return out;
+  }
 
   // Objects not observed in this instant's frames that something stands in front of in a
   // camera: hidden there, not gone — the other camera may see only a part too small to find
@@ -195,7 +233,7 @@ void ScenePerception::take_frames(double t, const std::vector<episode::ArmInput>
   Impl& m = *impl_;
   m.frame_tick = m.tick_of(t);
   m.observe_arms(t, arms);
-  m.latest = m.estimator.observe_all(frames);
+  m.latest = m.estimator.observe_all(m.without_robot(arms, frames));
   for (const auto& o : m.latest) m.latency_ms.push_back(o.marker_ms + o.depth_ms);
   m.tracker.update(m.estimator.fuse(m.latest), m.arms);
   m.account_hidden(t, frames);

@@ -28,13 +28,14 @@ struct TrackingOptions {
   /// less than this, m: an estimate of a half-hidden cube may be off; an object does not slip so.
   double max_slip_m = 0.02;
   /// An estimate that moves a freshly estimated object by more than `max_jump_m` while being
-  /// less sure of it (confidence below `doubt_ratio` times the object's) is doubted: the object
-  /// keeps its pose until `doubt_frames` estimates in a row say so. One camera seeing one small
-  /// marker of a cube may put it on the wrong face (2 cm off); an object that really moved is
-  /// seen so again, or by both cameras.
+  /// less sure of it (from fewer cameras, or a confidence below `doubt_ratio` times the
+  /// object's) is doubted: the object keeps its pose until `doubt_frames` estimates in a row say
+  /// so. One camera seeing one small marker of a cube may put it on the wrong face (2 cm off),
+  /// or the part of a sponge the hand leaves in view turned by 90 degrees; an object that really
+  /// moved is seen so again, or by both cameras.
   double max_jump_m = 0.01;
   double doubt_ratio = 0.75;
-  int doubt_frames = 3;
+  int doubt_frames = 5;
 };
 
 /// An object of the cell as its description gives it: name, size, shape and parent, and for a

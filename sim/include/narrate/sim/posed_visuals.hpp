@@ -28,4 +28,8 @@ std::vector<VisualShape> posed_visuals(const SceneSpec& scene,
                                        const std::vector<RobotPosture>& postures,
                                        const std::vector<ObjectState>& objects);
 
+/// The robots' shapes alone, posed the same way (what a robot self-filter masks out of depth).
+std::vector<VisualShape> posed_robot_visuals(const SceneSpec& scene,
+                                             const std::vector<RobotPosture>& postures);
+
 }  // namespace narrate::sim

@@ -65,6 +65,9 @@ class Renderer {
   std::vector<RgbdFrame> render_views(const std::vector<VisualShape>& shapes,
                                       const std::vector<Camera>& cameras,
                                       const std::vector<int>& supersample) const;
+  /// Every camera's depth of the shapes alone (no colour, no shadows), one thread per camera.
+  std::vector<DepthImage> render_depths(const std::vector<VisualShape>& shapes,
+                                        const std::vector<Camera>& cameras) const;
   /// RGB only, anti-aliased by rendering `supersample` times larger and averaging (for people).
   RgbImage render_color(const std::vector<VisualShape>& shapes, const Camera& camera,
                         int supersample = 2) const;
