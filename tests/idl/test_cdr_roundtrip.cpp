@@ -4,10 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
+
 #include <narrate_msgs/FormulationPubSubTypes.h>
+#include <narrate_msgs/PerceptionPubSubTypes.h>
 #include <narrate_msgs/RobotStatePubSubTypes.h>
 #include <narrate_msgs/SceneStatePubSubTypes.h>
+#include <narrate_msgs/SensorPubSubTypes.h>
 #include <narrate_msgs/TrajectoryPubSubTypes.h>
+#include <cstring>
 
 namespace {
 
@@ -16,7 +20,8 @@ using namespace narrate::msg;
 template <class T, class PubSub>
 T round_trip(T& original) {
   PubSub type;
-  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&original)());
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(
+      type.getSerializedSizeProvider(&original)());
   EXPECT_TRUE(type.serialize(&original, &payload));
   EXPECT_GT(payload.length, 0u);
   T copy;
@@ -122,6 +127,134 @@ TEST(IdlCdr, TruncatedPayloadIsRefused) {
   payload.length = 12;  // cut the sample short
   SceneState copy;
   EXPECT_FALSE(type.deserialize(&payload, &copy));
+}
+
+// ---- ROS 2 types (sensor_msgs and what they use) -------------------------------------------
+
+std_msgs::msg::Header ros_header(const std::string& frame) {
+  std_msgs::msg::Header h;
+  h.stamp().sec(3);
+  h.stamp().nanosec(100000000u);
+  h.frame_id(frame);
+  return h;
+}
+
+TEST(IdlCdr, ImageOfAFullColourFrame) {
+  sensor_msgs::msg::Image im;
+  im.header(ros_header("front_color_optical_frame"));
+  im.height(480);
+  im.width(640);
+  im.encoding("rgb8");
+  im.is_bigendian(0);
+  im.step(640 * 3);
+  im.data().resize(640 * 480 * 3);
+  for (std::size_t i = 0; i < im.data().size(); ++i) im.data()[i] = static_cast<uint8_t>(i * 7);
+  const auto copy = round_trip<sensor_msgs::msg::Image, sensor_msgs::msg::ImagePubSubType>(im);
+  EXPECT_EQ(copy, im);
+  EXPECT_EQ(copy.data().size(), 921600u);
+}
+
+// The fields lie on the wire in ROS 2's order: stamp.sec, stamp.nanosec, frame_id, height,
+// width, encoding, is_bigendian, step, data (CDR little endian after the 4-byte encapsulation).
+TEST(IdlCdr, ImageFieldsAreInRos2Order) {
+  sensor_msgs::msg::Image im;
+  im.header(ros_header("cam"));  // "cam\0": 4 bytes, so no padding follows
+  im.height(2);
+  im.width(3);
+  im.encoding("mono8");  // "mono8\0": 6 bytes
+  im.is_bigendian(1);
+  im.step(3);
+  im.data({1, 2, 3, 4, 5, 6});
+  sensor_msgs::msg::ImagePubSubType type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&im)());
+  ASSERT_TRUE(type.serialize(&im, &payload));
+  const uint8_t* b = payload.data + 4;
+  auto u32 = [&](int at) {
+    uint32_t v;
+    std::memcpy(&v, b + at, 4);
+    return v;
+  };
+  EXPECT_EQ(u32(0), 3u);          // stamp.sec
+  EXPECT_EQ(u32(4), 100000000u);  // stamp.nanosec
+  EXPECT_EQ(u32(8), 4u);          // frame_id length with its terminating zero
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(b + 12)), "cam");
+  EXPECT_EQ(u32(16), 2u);  // height
+  EXPECT_EQ(u32(20), 3u);  // width
+  EXPECT_EQ(u32(24), 6u);  // encoding length
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(b + 28)), "mono8");
+  EXPECT_EQ(b[34], 1u);    // is_bigendian
+  EXPECT_EQ(u32(36), 3u);  // step, aligned to 4
+  EXPECT_EQ(u32(40), 6u);  // data length
+  EXPECT_EQ(b[44], 1u);
+  EXPECT_EQ(b[49], 6u);
+}
+
+TEST(IdlCdr, CameraInfo) {
+  sensor_msgs::msg::CameraInfo ci;
+  ci.header(ros_header("side_color_optical_frame"));
+  ci.height(480);
+  ci.width(640);
+  ci.distortion_model("plumb_bob");
+  ci.d({0.1, -0.05, 0.0, 0.0, 0.01});
+  ci.k({625, 0, 319.5, 0, 625, 239.5, 0, 0, 1});
+  ci.r({1, 0, 0, 0, 1, 0, 0, 0, 1});
+  ci.p({625, 0, 319.5, 0, 0, 625, 239.5, 0, 0, 0, 1, 0});
+  ci.binning_x(1);
+  ci.roi().width(640);
+  ci.roi().do_rectify(true);
+  EXPECT_EQ((round_trip<sensor_msgs::msg::CameraInfo, sensor_msgs::msg::CameraInfoPubSubType>(ci)),
+            ci);
+}
+
+TEST(IdlCdr, PointCloud2WithRosDatatypeConstants) {
+  namespace pf = sensor_msgs::msg::PointField_Constants;
+  EXPECT_EQ(pf::INT8, 1);
+  EXPECT_EQ(pf::UINT16, 4);
+  EXPECT_EQ(pf::FLOAT32, 7);
+  EXPECT_EQ(pf::FLOAT64, 8);
+  sensor_msgs::msg::PointCloud2 pc;
+  pc.header(ros_header("world"));
+  pc.height(1);
+  pc.width(2);
+  for (const char* name : {"x", "y", "z", "rgb"}) {
+    sensor_msgs::msg::PointField f;
+    f.name(name);
+    f.offset(static_cast<uint32_t>(4 * pc.fields().size()));
+    f.datatype(pf::FLOAT32);
+    f.count(1);
+    pc.fields().push_back(f);
+  }
+  pc.point_step(16);
+  pc.row_step(32);
+  pc.data(std::vector<uint8_t>(32, 9));
+  pc.is_dense(true);
+  EXPECT_EQ(
+      (round_trip<sensor_msgs::msg::PointCloud2, sensor_msgs::msg::PointCloud2PubSubType>(pc)), pc);
+}
+
+TEST(IdlCdr, MarkerDetections) {
+  MarkerDetections m;
+  m.header(ros_header("world"));
+  m.tick(1200);
+  MarkerDetection d;
+  d.camera("front");
+  d.id(2);
+  d.corners({1, 2, 3, 4, 5, 6, 7, 8});
+  d.mapped(true);
+  d.object_name("red_cube");
+  d.position({0.01, -0.02, 0.6});
+  d.orientation({0, 0, 0, 1});
+  d.reprojection_px(0.4);
+  m.markers().push_back(d);
+  EXPECT_EQ((round_trip<MarkerDetections, MarkerDetectionsPubSubType>(m)), m);
+}
+
+TEST(IdlCdr, RosTypesRegisterUnderTheirIdlNames) {
+  EXPECT_EQ(std::string(sensor_msgs::msg::ImagePubSubType().getName()), "sensor_msgs::msg::Image");
+  EXPECT_EQ(std::string(sensor_msgs::msg::CameraInfoPubSubType().getName()),
+            "sensor_msgs::msg::CameraInfo");
+  EXPECT_EQ(std::string(sensor_msgs::msg::PointCloud2PubSubType().getName()),
+            "sensor_msgs::msg::PointCloud2");
 }
 
 }  // namespace
