@@ -37,6 +37,10 @@ target_link_libraries(test_idl PRIVATE narrate_msgs)
 narrate_test(test_scene_convert idl/test_scene_convert.cpp)
 target_link_libraries(test_scene_convert PRIVATE narrate_nodes narrate_msgs)
 target_include_directories(test_scene_convert PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
+# Camera frames <-> sensor_msgs (components/nodes/src/sensor_convert.cpp) and what is refused.
+narrate_test(test_sensor_convert idl/test_sensor_convert.cpp)
+target_link_libraries(test_sensor_convert PRIVATE narrate_nodes narrate_msgs)
+target_include_directories(test_sensor_convert PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
 
 narrate_test(test_mpc mpc/test_trajectory_generator.cpp mpc/test_horizon_nlp.cpp)
 # The fallback test hands Ipopt the KKT solver's entry points with corrupted work arrays; the
