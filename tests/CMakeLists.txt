@@ -162,6 +162,13 @@ target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_participants narrate)
 
+# The camera participant's recorded and V4L2 sources (the sim source runs in the launches above).
+narrate_test(test_camera_participant nodes/test_camera_participant.cpp)
+target_link_libraries(test_camera_participant PRIVATE narrate_dds narrate_msgs narrate_sim
+                                                      narrate_perception)
+target_compile_definitions(test_camera_participant PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+add_dependencies(test_camera_participant narrate)
+
 # The simulator participant's lockstep loop, its transitions driven without DDS.
 narrate_test(test_sim_lockstep nodes/test_sim_lockstep.cpp)
 target_link_libraries(test_sim_lockstep PRIVATE narrate_nodes narrate_msgs)

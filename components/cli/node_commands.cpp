@@ -1,10 +1,13 @@
-// narrate node sim|language|mpc|tracker: one participant of the multi-process pipeline.
+// narrate node sim|language|mpc|tracker|camera|perception: one participant of the multi-process
+// pipeline.
 
 #include <spdlog/spdlog.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <sstream>
 
 #include "cli.hpp"
 #include "narrate/core/error.hpp"
@@ -15,10 +18,71 @@
 namespace narrate::cli {
 namespace {
 
+// "front,side" -> {"front", "side"}; every name non-empty and given once.
+std::vector<std::string> camera_list(const std::string& flag, const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string name; std::getline(in, name, ',');) {
+    if (name.empty()) throw UsageError{flag + " \"" + text + "\": an empty camera name"};
+    for (const auto& n : out)
+      if (n == name) throw UsageError{flag + " \"" + text + "\": " + name + " twice"};
+    out.push_back(name);
+  }
+  if (out.empty()) throw UsageError{flag + ": no camera"};
+  return out;
+}
+
+// The participant-specific flags of the camera and perception participants, and --scene.
+struct PerceptionNodeFlags {
+  nodes::CameraOptions camera;
+  std::string scene = "ground_truth";
+  std::string cameras;
+  std::vector<std::string> calibrations;
+  double stale_after = 0.5;
+  void add(ArgParser& p) {
+    p.option("--scene", "SOURCE",
+             "language, mpc: plan on ground_truth (default, /scene/ground_truth) or estimated "
+             "(/scene/estimated, the perception participant's)",
+             &scene);
+    p.option("--name", "NAME", "camera: which camera (front, side)", &camera.name);
+    p.option("--source", "SOURCE",
+             "camera: sim (default, rendered in lockstep), v4l2:/dev/videoN (colour only) or "
+             "dir:PATH (camera_info.json, NNNNNN_color.png + NNNNNN_depth.png)",
+             &camera.source);
+    p.option("--rate", "HZ",
+             "camera, perception: frames per second (default 10; sim: 1 / rate a multiple of "
+             "the MPC period 0.05 s)",
+             &camera.rate_hz);
+    p.option("--camera-info", "CI.json", "camera: the v4l2 camera's CameraInfo (required there)",
+             &camera.camera_info);
+    p.option("--cameras", "A,B", "perception: the cameras it reads (default front,side)", &cameras);
+    p.repeated("--calibration", "FILE.yaml",
+               "perception: a camera's calibration (narrate perception calibrate); default: "
+               "each camera is calibrated from the board before the episode",
+               &calibrations);
+    p.option("--stale-after", "S",
+             "perception: an object not observed for this long is stale (default 0.5)",
+             &stale_after);
+  }
+  void apply(runner::RunOptions& o, nodes::NodeOptions& n) const {
+    if (scene != "estimated" && scene != "ground_truth")
+      throw UsageError{"--scene must be estimated or ground_truth, found \"" + scene + "\""};
+    n.scene_estimated = scene == "estimated";
+    if (!(camera.rate_hz > 0.0) || !std::isfinite(camera.rate_hz))
+      throw UsageError{"--rate must be > 0"};
+    if (!(stale_after > 0.0)) throw UsageError{"--stale-after must be > 0"};
+    if (!cameras.empty()) o.perception.cameras = camera_list("--cameras", cameras);
+    o.perception.calibration_files = calibrations;
+    o.perception.stale_after_s = stale_after;
+    o.perception.frame_period_s = 1.0 / camera.rate_hz;
+  }
+};
+
 int node(const std::string& kind, const std::vector<std::string>& args) {
   runner::RunOptions o;
   nodes::NodeOptions n;
   LanguageFlags lang;
+  PerceptionNodeFlags perception;
   int seed = 1, domain = -1;
   bool as_json = false, objective_only = false, quiet = false, real_time = false;
   double time_limit = 0.0;
@@ -38,6 +102,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   p.option("--query", "TEXT", "the instruction (default: the paper's query for the task)",
            &o.query);
   lang.add(p);  // the language participant's; the others ignore them
+  perception.add(p);
   p.option("--video", "FILE.mp4", "sim: record the viewer camera", &o.video_path);
   p.option("--time-limit", "S", "sim: sim seconds (default: the task's)", &time_limit);
   p.flag("--objective-only", "mpc: drop the OD constraints (NARRATE† ablation)", &objective_only);
@@ -49,6 +114,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
            "give up on a live but silent peer after S wall seconds (default 600)",
            &n.wait_timeout_s);
   p.require("--task");
+  if (kind == "camera") p.require("--name");
   n.partition = env_string("NARRATE_PARTITION", "narrate");
   if (!p.parse(args)) return kExitOk;
   n.domain = dds_domain(domain);
@@ -62,6 +128,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   o.time_limit = time_limit;
   o.real_time = real_time;
   o.mpc.objective_only = objective_only;
+  perception.apply(o, n);
   runner::task_arms(o.task);  // an unknown task is bad input before anything starts
 
   if (kind == "sim") {
@@ -70,6 +137,8 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   }
   if (kind == "mpc") return nodes::run_mpc_node(o, n);
   if (kind == "tracker") return nodes::run_tracker_node(o, n);
+  if (kind == "camera") return nodes::run_camera_node(o, n, perception.camera);
+  if (kind == "perception") return nodes::run_perception_node(o, n);
   const std::unique_ptr<language::LlmBackend> backend = lang.apply(o);
   return nodes::run_language_node(o, n);
 }
@@ -77,7 +146,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
 }  // namespace
 
 void register_node_commands(Registry& registry) {
-  for (const char* kind : {"sim", "language", "mpc", "tracker"}) {
+  for (const char* kind : {"sim", "language", "mpc", "tracker", "camera", "perception"}) {
     const std::string k = kind;
     registry.add({{"node", k},
                   "the " + k + " participant (Fast DDS) of a multi-process episode",

@@ -88,6 +88,31 @@ TEST(LaunchFile, ShippedFilesParse) {
   }
 }
 
+TEST(LaunchFile, ShippedPerceptionFilesParse) {
+  for (const char* name : {"stack", "steak"}) {
+    SCOPED_TRACE(name);
+    const LaunchFile f = narrate::launch::load_launch_file(kSource + "/components/launch/" + name +
+                                                           "_perception.yaml");
+    std::vector<NodeKind> kinds;
+    for (const auto& n : f.nodes) kinds.push_back(n.kind);
+    EXPECT_EQ(kinds, (std::vector<NodeKind>{NodeKind::Sim, NodeKind::Camera, NodeKind::Camera,
+                                            NodeKind::Perception, NodeKind::Language, NodeKind::Mpc,
+                                            NodeKind::Tracker}));
+    EXPECT_EQ(f.episode_node().kind, NodeKind::Sim);
+    for (const auto& n : f.nodes) {
+      ASSERT_GE(n.args.size(), 2u);
+      EXPECT_EQ(n.args[0], "--task");
+      EXPECT_EQ(n.args[1], name);
+    }
+    EXPECT_THAT(f.nodes[1].args, ::testing::Contains("front"));
+    EXPECT_THAT(f.nodes[2].args, ::testing::Contains("side"));
+    EXPECT_THAT(f.nodes[4].args, ::testing::Contains("estimated"));
+    EXPECT_THAT(f.nodes[5].args, ::testing::Contains("estimated"));
+    EXPECT_EQ(to_string(NodeKind::Camera), "camera");
+    EXPECT_EQ(narrate::launch::parse_node_kind("perception"), NodeKind::Perception);
+  }
+}
+
 // One bad file: what the message must contain.
 struct BadCase {
   const char* what;
@@ -111,8 +136,9 @@ TEST(LaunchFile, BadFilesNameFileLineAndKey) {
        "nodes:\n  - {name: a, node: sim, episode: true}\n  - {name: a, node: mpc}\n",
        {"bad.yaml:3:12:", "nodes[1].name", "duplicate name \"a\"", "first on line 2"}},
       {"unknown kind",
-       "nodes:\n  - name: cam\n    node: camera\n    episode: true\n",
-       {"bad.yaml:3:11:", "nodes[0].node", "unknown node kind \"camera\"", "sim, language"}},
+       "nodes:\n  - name: cam\n    node: webcam\n    episode: true\n",
+       {"bad.yaml:3:11:", "nodes[0].node", "unknown node kind \"webcam\"",
+        "sim, language, mpc, tracker, camera, perception"}},
       {"no episode node",
        "nodes:\n  - {name: a, node: sim}\n  - {name: b, node: mpc}\n",
        {"bad.yaml:2:3:", "nodes:", "exactly one"}},

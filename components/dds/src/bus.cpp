@@ -86,6 +86,8 @@ Policy policy_of(TopicKind kind) {
       return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 1, false};
     case TopicKind::Events:  // the simulator waits on the language participant's status
       return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 64, true};
+    case TopicKind::Frames:
+      return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 2, true};
     case TopicKind::Sampled:
       break;
   }
@@ -112,7 +114,9 @@ DataWriterQos Bus::writer_qos(TopicKind kind) const {
     q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0.02);
     q.reliable_writer_qos().times.nackResponseDelay = Duration_t(0.0);
   }
-  q.publish_mode().kind = SYNCHRONOUS_PUBLISH_MODE;
+  // Large samples go out in fragments from the middleware's thread.
+  q.publish_mode().kind =
+      kind == TopicKind::Frames ? ASYNCHRONOUS_PUBLISH_MODE : SYNCHRONOUS_PUBLISH_MODE;
   return q;
 }
 

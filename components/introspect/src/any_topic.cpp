@@ -85,6 +85,12 @@ const TypeOps& ops_of(const std::string& type) {
       ops<msg::UserMessage, msg::UserMessagePubSubType>("narrate::msg::UserMessage"),
       ops<msg::Plan, msg::PlanPubSubType>("narrate::msg::Plan"),
       ops<msg::Formulation, msg::FormulationPubSubType>("narrate::msg::Formulation"),
+      ops<sensor_msgs::msg::Image, sensor_msgs::msg::ImagePubSubType>(nodes::type::kImage),
+      ops<sensor_msgs::msg::CameraInfo, sensor_msgs::msg::CameraInfoPubSubType>(
+          nodes::type::kCameraInfo),
+      ops<sensor_msgs::msg::PointCloud2, sensor_msgs::msg::PointCloud2PubSubType>(
+          nodes::type::kPointCloud2),
+      ops<msg::MarkerDetections, msg::MarkerDetectionsPubSubType>(nodes::type::kMarkers),
   };
   for (const TypeOps& o : all)
     if (type == o.type) return o;

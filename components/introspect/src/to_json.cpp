@@ -162,7 +162,9 @@ json to_json(const msg::EpisodeStatus& m) {
             {"mpc_solves", m.mpc_solves()},
             {"mpc_holds", m.mpc_holds()},
             {"solve_times_ms", list(m.solve_times_ms())},
-            {"over", m.over()}};
+            {"over", m.over()},
+            {"awaits", list(m.awaits())},
+            {"writes", list(m.writes())}};
   if (!m.verdict_json().empty()) {
     try {
       j["verdict"] = json::parse(m.verdict_json());
@@ -198,6 +200,68 @@ json to_json(const msg::Formulation& m) {
           {"inequality_constraints", list(m.inequality_constraints())},
           {"arms", list(m.arms())},
           {"x0", x0}};
+}
+
+// ---- camera and perception topics: the pixels and points are counted, not printed ----------
+
+namespace {
+json ros_header(const std_msgs::msg::Header& h) {
+  return {{"stamp", h.stamp().sec() + h.stamp().nanosec() * 1e-9}, {"frame_id", h.frame_id()}};
+}
+}  // namespace
+
+json to_json(const sensor_msgs::msg::Image& m) {
+  return {{"header", ros_header(m.header())},
+          {"height", m.height()},
+          {"width", m.width()},
+          {"encoding", m.encoding()},
+          {"is_bigendian", m.is_bigendian()},
+          {"step", m.step()},
+          {"data_bytes", m.data().size()}};
+}
+
+json to_json(const sensor_msgs::msg::CameraInfo& m) {
+  return {{"header", ros_header(m.header())},
+          {"height", m.height()},
+          {"width", m.width()},
+          {"distortion_model", m.distortion_model()},
+          {"d", list(m.d())},
+          {"k", list(m.k())},
+          {"r", list(m.r())},
+          {"p", list(m.p())},
+          {"binning_x", m.binning_x()},
+          {"binning_y", m.binning_y()}};
+}
+
+json to_json(const sensor_msgs::msg::PointCloud2& m) {
+  json fields = json::array();
+  for (const auto& f : m.fields())
+    fields.push_back({{"name", f.name()},
+                      {"offset", f.offset()},
+                      {"datatype", f.datatype()},
+                      {"count", f.count()}});
+  return {{"header", ros_header(m.header())},
+          {"height", m.height()},
+          {"width", m.width()},
+          {"fields", fields},
+          {"point_step", m.point_step()},
+          {"row_step", m.row_step()},
+          {"is_dense", m.is_dense()},
+          {"data_bytes", m.data().size()}};
+}
+
+json to_json(const msg::MarkerDetections& m) {
+  json markers = json::array();
+  for (const auto& d : m.markers())
+    markers.push_back({{"camera", d.camera()},
+                       {"id", d.id()},
+                       {"corners", list(d.corners())},
+                       {"mapped", d.mapped()},
+                       {"object", d.object_name()},
+                       {"position", list(d.position())},
+                       {"orientation", list(d.orientation())},
+                       {"reprojection_px", d.reprojection_px()}});
+  return {{"header", ros_header(m.header())}, {"tick", m.tick()}, {"markers", markers}};
 }
 
 }  // namespace narrate::introspect

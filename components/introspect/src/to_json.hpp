@@ -4,6 +4,8 @@
 
 #include <narrate_msgs/EpisodePubSubTypes.h>
 #include <narrate_msgs/FormulationPubSubTypes.h>
+#include <narrate_msgs/PerceptionPubSubTypes.h>
+#include <narrate_msgs/SensorPubSubTypes.h>
 #include <narrate_msgs/TrajectoryPubSubTypes.h>
 
 #include <nlohmann/json.hpp>
@@ -20,5 +22,9 @@ nlohmann::json to_json(const msg::EpisodeStatus& m);
 nlohmann::json to_json(const msg::UserMessage& m);
 nlohmann::json to_json(const msg::Plan& m);
 nlohmann::json to_json(const msg::Formulation& m);
+nlohmann::json to_json(const sensor_msgs::msg::Image& m);  ///< data as its byte count
+nlohmann::json to_json(const sensor_msgs::msg::CameraInfo& m);
+nlohmann::json to_json(const sensor_msgs::msg::PointCloud2& m);  ///< data as its byte count
+nlohmann::json to_json(const msg::MarkerDetections& m);
 
 }  // namespace narrate::introspect

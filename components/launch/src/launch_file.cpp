@@ -19,7 +19,7 @@
 namespace narrate::launch {
 namespace {
 
-constexpr const char* kKinds = "sim, language, mpc, tracker";
+constexpr const char* kKinds = "sim, language, mpc, tracker, camera, perception";
 
 // A located problem: "ORIGIN:LINE:COL: KEY: MESSAGE".
 [[noreturn]] void fail(const std::string& origin, const YAML::Mark& mark, const std::string& key,
@@ -171,12 +171,17 @@ std::string_view to_string(NodeKind kind) {
       return "mpc";
     case NodeKind::Tracker:
       return "tracker";
+    case NodeKind::Camera:
+      return "camera";
+    case NodeKind::Perception:
+      return "perception";
   }
   return "?";
 }
 
 std::optional<NodeKind> parse_node_kind(std::string_view name) {
-  for (NodeKind k : {NodeKind::Sim, NodeKind::Language, NodeKind::Mpc, NodeKind::Tracker})
+  for (NodeKind k : {NodeKind::Sim, NodeKind::Language, NodeKind::Mpc, NodeKind::Tracker,
+                     NodeKind::Camera, NodeKind::Perception})
     if (to_string(k) == name) return k;
   return std::nullopt;
 }

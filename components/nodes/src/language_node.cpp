@@ -32,9 +32,10 @@ struct LanguageTopics {
   dds::Writer<msg::Plan, msg::PlanPubSubType> plans;
   dds::Writer<msg::UserMessage, msg::UserMessagePubSubType> instructions;
   ReadyWriter ready;
-  explicit LanguageTopics(dds::Bus& bus)
+  // `scene`: /scene/ground_truth, or /scene/estimated (perception's).
+  LanguageTopics(dds::Bus& bus, const char* scene)
       : states(bus, kStatesMpc, TopicKind::Lockstep),
-        scenes(bus, kScene, TopicKind::Lockstep),
+        scenes(bus, scene, TopicKind::Lockstep),
         trajectories(bus, kTrajectory, TopicKind::Lockstep),
         verdicts(bus, kVerdict, TopicKind::Events),
         feedback(bus, kFeedback, TopicKind::Events),
@@ -54,7 +55,7 @@ struct LanguageTopics {
 class LanguageLoop {
  public:
   LanguageLoop(const runner::RunOptions& options, const Setup& s, LanguageTopics& io,
-               double timeout_s)
+               double timeout_s, std::string scene_writer)
       : s_(s),
         io_(io),
         timeout_(timeout_s),
@@ -62,7 +63,8 @@ class LanguageLoop {
         decision_(s.arms, options.progression),
         plan_(options_, s.names, episode::CompiledBy::PlanningStage),
         query_(options.query.empty() ? s.scene.query : options.query),
-        go_(io.verdicts) {}
+        go_(io.verdicts),
+        scene_writer_(std::move(scene_writer)) {}
 
   // Runs until the simulator ends the episode; kNodeBadInput when no plan could be made.
   int run() {
@@ -73,7 +75,7 @@ class LanguageLoop {
       if (!st) return kNodeOk;
       const auto sc =
           io_.scenes.wait_for(at_tick<msg::SceneSample>(k), before_tick<msg::SceneSample>(k),
-                              "the simulator", timeout_, go_);
+                              scene_writer_, timeout_, go_);
       if (!sc) return kNodeOk;
       const auto inputs = from_msg(*st, s_.names, s_.dofs);
       if (k == 0 && !start(st->t(), inputs, from_msg(*sc))) return kNodeBadInput;
@@ -212,6 +214,7 @@ class LanguageLoop {
   runner::EpisodePlan plan_;
   std::string query_;
   KeepWaiting go_;
+  std::string scene_writer_;  // who writes the scene it plans on
   bool planned_ = false;
   std::optional<mpc::MpcSolution> last_;
   int last_id_ = 0;
@@ -227,12 +230,17 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
   StopSignal::install().clear();
   const Setup s = setup_of(options);
   dds::Bus bus(bus_options(node, "language"));
-  LanguageTopics io(bus);
+  const bool estimated = node.scene_estimated;
+  LanguageTopics io(bus, estimated ? kEstimated : kScene);
   try {
     wait_for_peers([&] { return io.matched(); }, node.join_timeout_s,
-                   "simulator, MPC and tracker participants");
-    announce_ready(io.ready, "language");
-    return LanguageLoop(options, s, io, node.wait_timeout_s).run();
+                   estimated ? "simulator, perception, MPC and tracker participants"
+                             : "simulator, MPC and tracker participants");
+    announce_ready(io.ready, "language",
+                   estimated ? std::vector<std::string>{"perception"} : std::vector<std::string>{});
+    return LanguageLoop(options, s, io, node.wait_timeout_s,
+                        estimated ? "the perception participant" : "the simulator")
+        .run();
   } catch (const PeerLost& e) {
     spdlog::error("language: {}", e.what());
     return kNodeVanished;

@@ -56,6 +56,8 @@ std::optional<mpc::MpcSolution> plan_at(const msg::Decision& m, const Setup& s,
 
 }  // namespace
 
+// With --scene estimated too it reads neither scene topic: it plans on the scene the decision
+// carries, the one the language participant decided on.
 int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
   StopSignal::install().clear();
   const Setup s = setup_of(options);

@@ -21,20 +21,37 @@ void wait_for_peers(const std::function<bool()>& matched, double timeout_s,
   }
 }
 
-void announce_ready(ReadyWriter& ready, const std::string& who) {
+void announce_ready(ReadyWriter& ready, const std::string& who,
+                    const std::vector<std::string>& awaits,
+                    const std::vector<std::string>& writes) {
   msg::EpisodeStatus r;
   r.source(who);
+  r.awaits(awaits);
+  r.writes(writes);
   ready.write(r);
 }
 
 void await_ready(StatusReader& ready, double timeout_s) {
-  std::set<std::string> seen;
-  wait_for_peers(
-      [&] {
-        while (auto r = ready.poll()) seen.insert(r->source());
-        return seen.count("language") && seen.count("mpc") && seen.count("tracker");
-      },
-      timeout_s, "ready language, MPC and tracker participants");
+  std::set<std::string> seen, needed{"language", "mpc", "tracker"};
+  auto missing = [&] {
+    std::string m;
+    for (const auto& n : needed)
+      if (!seen.count(n)) m += (m.empty() ? "" : ", ") + n;
+    return m;
+  };
+  try {
+    wait_for_peers(
+        [&] {
+          while (auto r = ready.poll()) {
+            seen.insert(r->source());
+            needed.insert(r->awaits().begin(), r->awaits().end());
+          }
+          return missing().empty();
+        },
+        timeout_s, "ready participants");
+  } catch (const dds::PeerLost& e) {
+    throw dds::PeerLost(std::string(e.what()) + " (not ready: " + missing() + ")");
+  }
 }
 
 }  // namespace narrate::nodes

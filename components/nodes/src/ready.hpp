@@ -2,7 +2,8 @@
 // The readiness handshake before tick 0. Discovery is not symmetric: a writer may see a reader
 // before that reader sees the writer, and a volatile sample sent in between is lost to it. So
 // every participant waits until its readers see their writers and its writers their readers,
-// then says so on /episode/ready; the simulator starts tick 0 only when all three have.
+// then says so on /episode/ready; the simulator starts tick 0 only when all three have, and
+// every participant one of them said it reads from (perception, the cameras).
 
 #include <functional>
 #include <string>
@@ -17,11 +18,15 @@ using ReadyWriter = StatusWriter;
 /// dds::PeerLost naming `who` after `timeout_s`, or when a stop is requested.
 void wait_for_peers(const std::function<bool()>& matched, double timeout_s, const std::string& who);
 
-/// Says on /episode/ready that participant `who` is matched.
-void announce_ready(ReadyWriter& ready, const std::string& who);
+/// Says on /episode/ready that participant `who` is matched; `awaits`: the participants it reads
+/// from (the simulator waits for them too), `writes`: the topics it writes.
+void announce_ready(ReadyWriter& ready, const std::string& who,
+                    const std::vector<std::string>& awaits = {},
+                    const std::vector<std::string>& writes = {});
 
-/// The simulator's side: waits until the language, MPC and tracker participants have announced
-/// themselves on `ready`. Throws dds::PeerLost after `timeout_s` or when a stop is requested.
+/// The simulator's side: waits until the language, MPC and tracker participants, and every
+/// participant an announcement awaits, have announced themselves on `ready`. Throws
+/// dds::PeerLost naming the missing ones after `timeout_s` or when a stop is requested.
 void await_ready(StatusReader& ready, double timeout_s);
 
 }  // namespace narrate::nodes

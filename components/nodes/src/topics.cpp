@@ -1,18 +1,42 @@
 #include "narrate/nodes/topics.hpp"
 
+#include "narrate/runner/perception_options.hpp"
+#include "sensor_convert.hpp"
+
 namespace narrate::nodes {
 
-const std::vector<TopicSpec>& run_topics() {
+namespace {
+
+// The pipeline's topics and, after the scene, those of the cameras (the simulated cells'
+// two) and of perception.
+std::vector<TopicSpec> all_topics() {
   using dds::TopicKind;
   using namespace topic;
-  static const std::vector<TopicSpec> all = {
+  std::vector<TopicSpec> all = {
       {kClock, "narrate::msg::Clock", TopicKind::Sampled, "sim", "sim time at MPC ticks"},
       {kStates, "narrate::msg::RobotStates", TopicKind::Stream, "sim",
        "joint states and gripper widths, every tick"},
       {kStatesMpc, "narrate::msg::RobotStates", TopicKind::Lockstep, "sim",
        "the same, at MPC ticks"},
-      {kScene, "narrate::msg::SceneSample", TopicKind::Lockstep, "sim",
+      {kScene, type::kSceneSample, TopicKind::Lockstep, "sim",
        "object poses and sizes at MPC ticks"},
+  };
+  for (const std::string& c : runner::PerceptionOptions{}.cameras) {
+    const CameraTopics t = camera_topics(c);
+    const std::string by = "camera " + c;
+    all.push_back({t.color, type::kImage, TopicKind::Frames, by, "colour image, rgb8"});
+    all.push_back({t.depth, type::kImage, TopicKind::Frames, by,
+                   "depth aligned to the colour image, 16UC1 mm"});
+    all.push_back(
+        {t.info, type::kCameraInfo, TopicKind::Frames, by, "the colour camera's intrinsics"});
+  }
+  const std::vector<TopicSpec> rest = {
+      {kEstimated, type::kSceneSample, TopicKind::Lockstep, "perception",
+       "the scene estimate (stamps, cameras, confidence, held, stale) at MPC ticks"},
+      {kMarkers, type::kMarkers, TopicKind::Frames, "perception",
+       "the markers found at a frame tick, poses in the optical frame"},
+      {kPoints, type::kPointCloud2, TopicKind::Frames, "perception",
+       "the clustered depth points of a frame tick, world"},
       {kInstruction, "narrate::msg::UserMessage", TopicKind::Latched, "language",
        "the instruction the plan was made for"},
       {kFeedback, "narrate::msg::UserMessage", TopicKind::Events, "a person",
@@ -33,6 +57,14 @@ const std::vector<TopicSpec>& run_topics() {
       {kVerdict, "narrate::msg::EpisodeStatus", TopicKind::Events, "sim",
        "the end of the episode and its verdict"},
   };
+  all.insert(all.end(), rest.begin(), rest.end());
+  return all;
+}
+
+}  // namespace
+
+const std::vector<TopicSpec>& run_topics() {
+  static const std::vector<TopicSpec> all = all_topics();
   return all;
 }
 

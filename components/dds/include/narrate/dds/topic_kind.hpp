@@ -17,6 +17,10 @@ enum class TopicKind {
   Latched,  ///< reliable, transient local, keep last 1: a late joiner gets the current value
   Events,   ///< reliable, transient local, keep last 64, liveliness watched (progress, verdict)
   Sampled,  ///< best effort, keep last 1 (clock, for observers)
+  /// reliable, transient local, keep last 2, liveliness watched, asynchronous publishing: camera
+  /// images and clouds (a 640x480 rgb8 image is 900 kB, sent in fragments; the lockstep keeps a
+  /// camera at most one frame ahead of its reader, so two samples are all that may wait)
+  Frames,
 };
 
 }  // namespace narrate::dds

@@ -30,6 +30,21 @@ struct NodeOptions {
   double join_timeout_s = 30.0;
   /// Fault injection (tests, NARRATE_DDS_DROP_EVERY): the 1 kHz streams lose every Nth sample.
   int drop_stream_every = 0;
+  /// The language and MPC participants plan on /scene/estimated (perception's) instead of
+  /// /scene/ground_truth.
+  bool scene_estimated = false;
+};
+
+/// A camera participant: which camera, where its frames come from and how often.
+struct CameraOptions {
+  std::string name = "front";
+  /// "sim" (rendered in lockstep with the simulator), "v4l2:/dev/videoN" (OpenCV, colour only)
+  /// or "dir:PATH" (a recorded sequence, played in wall time).
+  std::string source = "sim";
+  /// Frames per second: sim time for "sim" (1 / rate a multiple of the MPC period), wall time
+  /// otherwise.
+  double rate_hz = 10.0;
+  std::string camera_info;  ///< v4l2: the camera's CameraInfo JSON file (required)
 };
 
 /// Exit codes of the participants (the simulator's is the episode's).
@@ -44,5 +59,12 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
 int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node);
 /// The Trajectory Trackers of every arm.
 int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node);
+/// One camera: /camera/NAME/color/image_raw, .../aligned_depth_to_color/image_raw and
+/// .../color/camera_info. Throws InputError for a bad source, rate or file.
+int run_camera_node(const runner::RunOptions& options, const NodeOptions& node,
+                    const CameraOptions& camera);
+/// Perception: every camera of `options.perception` in, /scene/estimated at every MPC tick,
+/// /perception/markers and /perception/points at frame ticks.
+int run_perception_node(const runner::RunOptions& options, const NodeOptions& node);
 
 }  // namespace narrate::nodes

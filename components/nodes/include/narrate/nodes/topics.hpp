@@ -13,6 +13,9 @@ namespace topic {
 constexpr const char* kStates = "/robot/state";              // every tick, for the tracker
 constexpr const char* kStatesMpc = "/robot/state/mpc_tick";  // MPC ticks, for the planning side
 constexpr const char* kScene = "/scene/ground_truth";
+constexpr const char* kEstimated = "/scene/estimated";   // perception's estimate, MPC ticks
+constexpr const char* kMarkers = "/perception/markers";  // the markers of a frame tick
+constexpr const char* kPoints = "/perception/points";    // the clustered depth points, world
 constexpr const char* kClock = "/clock";
 constexpr const char* kDecision = "/episode/decision";
 constexpr const char* kStatus = "/episode/status";    // the language participant's progress
@@ -25,6 +28,16 @@ constexpr const char* kPlan = "/language/plan";
 constexpr const char* kFormulation = "/language/formulation";
 constexpr const char* kInstruction = "/language/instruction";
 }  // namespace topic
+
+/// The IDL types of the topics, as Fast DDS registers them (the ROS 2 wire names differ from
+/// the sensor_msgs ones only here).
+namespace type {
+constexpr const char* kImage = "sensor_msgs::msg::Image";
+constexpr const char* kCameraInfo = "sensor_msgs::msg::CameraInfo";
+constexpr const char* kPointCloud2 = "sensor_msgs::msg::PointCloud2";
+constexpr const char* kMarkers = "narrate::msg::MarkerDetections";
+constexpr const char* kSceneSample = "narrate::msg::SceneSample";
+}  // namespace type
 
 /// One topic of a run.
 struct TopicSpec {

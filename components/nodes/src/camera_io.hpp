@@ -1,0 +1,30 @@
+#pragma once
+// The typed readers and writers of the camera and perception topics.
+
+#include <narrate_msgs/PerceptionPubSubTypes.h>
+#include <narrate_msgs/SensorPubSubTypes.h>
+
+#include <cmath>
+
+#include "sensor_convert.hpp"
+#include "setup.hpp"
+
+namespace narrate::nodes {
+
+using ImageWriter = dds::Writer<sensor_msgs::msg::Image, sensor_msgs::msg::ImagePubSubType>;
+using ImageReader = dds::Reader<sensor_msgs::msg::Image, sensor_msgs::msg::ImagePubSubType>;
+using InfoWriter =
+    dds::Writer<sensor_msgs::msg::CameraInfo, sensor_msgs::msg::CameraInfoPubSubType>;
+using InfoReader =
+    dds::Reader<sensor_msgs::msg::CameraInfo, sensor_msgs::msg::CameraInfoPubSubType>;
+using CloudWriter =
+    dds::Writer<sensor_msgs::msg::PointCloud2, sensor_msgs::msg::PointCloud2PubSubType>;
+using MarkersWriter = dds::Writer<msg::MarkerDetections, msg::MarkerDetectionsPubSubType>;
+
+/// The tick of a camera sample: its stamp (sim time) in physics ticks of `tick_s`.
+template <class T>
+unsigned long long tick_of_stamp(const T& m, double tick_s) {
+  return static_cast<unsigned long long>(std::llround(from_time(m.header().stamp()) / tick_s));
+}
+
+}  // namespace narrate::nodes

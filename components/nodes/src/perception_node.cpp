@@ -1,0 +1,194 @@
+// The perception participant: every camera's frames in, the scene estimate out. At every MPC
+// tick it reads the arms' state of that tick; at a frame tick it first waits for every camera's
+// frame of that tick and takes them (runner::ScenePerception, the block the one-process run
+// uses, in the same order: frames, then objects), then publishes /scene/estimated. It never
+// reads the simulator's truth. A camera that vanished, or sent no frame of a frame tick within
+// the wait, is left out of that tick: the estimates age and go stale, and the executive holds.
+
+#include <spdlog/spdlog.h>
+
+#include <set>
+
+#include "camera_io.hpp"
+#include "convert.hpp"
+#include "narrate/core/error.hpp"
+#include "narrate/nodes/nodes.hpp"
+#include "narrate/nodes/topics.hpp"
+#include "narrate/runner/scene_perception.hpp"
+#include "narrate/stop_signal/stop_signal.hpp"
+#include "ready.hpp"
+#include "waits.hpp"
+
+namespace narrate::nodes {
+namespace {
+
+using dds::PeerLost;
+using dds::TopicKind;
+using namespace topic;
+
+// One camera's readers and what is known of it.
+struct CameraInputs {
+  std::string name;
+  CameraTopics topics;
+  ImageReader color, depth;
+  InfoReader info;
+  bool has_depth = false;  // as its announcement on /episode/ready says
+  bool gone = false;       // vanished: left out of every frame tick from then on
+  CameraInputs(dds::Bus& bus, const std::string& camera)
+      : name(camera),
+        topics(camera_topics(camera)),
+        color(bus, topics.color, TopicKind::Frames),
+        depth(bus, topics.depth, TopicKind::Frames),
+        info(bus, topics.info, TopicKind::Frames) {}
+  std::string who() const { return "camera " + name; }
+  bool matched() {
+    return color.writers() >= 1 && info.writers() >= 1 && (!has_depth || depth.writers() >= 1);
+  }
+};
+
+// The participant's readers and writers.
+struct PerceptionTopics {
+  StatesReader states;
+  StatusReader verdicts, ready_in;
+  std::vector<std::unique_ptr<CameraInputs>> cameras;
+  dds::Writer<msg::SceneSample, msg::SceneSamplePubSubType> estimated;
+  MarkersWriter markers;
+  CloudWriter points;
+  ReadyWriter ready;
+  PerceptionTopics(dds::Bus& bus, const std::vector<std::string>& names)
+      : states(bus, kStatesMpc, TopicKind::Lockstep),
+        verdicts(bus, kVerdict, TopicKind::Events),
+        ready_in(bus, kReady, TopicKind::Events),
+        estimated(bus, kEstimated, TopicKind::Lockstep),
+        markers(bus, kMarkers, TopicKind::Frames),
+        points(bus, kPoints, TopicKind::Frames),
+        ready(bus, kReady, TopicKind::Events) {
+    for (const auto& n : names) cameras.push_back(std::make_unique<CameraInputs>(bus, n));
+  }
+  // Every camera announced itself (which tells whether it has depth) and every topic matched.
+  bool matched() {
+    while (auto r = ready_in.poll())
+      for (auto& c : cameras)
+        if (r->source() == c->who()) {
+          announced_.insert(c->name);
+          for (const auto& t : r->writes()) c->has_depth |= t == c->topics.depth;
+        }
+    for (auto& c : cameras)
+      if (!announced_.count(c->name) || !c->matched()) return false;
+    return states.writers() >= 1 && estimated.matched() >= 1;
+  }
+
+ private:
+  std::set<std::string> announced_;
+};
+
+// For Reader::wait_for on a camera topic: the sample of physics tick k, and the older ones.
+template <class T>
+std::function<bool(const T&)> stamped_at(unsigned long long k, double tick_s) {
+  return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) == k; };
+}
+template <class T>
+std::function<bool(const T&)> stamped_before(unsigned long long k, double tick_s) {
+  return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) < k; };
+}
+
+class PerceptionLoop {
+ public:
+  PerceptionLoop(const Setup& s, runner::ScenePerception& perception, PerceptionTopics& io,
+                 double timeout_s)
+      : s_(s), perception_(perception), io_(io), timeout_(timeout_s), go_(io.verdicts) {}
+
+  int run() {
+    for (unsigned long long k = 0;; k += static_cast<unsigned long long>(s_.every)) {
+      const auto st =
+          io_.states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
+                              "the simulator", timeout_, go_);
+      if (!st) return kNodeOk;
+      const double t = st->t();
+      const auto arms = from_msg(*st, s_.names, s_.dofs);
+      if (perception_.frame_due(t)) {
+        std::vector<perception::CameraFrame> frames;
+        if (!collect(k, t, frames)) return kNodeOk;
+        perception_.take_frames(t, arms, frames);
+        publish_inspection(k, t);
+      }
+      auto out = to_msg(k, perception_.objects(t, arms), true);
+      io_.estimated.write(out);
+    }
+  }
+
+ private:
+  // Every live camera's frame of tick k (stamped t); false: told to stop.
+  bool collect(unsigned long long k, double t, std::vector<perception::CameraFrame>& frames) {
+    using sensor_msgs::msg::CameraInfo;
+    using sensor_msgs::msg::Image;
+    for (auto& c : io_.cameras) {
+      if (c->gone) continue;
+      try {
+        const auto color =
+            c->color.wait_for(stamped_at<Image>(k, s_.tick), stamped_before<Image>(k, s_.tick),
+                              c->who(), timeout_, go_);
+        if (!color) return false;
+        const auto info =
+            c->info.wait_for(stamped_at<CameraInfo>(k, s_.tick),
+                             stamped_before<CameraInfo>(k, s_.tick), c->who(), timeout_, go_);
+        if (!info) return false;
+        std::optional<Image> depth;
+        if (c->has_depth) {
+          depth = c->depth.wait_for(stamped_at<Image>(k, s_.tick),
+                                    stamped_before<Image>(k, s_.tick), c->who(), timeout_, go_);
+          if (!depth) return false;
+        }
+        frames.push_back(frame_from_msgs(c->name, t, *color, depth ? &*depth : nullptr, *info));
+      } catch (const PeerLost& e) {
+        c->gone = !c->color.lost().empty();
+        spdlog::warn("perception: t={:.2f} s: {}; its frame is left out{}", t, e.what(),
+                     c->gone ? " from now on" : "");
+      } catch (const InputError& e) {
+        ++rejected_;
+        spdlog::warn("perception: t={:.2f} s: frame refused ({} so far): {}", t, rejected_,
+                     e.what());
+      }
+    }
+    return true;
+  }
+
+  void publish_inspection(unsigned long long k, double t) {
+    const auto h = header_of(t, "world");
+    auto m = markers_to_msg(k, perception_.observations(), h);
+    io_.markers.write(m);
+    auto p = points_to_msg(perception_.observations(), h);
+    io_.points.write(p);
+  }
+
+  const Setup& s_;
+  runner::ScenePerception& perception_;
+  PerceptionTopics& io_;
+  double timeout_;
+  KeepWaiting go_;
+  long rejected_ = 0;  // frames refused at conversion (validation's are the estimator's)
+};
+
+}  // namespace
+
+int run_perception_node(const runner::RunOptions& options, const NodeOptions& node) {
+  StopSignal::install().clear();
+  const Setup s = setup_of(options);
+  // Calibrated (or read) before joining: the simulator does not start meanwhile.
+  runner::ScenePerception perception(s.scene, s.arms, options.perception, options.seed, s.tick);
+  dds::Bus bus(bus_options(node, "perception"));
+  PerceptionTopics io(bus, options.perception.cameras);
+  std::vector<std::string> awaits;
+  for (const auto& c : io.cameras) awaits.push_back(c->who());
+  try {
+    wait_for_peers([&] { return io.matched(); }, node.join_timeout_s,
+                   "simulator, cameras and a reader of " + std::string(kEstimated));
+    announce_ready(io.ready, "perception", awaits, {kEstimated, kMarkers, kPoints});
+    return PerceptionLoop(s, perception, io, node.wait_timeout_s).run();
+  } catch (const PeerLost& e) {
+    spdlog::error("perception: {}", e.what());
+    return kNodeVanished;
+  }
+}
+
+}  // namespace narrate::nodes
