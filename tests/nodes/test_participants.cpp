@@ -441,6 +441,80 @@ TEST(Participants, ARecorderThatJoinedFirstKeepsTheRunAndDoesNotChangeIt) {
   std::remove(bag.c_str());
 }
 
+TEST(Participants, APerceptionRunIsTheInProcessPerceptionRun) {
+  // Cameras and perception as processes of their own, the plan made on /scene/estimated: the
+  // estimate at an MPC tick comes from frames of that tick rendered from its truth and arms, as
+  // in one process, so the episode is the same to the bit.
+  const CliRun m = testing::run_narrate("launch " + kLaunch +
+                                        "stack_perception.yaml --seed 2 --json --partition " +
+                                        unique_partition("perception"));
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_THAT(m.out + m.err, HasSubstr("7 participants stopped cleanly"));
+  const CliRun s = testing::run_narrate("run --task stack --perception --seed 2 --json --quiet");
+  ASSERT_EQ(s.code, 0) << s.err;
+  ASSERT_TRUE(verdict_of(s.out));
+  EXPECT_EQ((*verdict_of(s.out))["perception"]["planned_on"], "estimated");  // the premise
+  EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
+  EXPECT_TRUE((*verdict_of(m.out))["success"]);
+}
+
+TEST(Participants, ACameraThatStopsMakesTheEstimatesStaleAndTheArmsHold) {
+  // One camera, and it dies without a word once the episode is under way: perception leaves it
+  // out, the estimates age past --stale-after and the executive holds, saying why.
+  const std::string dir = ::testing::TempDir() + "narrate_camera_stops_" + std::to_string(getpid());
+  const std::string partition = unique_partition("camera-stops");
+  dds::BusOptions b;
+  b.partition = partition;
+  b.name = "test_watcher";
+  dds::Bus bus(b);
+  dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> statuses(bus, "/episode/status",
+                                                                         dds::TopicKind::Events);
+  const std::vector<std::string> common = {"--task", "stack",       "--seed",
+                                           "1",      "--partition", partition};
+  auto node = [&](const std::string& kind, const std::string& log, std::vector<std::string> extra) {
+    std::vector<std::string> a = {kind};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return spawn_node(a, dir + "_" + log + ".log");
+  };
+  const pid_t sim = node("sim", "sim", {"--time-limit", "5"});
+  const pid_t camera = node("camera", "camera", {"--name", "front"});
+  const pid_t perception = node("perception", "perception", {"--cameras", "front"});
+  const pid_t language = node("language", "language", {"--scene", "estimated"});
+  const pid_t mpc = node("mpc", "mpc", {"--scene", "estimated"});
+  const pid_t tracker = node("tracker", "tracker", {});
+  const auto status_where = [&](const std::function<bool(const msg::EpisodeStatus&)>& what) {
+    try {
+      return statuses.wait_for(what, {}, "the language participant", 120.0).has_value();
+    } catch (const dds::PeerLost&) {
+      return false;
+    }
+  };
+  const bool under_way = status_where(
+      [](const msg::EpisodeStatus& m) { return m.source() == "language" && m.steps_done() >= 1; });
+  ASSERT_TRUE(under_way) << read_file(dir + "_sim.log.err")
+                         << read_file(dir + "_perception.log.err");
+  const bool camera_was_running = waitpid(camera, nullptr, WNOHANG) == 0;
+  kill(camera, SIGKILL);
+  waitpid(camera, nullptr, 0);
+  std::string held;
+  const bool holds = status_where([&](const msg::EpisodeStatus& m) {
+    for (const auto& e : m.events())
+      if (e.find("holding: the estimate of") != std::string::npos &&
+          e.find("is stale") != std::string::npos)
+        held = e;
+    return !held.empty();
+  });
+  EXPECT_EQ(wait_exit(sim, 120.0), 1);  // the time limit ends it, the task undone
+  for (pid_t p : {perception, language, mpc, tracker}) EXPECT_EQ(wait_exit(p, 30.0), 0);
+  ASSERT_TRUE(camera_was_running) << read_file(dir + "_camera.log.err");
+  EXPECT_TRUE(holds) << read_file(dir + "_sim.log");
+  EXPECT_THAT(held, HasSubstr("not observed for"));
+  EXPECT_THAT(read_file(dir + "_perception.log.err"),
+              HasSubstr("camera front vanished (/camera/front/color/image_raw"));
+  EXPECT_THAT(read_file(dir + "_perception.log.err"), HasSubstr("left out from now on"));
+}
+
 TEST(Participants, BadNodeFlagsAreExitTwo) {
   CliRun r = testing::run_narrate("node sim --task stak");
   EXPECT_EQ(r.code, 2);
@@ -452,6 +526,15 @@ TEST(Participants, BadNodeFlagsAreExitTwo) {
   EXPECT_EQ(r.code, 2);
   r = testing::run_narrate("node dance --task stack");
   EXPECT_EQ(r.code, 2);
+  r = testing::run_narrate("node language --task stack --scene guessed");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--scene"));
+  r = testing::run_narrate("node perception --task stack --cameras front,,side");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--cameras"));
+  r = testing::run_narrate("node camera --task stack");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--name"));
 }
 
 }  // namespace
