@@ -113,6 +113,10 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   p.option("--wait-timeout", "S",
            "give up on a live but silent peer after S wall seconds (default 600)",
            &n.wait_timeout_s);
+  p.option("--join-timeout", "S",
+           "give up when the participants this one needs have not joined after S wall seconds "
+           "(default 30)",
+           &n.join_timeout_s);
   p.require("--task");
   if (kind == "camera") p.require("--name");
   n.partition = env_string("NARRATE_PARTITION", "narrate");
@@ -122,6 +126,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   if (seed < 0) throw UsageError{"--seed must be >= 0"};
   if (time_limit < 0.0) throw UsageError{"--time-limit must be >= 0"};
   if (!(n.wait_timeout_s > 0.0)) throw UsageError{"--wait-timeout must be > 0"};
+  if (!(n.join_timeout_s > 0.0)) throw UsageError{"--join-timeout must be > 0"};
   n.drop_stream_every = env_int("NARRATE_DDS_DROP_EVERY", 0);
   if (n.drop_stream_every < 0) throw UsageError{"NARRATE_DDS_DROP_EVERY must be >= 0"};
   o.seed = static_cast<unsigned>(seed);

@@ -515,6 +515,30 @@ TEST(Participants, ACameraThatStopsMakesTheEstimatesStaleAndTheArmsHold) {
   EXPECT_THAT(read_file(dir + "_perception.log.err"), HasSubstr("left out from now on"));
 }
 
+TEST(Participants, TheSimulatorWaitsForWhomTheParticipantsAwait) {
+  // The language participant plans on the estimate and says it awaits perception; perception
+  // never gets ready (its camera is not there): the simulator does not start, and names it.
+  const std::string dir = ::testing::TempDir() + "narrate_awaits_" + std::to_string(getpid());
+  const std::vector<std::string> common = {
+      "--task",         "stack", "--seed", "1", "--partition", unique_partition("awaits"),
+      "--join-timeout", "4"};
+  auto node = [&](const std::string& kind, std::vector<std::string> extra) {
+    std::vector<std::string> a = {kind};
+    a.insert(a.end(), common.begin(), common.end());
+    a.insert(a.end(), extra.begin(), extra.end());
+    return spawn_node(a, dir + "_" + kind + ".log");
+  };
+  const pid_t sim = node("sim", {});
+  const pid_t others[] = {node("language", {"--scene", "estimated"}), node("mpc", {}),
+                          node("tracker", {}), node("perception", {"--cameras", "front"})};
+  EXPECT_EQ(wait_exit(sim, 60.0), 3);
+  EXPECT_THAT(read_file(dir + "_sim.log.err"),
+              HasSubstr("the episode did not start: no ready participants joined within 4 s "
+                        "(not ready: perception)"));
+  for (pid_t p : others) EXPECT_GE(wait_exit(p, 60.0), 0);
+  EXPECT_THAT(read_file(dir + "_perception.log.err"), HasSubstr("cameras"));
+}
+
 TEST(Participants, BadNodeFlagsAreExitTwo) {
   CliRun r = testing::run_narrate("node sim --task stak");
   EXPECT_EQ(r.code, 2);

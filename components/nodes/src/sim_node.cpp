@@ -38,9 +38,10 @@ class SimPort final : public SimLockstep::Port {
         scenes_(bus, kScene, TopicKind::Lockstep),
         clock_(bus, kClock, TopicKind::Sampled) {}
 
-  bool peers_matched() const {
-    return states_.matched() >= 1 && states_mpc_.matched() >= 1 && scenes_.matched() >= 1;
-  }
+  // The truth's readers are not counted: with --scene estimated only the cameras read it, and
+  // a reader of it says it is ready only once it sees this writer (the topic is transient
+  // local, so nothing written before is lost to it).
+  bool peers_matched() const { return states_.matched() >= 1 && states_mpc_.matched() >= 1; }
   void publish(unsigned long long k, bool mpc_tick) override {
     if (mpc_tick) {
       auto sc = to_msg(k, sim_.objects());
