@@ -37,6 +37,10 @@ target_link_libraries(test_idl PRIVATE narrate_msgs)
 narrate_test(test_scene_convert idl/test_scene_convert.cpp)
 target_link_libraries(test_scene_convert PRIVATE narrate_nodes narrate_msgs)
 target_include_directories(test_scene_convert PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
+# Camera frames <-> sensor_msgs (components/nodes/src/sensor_convert.cpp) and what is refused.
+narrate_test(test_sensor_convert idl/test_sensor_convert.cpp)
+target_link_libraries(test_sensor_convert PRIVATE narrate_nodes narrate_msgs)
+target_include_directories(test_sensor_convert PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
 
 narrate_test(test_mpc mpc/test_trajectory_generator.cpp mpc/test_horizon_nlp.cpp)
 # The fallback test hands Ipopt the KKT solver's entry points with corrupted work arrays; the
@@ -158,6 +162,13 @@ target_link_libraries(test_participants PRIVATE narrate_dds nlohmann_json::nlohm
 target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_participants narrate)
+
+# The camera participant's recorded and V4L2 sources (the sim source runs in the launches above).
+narrate_test(test_camera_participant nodes/test_camera_participant.cpp)
+target_link_libraries(test_camera_participant PRIVATE narrate_dds narrate_msgs narrate_sim
+                                                      narrate_perception)
+target_compile_definitions(test_camera_participant PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+add_dependencies(test_camera_participant narrate)
 
 # The simulator participant's lockstep loop, its transitions driven without DDS.
 narrate_test(test_sim_lockstep nodes/test_sim_lockstep.cpp)
