@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "common/png_header.hpp"
+#include "common/two_cubes.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/language/cassette.hpp"
 #include "narrate/language/chat_image.hpp"
@@ -231,24 +232,8 @@ TEST(ChatImages, ABrokenImageDigestInACassetteIsNamed) {
   std::remove(path.c_str());
 }
 
-SceneState two_cubes() {
-  SceneState s;
-  ArmState a;
-  a.position = {0.3, 0.0, 0.3};
-  s.arms.push_back(a);
-  ObjectState red;
-  red.name = "red_cube";
-  red.position = {0.42, 0.08, 0.02};
-  red.size = 0.04;
-  ObjectState blue = red;
-  blue.name = "blue_cube";
-  blue.position = {0.5, 0.0, 0.02};
-  s.objects = {red, blue};
-  return s;
-}
-
 TEST(ChatImages, TheOfflinePlannerIgnoresImages) {
-  const SceneState scene = two_cubes();
+  const SceneState scene = testing::two_cubes();
   const SceneFacts facts{&scene, {"open"}};
   OfflineBackend offline;
   TaskPlanner seeing(offline, "SYSTEM TP"), blind(offline, "SYSTEM TP");
@@ -267,7 +252,7 @@ TEST(ChatImages, TheTaskPlannerShowsItsViewWithThePlanAndTheReplan) {
                  {200, "", "[\"open_gripper()\"]"},
                  {200, "", "[\"close_gripper()\"]"}});
   OpenAiBackend b(config_for(server));
-  const SceneState scene = two_cubes();
+  const SceneState scene = testing::two_cubes();
   const SceneFacts facts{&scene, {"open"}};
   TaskPlanner tp(b, "SYSTEM TP");
   tp.plan("put the red cube on the blue cube", facts, {""}, {camera_like(100, 1)});

@@ -6,37 +6,22 @@
 
 // Eigen before httplib.h: <resolv.h> (pulled in by httplib) defines a macro `_res` that
 // breaks Eigen's headers when they come after it.
+#include "common/two_cubes.hpp"
+#include "fake_openai_server.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/language/designers.hpp"
 #include "narrate/language/openai_backend.hpp"
-#include "fake_openai_server.hpp"
 
 namespace narrate::language {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::FakeOpenAiServer;
+using ::testing::HasSubstr;
 using testing::Reply;
-
-SceneState cubes() {
-  SceneState s;
-  ArmState a;
-  a.position = {0.3, 0.0, 0.3};
-  s.arms.push_back(a);
-  ObjectState red;
-  red.name = "red_cube";
-  red.position = {0.42, 0.08, 0.02};
-  red.size = 0.04;
-  ObjectState blue = red;
-  blue.name = "blue_cube";
-  blue.position = {0.5, 0.0, 0.02};
-  s.objects = {red, blue};
-  return s;
-}
 
 struct LanguageBlocks : ::testing::Test {
   FakeOpenAiServer server;
-  SceneState scene = cubes();
+  SceneState scene = testing::two_cubes();
   SceneFacts facts{&scene, {"open"}};
   std::unique_ptr<OpenAiBackend> backend;
   void SetUp() override {
@@ -49,7 +34,9 @@ struct LanguageBlocks : ::testing::Test {
 };
 
 TEST_F(LanguageBlocks, TaskPlannerSendsTheSceneAndParsesTheAnswer) {
-  server.script({{200, "", "Sure:\n```json\n[\"open_gripper()\", \"move the gripper above the red cube\"]\n```"}});
+  server.script(
+      {{200, "",
+        "Sure:\n```json\n[\"open_gripper()\", \"move the gripper above the red cube\"]\n```"}});
   TaskPlanner tp(*backend, "SYSTEM TP");
   const Plan p = tp.plan("put the red cube on the blue one", facts, {""});
   ASSERT_EQ(p.tasks.size(), 2u);
@@ -62,7 +49,8 @@ TEST_F(LanguageBlocks, TaskPlannerSendsTheSceneAndParsesTheAnswer) {
 }
 
 TEST_F(LanguageBlocks, TaskPlannerRetriesWithTheErrorThenGivesUp) {
-  server.script({{200, "", "I would start by opening the gripper."}, {200, "", "[\"close_gripper()\"]"}});
+  server.script(
+      {{200, "", "I would start by opening the gripper."}, {200, "", "[\"close_gripper()\"]"}});
   TaskPlanner tp(*backend, "SYSTEM TP");
   EXPECT_EQ(tp.plan("grab it", facts, {""}).tasks.size(), 1u);
   const auto seen = server.received();
@@ -81,8 +69,9 @@ TEST_F(LanguageBlocks, TaskPlannerRetriesWithTheErrorThenGivesUp) {
 
 TEST_F(LanguageBlocks, OptimizationDesignerSendsRejectedMathBack) {
   server.script({{200, "", "{\"objective\": \"ca.norm_2(x - red_cub.position)**2\"}"},
-                 {200, "", "{\"objective\": \"ca.norm_2(x - red_cube.position)**2\", "
-                           "\"inequality_constraints\": [\"0.06 - ca.norm_2(x - blue_cube.position)\"]}"}});
+                 {200, "",
+                  "{\"objective\": \"ca.norm_2(x - red_cube.position)**2\", "
+                  "\"inequality_constraints\": [\"0.06 - ca.norm_2(x - blue_cube.position)\"]}"}});
   OptimizationDesigner od(*backend, "SYSTEM OD");
   const Design d = od.design("move the gripper to the red cube avoiding the blue cube", facts);
   EXPECT_EQ(d.attempts, 2);
