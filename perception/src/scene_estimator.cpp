@@ -310,15 +310,26 @@ FrameObservations SceneEstimator::observe(const CameraFrame& frame) {
   return out;
 }
 
-std::vector<FrameObservations> SceneEstimator::observe_all(const std::vector<CameraFrame>& frames) {
-  std::vector<const CameraFrame*> valid;
+std::vector<FrameObservations> SceneEstimator::observe_all(
+    const std::vector<CameraFrame>& frames, const std::vector<CameraFrame>& cluster_depth) {
+  if (!cluster_depth.empty() && cluster_depth.size() != frames.size())
+    throw InputError("observe_all: " + std::to_string(cluster_depth.size()) +
+                     " cluster depth frames for " + std::to_string(frames.size()) + " frames");
+  std::vector<const CameraFrame*> valid, clusters_from;
   std::vector<const detail::CameraView*> views;
-  for (const auto& f : frames) {
+  for (std::size_t n = 0; n < frames.size(); ++n) {
+    const CameraFrame& f = frames[n];
     ++impl_->stats.frames;
     try {
       const PinholeIntrinsics k = validate_frame(f);
-      views.push_back(&impl_->view_of(f, k));
+      const detail::CameraView* view = &impl_->view_of(f, k);
+      const CameraFrame* d = cluster_depth.empty() ? &f : &cluster_depth[n];
+      if (d->camera != f.camera || d->depth.data.size() != f.depth.data.size())
+        throw InputError("camera '" + f.camera +
+                         "': its cluster depth is of another camera or size");
+      views.push_back(view);
       valid.push_back(&f);
+      clusters_from.push_back(d);
     } catch (const InputError& e) {
       ++impl_->stats.rejected_frames;
       impl_->stats.last_rejection = e.what();
@@ -333,7 +344,7 @@ std::vector<FrameObservations> SceneEstimator::observe_all(const std::vector<Cam
     impl_->observe_markers(f, *views[i], out[i]);
     out[i].marker_ms = ms_since(t0);
     t0 = std::chrono::steady_clock::now();
-    impl_->observe_depth(f, *views[i], out[i]);
+    impl_->observe_depth(*clusters_from[i], *views[i], out[i]);
     out[i].depth_ms = ms_since(t0);
   };
   std::vector<std::thread> threads;

@@ -1,6 +1,7 @@
 #include "narrate/perception/scene_tracker.hpp"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -88,13 +89,22 @@ void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
   }
 }
 
-bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t) const {
+bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t,
+                         const std::vector<ArmState>& arms) const {
   const bool fresh = track.seen && t - track.accounted <= options_.stale_after_s;
   const bool jumped = (e.position - track.state.position).norm() > options_.max_jump_m;
   const bool less_sure = e.cameras.size() < track.state.cameras.size() ||
                          e.confidence < options_.doubt_ratio * track.state.confidence;
-  if (!track.held && fresh && jumped && less_sure && ++track.doubted < options_.doubt_frames)
-    return true;
+  if (track.held || !fresh || !jumped || !less_sure) {
+    track.doubted = 0;
+    return false;
+  }
+  // Nothing moves an object no hand is near: a less sure view of it is wrong, however often.
+  const bool touched = std::any_of(arms.begin(), arms.end(), [&](const ArmState& a) {
+    return (a.position - track.state.position).norm() < options_.touch_radius_m;
+  });
+  if (!touched) return true;
+  if (++track.doubted < options_.doubt_frames) return true;
   track.doubted = 0;
   return false;
 }
@@ -104,8 +114,9 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
   for (auto& [name, track] : tracks_) {
     const ObjectEstimate* e = estimate.find(name);
     if (!e) continue;
-    if (doubt(track, *e, estimate.stamp)) {
+    if (doubt(track, *e, estimate.stamp, arms)) {
       ++doubted_total_;
+      track.accounted = std::max(track.accounted, e->stamp);  // something is seen there
       continue;
     }
     ObjectState seen = track.state;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "narrate/core/error.hpp"
 #include "narrate/perception/scene_estimator.hpp"
 #include "sim_views.hpp"
 
@@ -48,6 +49,17 @@ TEST(CubeFusion, FramesObservedTogetherGiveWhatEachGivesAloneAndABadOneIsLeftOut
     ASSERT_EQ(seen[i].clusters.size(), one.clusters.size()) << one.camera;
     for (std::size_t k = 0; k < one.clusters.size(); ++k)
       EXPECT_EQ(seen[i].clusters[k].position, one.clusters[k].position);
+  }
+  // Clusters from other depth (the robot filtered out) than the markers' faces: one per frame.
+  EXPECT_THROW(together.observe_all(v.frames, {v.frames[0]}), InputError);
+  std::vector<CameraFrame> emptied = v.frames;
+  for (auto& f : emptied) std::fill(f.depth.data.begin(), f.depth.data.end(), 0);
+  const auto no_clusters = together.observe_all(v.frames, emptied);
+  ASSERT_EQ(no_clusters.size(), v.frames.size());
+  for (const auto& o : no_clusters) {
+    EXPECT_TRUE(o.clusters.empty()) << o.camera;
+    EXPECT_FALSE(o.markers.empty()) << o.camera;  // the markers kept their faces' depth
+    EXPECT_FALSE(o.markers[0].face_points.empty()) << o.camera;
   }
 }
 

@@ -172,31 +172,39 @@ TEST(SceneTracker, AGripperClosedOnNothingOrFarFromEveryObjectHoldsNothing) {
   EXPECT_TRUE(tracker.holding().empty());
 }
 
-TEST(SceneTracker, ALessSureEstimateThatJumpsIsDoubtedUntilItRepeats) {
+TEST(SceneTracker, ALessSureEstimateThatJumpsIsDoubtedUntilItRepeatsNearAHand) {
   SceneTracker tracker = cube_and_table();
-  const ArmState away = arm(Vec3(0.3, 0, 0.4), 0.08);
   const Vec3 cube(0.5, 0.1, 0.02);
-  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {away});  // confidence 0.9
+  const ArmState away = arm(Vec3(0.3, 0, 0.4), 0.08), near = arm(cube + Vec3(0, 0, 0.08), 0.08);
+  ASSERT_GT((away.position - cube).norm(), tracker.options().touch_radius_m);
+  ASSERT_LT((near.position - cube).norm(), tracker.options().touch_radius_m);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {away});  // two cameras, 0.9
   ObjectEstimate wrong_face = seen("red_cube", cube + Vec3(0.012, 0, -0.018), 0.1);
-  wrong_face.confidence = 0.39;  // one camera
+  wrong_face.confidence = 0.39;
   wrong_face.cameras = {"front"};
-  ASSERT_GE(tracker.options().doubt_frames, 2);
-  for (int k = 1; k < tracker.options().doubt_frames; ++k) {
+  // No hand near it: nothing moved it, however often one camera says so.
+  for (int k = 1; k <= 3 * tracker.options().doubt_frames; ++k) {
     wrong_face.stamp = 0.1 * k;
     tracker.update(estimate_of(wrong_face.stamp, {wrong_face}), {away});
     const ObjectState* red = find(tracker.objects(wrong_face.stamp, {away}), "red_cube");
-    EXPECT_NEAR((red->position - cube).norm(), 0.0, 1e-12) << k;
+    ASSERT_NEAR((red->position - cube).norm(), 0.0, 1e-12) << k;
+    ASSERT_FALSE(red->stale) << k;  // something is seen there
   }
-  EXPECT_EQ(tracker.doubted(), tracker.options().doubt_frames - 1);
-  // Said again: taken (the cube may really have moved).
-  wrong_face.stamp = 0.1 * tracker.options().doubt_frames;
-  tracker.update(estimate_of(wrong_face.stamp, {wrong_face}), {away});
-  EXPECT_NEAR(find(tracker.objects(wrong_face.stamp, {away}), "red_cube")->position.z(), 0.002,
-              1e-12);
-  // As sure as the track, or close to it: taken at once.
-  ObjectEstimate both = seen("red_cube", cube + Vec3(0, 0.03, 0), 1.0);
-  tracker.update(estimate_of(1.0, {both}), {away});
-  EXPECT_NEAR(find(tracker.objects(1.0, {away}), "red_cube")->position.y(), 0.13, 1e-12);
+  // A hand near it may have moved it: taken once it repeats.
+  double t = 2.0;
+  for (int k = 1; k < tracker.options().doubt_frames; ++k, t += 0.1) {
+    wrong_face.stamp = t;
+    tracker.update(estimate_of(t, {wrong_face}), {near});
+    EXPECT_NEAR((find(tracker.objects(t, {near}), "red_cube")->position - cube).norm(), 0.0, 1e-12);
+  }
+  wrong_face.stamp = t;
+  tracker.update(estimate_of(t, {wrong_face}), {near});
+  EXPECT_NEAR(find(tracker.objects(t, {near}), "red_cube")->position.z(), 0.002, 1e-12);
+  // As sure as the track: taken at once, hand or not.
+  ObjectEstimate both = seen("red_cube", cube + Vec3(0, 0.03, 0), 3.0);
+  both.confidence = 0.39;
+  tracker.update(estimate_of(3.0, {both}), {away});
+  EXPECT_NEAR(find(tracker.objects(3.0, {away}), "red_cube")->position.y(), 0.13, 1e-12);
 }
 
 }  // namespace

@@ -233,7 +233,7 @@ void ScenePerception::take_frames(double t, const std::vector<episode::ArmInput>
   Impl& m = *impl_;
   m.frame_tick = m.tick_of(t);
   m.observe_arms(t, arms);
-  m.latest = m.estimator.observe_all(m.without_robot(arms, frames));
+  m.latest = m.estimator.observe_all(frames, m.without_robot(arms, frames));
   for (const auto& o : m.latest) m.latency_ms.push_back(o.marker_ms + o.depth_ms);
   m.tracker.update(m.estimator.fuse(m.latest), m.arms);
   m.account_hidden(t, frames);

@@ -192,7 +192,11 @@ class SceneEstimator {
   /// The same for the frames of one instant, each camera's work on its own thread: the
   /// observations of the frames that pass validation, in their order; a frame that fails is
   /// counted (stats().rejected_frames, last_rejection) and left out, never thrown.
-  std::vector<FrameObservations> observe_all(const std::vector<CameraFrame>& frames);
+  /// `cluster_depth`, when given (one per frame, same camera and size), is the depth the
+  /// clusters are made from instead of the frames' own: the frames with the robot filtered out,
+  /// while the markers keep the depth of their faces next to the fingers.
+  std::vector<FrameObservations> observe_all(const std::vector<CameraFrame>& frames,
+                                             const std::vector<CameraFrame>& cluster_depth = {});
   /// The scene from the latest observations of each camera: cubes fused over markers and
   /// cameras, objects without markers over cameras, fixtures from the cell description.
   SceneEstimate fuse(const std::vector<FrameObservations>& observations) const;

@@ -33,9 +33,13 @@ struct TrackingOptions {
   /// so. One camera seeing one small marker of a cube may put it on the wrong face (2 cm off),
   /// or the part of a sponge the hand leaves in view turned by 90 degrees; an object that really
   /// moved is seen so again, or by both cameras.
+  /// With no hand within `touch_radius_m` of the object nothing can have moved it, and such an
+  /// estimate is doubted for as long as it lasts (a static occlusion gives the same wrong view
+  /// frame after frame).
   double max_jump_m = 0.01;
   double doubt_ratio = 0.75;
   int doubt_frames = 5;
+  double touch_radius_m = 0.12;
 };
 
 /// An object of the cell as its description gives it: name, size, shape and parent, and for a
@@ -84,7 +88,8 @@ class SceneTracker {
   void grasp_or_release(const std::vector<ArmState>& arms);
   void carry(Track& track, const ArmState& arm) const;
   void take_offset(Track& track, const ArmState& arm, bool check_slip) const;
-  bool doubt(Track& track, const ObjectEstimate& e, double t) const;
+  bool doubt(Track& track, const ObjectEstimate& e, double t,
+             const std::vector<ArmState>& arms) const;
   Track* root_of(const std::string& name);
   const ArmState* arm_named(const std::vector<ArmState>& arms, const std::string& name) const;
 
