@@ -16,6 +16,7 @@
 
 #include "cli.hpp"
 #include "narrate/core/error.hpp"
+#include "narrate/core/statistics.hpp"
 #include "narrate/episode/executive.hpp"
 #include "narrate/sim/checkers.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -148,11 +149,7 @@ Stats stats_of(const json& rows, const std::string& task) {
   return s;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
+double median(const std::vector<double>& v) { return percentile(v, 0.5); }
 
 double largest(const std::vector<double>& v) {
   return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end());

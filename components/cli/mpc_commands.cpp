@@ -10,6 +10,7 @@
 
 #include "cli.hpp"
 #include "narrate/core/scene_json.hpp"
+#include "narrate/core/statistics.hpp"
 #include "narrate/mpc/trajectory_generator.hpp"
 
 namespace narrate::cli {
@@ -18,13 +19,6 @@ namespace {
 using nlohmann::json;
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
-  return v[std::min(i, v.size() - 1)];
-}
 
 int mpc_solve(const std::vector<std::string>& args) {
   std::string scene_path, od_path;

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <numbers>
 #include <sstream>
-#include <thread>
 
 #include "estimator_parts.hpp"
 #include "narrate/core/error.hpp"
+#include "narrate/core/parallel.hpp"
 
 namespace narrate::perception {
 namespace {
@@ -150,6 +150,26 @@ struct SceneEstimator::Impl {
         const double z = 0.001 * mm;
         out.emplace_back((u - k.cx) / k.fx * z, (v - k.cy) / k.fy * z, z);
       }
+    return out;
+  }
+
+  void tally(const FrameObservations& o) {
+    stats.unknown_markers += o.unknown_markers;
+    if (!o.calibration_warning.empty()) ++stats.calibration_warnings;
+  }
+
+  // One frame's markers (from `f`) and clusters (from `depth`'s depth), timed.
+  FrameObservations look(const CameraFrame& f, const CameraFrame& depth,
+                         const detail::CameraView& view) const {
+    FrameObservations out;
+    out.camera = f.camera;
+    out.stamp = f.stamp;
+    auto t0 = std::chrono::steady_clock::now();
+    observe_markers(f, view, out);
+    out.marker_ms = ms_since(t0);
+    t0 = std::chrono::steady_clock::now();
+    observe_depth(depth, view, out);
+    out.depth_ms = ms_since(t0);
     return out;
   }
 
@@ -296,17 +316,8 @@ FrameObservations SceneEstimator::observe(const CameraFrame& frame) {
     impl_->stats.last_rejection = e.what();
     throw;
   }
-  FrameObservations out;
-  out.camera = frame.camera;
-  out.stamp = frame.stamp;
-  auto t0 = std::chrono::steady_clock::now();
-  impl_->observe_markers(frame, *view, out);
-  out.marker_ms = ms_since(t0);
-  t0 = std::chrono::steady_clock::now();
-  impl_->observe_depth(frame, *view, out);
-  out.depth_ms = ms_since(t0);
-  impl_->stats.unknown_markers += out.unknown_markers;
-  if (!out.calibration_warning.empty()) ++impl_->stats.calibration_warnings;
+  FrameObservations out = impl_->look(frame, frame, *view);
+  impl_->tally(out);
   return out;
 }
 
@@ -337,24 +348,10 @@ std::vector<FrameObservations> SceneEstimator::observe_all(
   }
   std::vector<FrameObservations> out(valid.size());
   const auto one = [&](std::size_t i) {
-    const CameraFrame& f = *valid[i];
-    out[i].camera = f.camera;
-    out[i].stamp = f.stamp;
-    auto t0 = std::chrono::steady_clock::now();
-    impl_->observe_markers(f, *views[i], out[i]);
-    out[i].marker_ms = ms_since(t0);
-    t0 = std::chrono::steady_clock::now();
-    impl_->observe_depth(*clusters_from[i], *views[i], out[i]);
-    out[i].depth_ms = ms_since(t0);
+    out[i] = impl_->look(*valid[i], *clusters_from[i], *views[i]);
   };
-  std::vector<std::thread> threads;
-  for (std::size_t i = 1; i < valid.size(); ++i) threads.emplace_back(one, i);
-  if (!valid.empty()) one(0);
-  for (auto& t : threads) t.join();
-  for (const auto& o : out) {
-    impl_->stats.unknown_markers += o.unknown_markers;
-    if (!o.calibration_warning.empty()) ++impl_->stats.calibration_warnings;
-  }
+  for_each_on_threads(valid.size(), one);
+  for (const auto& o : out) impl_->tally(o);
   return out;
 }
 

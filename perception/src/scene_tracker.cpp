@@ -176,6 +176,16 @@ std::vector<ObjectState> SceneTracker::objects(double t, const std::vector<ArmSt
   return out;
 }
 
+std::vector<ObjectState> SceneTracker::unobserved(double t) const {
+  std::vector<ObjectState> out;
+  for (const auto& d : described_) {
+    if (d.fixed) continue;
+    const Track& track = tracks_.at(d.state.name);
+    if (track.seen && !track.held && track.state.stamp < t) out.push_back(track.state);
+  }
+  return out;
+}
+
 std::map<std::string, std::string> SceneTracker::holding() const { return holding_; }
 
 }  // namespace narrate::perception

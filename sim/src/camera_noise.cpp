@@ -6,10 +6,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <thread>
 
 #include "narrate/core/error.hpp"
 #include "narrate/core/fnv1a.hpp"
+#include "narrate/core/parallel.hpp"
 
 namespace narrate::sim {
 namespace {
@@ -190,10 +190,7 @@ std::vector<SensorImages> render_sensors(const Renderer& renderer,
   const auto one = [&](std::size_t i) {
     out[i] = apply_sensor_noise(ideal[i], models[i], seed, frame_index);
   };
-  std::vector<std::thread> threads;
-  for (std::size_t i = 1; i < cameras.size(); ++i) threads.emplace_back(one, i);
-  if (!cameras.empty()) one(0);
-  for (auto& t : threads) t.join();
+  for_each_on_threads(cameras.size(), one);
   return out;
 }
 

@@ -14,9 +14,9 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <thread>
 
 #include "narrate/core/error.hpp"
+#include "narrate/core/parallel.hpp"
 
 namespace narrate::sim {
 namespace {
@@ -480,12 +480,13 @@ struct Renderer::Impl {
     }
   }
 
-  // Tessellates the shapes and draws the shadow map: what every camera of the instant shares.
-  void prepare(const std::vector<VisualShape>& shapes) {
+  // Tessellates the shapes and draws the shadow map (when `shadows`): what every camera of the
+  // instant shares.
+  void prepare(const std::vector<VisualShape>& shapes, bool shadows) {
     tris.clear();
     surfaces.clear();
     tessellate(shapes, tris, surfaces);
-    if (options.shadows) shadow_map();
+    if (shadows) shadow_map();
   }
 
   // Colours (linear) of a prepared scene from `cam` into `view`.
@@ -505,7 +506,7 @@ struct Renderer::Impl {
 
   const std::vector<Col>& render_linear(const std::vector<VisualShape>& shapes, const Camera& cam,
                                         DepthImage* depth) {
-    prepare(shapes);
+    prepare(shapes, options.shadows);
     shade(cam, view);
     if (depth) take_depth(view.g, *depth);
     return view.out;
@@ -610,9 +611,7 @@ std::vector<DepthImage> Renderer::render_depths(const std::vector<VisualShape>& 
                                                 const std::vector<Camera>& cameras) const {
   for (const auto& c : cameras) check_camera(c);
   Impl& m = *impl_;
-  m.tris.clear();
-  m.surfaces.clear();
-  m.tessellate(shapes, m.tris, m.surfaces);
+  m.prepare(shapes, false);  // depth only: no shadows
   if (m.extra.size() + 1 < cameras.size()) m.extra.resize(cameras.size() - 1);
   std::vector<DepthImage> depths(cameras.size());
   const auto one = [&](std::size_t i) {
@@ -620,10 +619,7 @@ std::vector<DepthImage> Renderer::render_depths(const std::vector<VisualShape>& 
     m.draw(cameras[i], v, true);
     Impl::take_depth(v.g, depths[i]);
   };
-  std::vector<std::thread> threads;
-  for (std::size_t i = 1; i < cameras.size(); ++i) threads.emplace_back(one, i);
-  if (!cameras.empty()) one(0);
-  for (auto& t : threads) t.join();
+  for_each_on_threads(cameras.size(), one);
   return depths;
 }
 
@@ -635,7 +631,7 @@ std::vector<RgbdFrame> Renderer::render_views(const std::vector<VisualShape>& sh
                      " supersampling factors for " + std::to_string(cameras.size()) + " cameras");
   for (const auto& c : cameras) check_camera(c);
   Impl& m = *impl_;
-  m.prepare(shapes);
+  m.prepare(shapes, m.options.shadows);
   if (m.extra.size() + 1 < cameras.size()) m.extra.resize(cameras.size() - 1);
   std::vector<RgbdFrame> frames(cameras.size());
   const auto one = [&](std::size_t i) {
@@ -643,10 +639,7 @@ std::vector<RgbdFrame> Renderer::render_views(const std::vector<VisualShape>& sh
                   frames[i]);
   };
   // One thread per further camera; each draws into its own view of the shared triangles.
-  std::vector<std::thread> threads;
-  for (std::size_t i = 1; i < cameras.size(); ++i) threads.emplace_back(one, i);
-  if (!cameras.empty()) one(0);
-  for (auto& t : threads) t.join();
+  for_each_on_threads(cameras.size(), one);
   return frames;
 }
 

@@ -8,18 +8,13 @@
 #include <numbers>
 
 #include "narrate/core/error.hpp"
+#include "narrate/core/statistics.hpp"
 #include "narrate/perception/sim_cell.hpp"
 #include "narrate/perception/visibility.hpp"
 #include "narrate/sim/render.hpp"
 
 namespace narrate::runner {
 namespace {
-
-double percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size())))];
-}
 
 int frame_ticks_of(const PerceptionOptions& o, double tick_period) {
   if (!(o.frame_period_s > 0.0) || !std::isfinite(o.frame_period_s))
@@ -177,8 +172,7 @@ struct ScenePerception::Impl {
   // (a cube's markers cut by its neighbour). Absent only when no camera has a reason not to
   // see it, or no camera delivers.
   void account_hidden(double t, const std::vector<perception::CameraFrame>& frames) {
-    for (const ObjectState& o : tracker.objects(t, arms)) {
-      if (o.held || o.stamp >= t || o.stamp < 0.0) continue;  // observed now, or a fixture
+    for (const ObjectState& o : tracker.unobserved(t)) {
       for (const auto& f : frames) {
         const auto c = calibrations.find(f.camera);
         if (c != calibrations.end() &&

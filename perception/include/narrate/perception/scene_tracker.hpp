@@ -67,6 +67,9 @@ class SceneTracker {
   /// front of it in every camera that could see it): it keeps its estimate, and is not stale
   /// before `stale_after_s` from t.
   void hidden(const std::string& name, double t);
+  /// The seen objects no hand holds whose newest observation is older than sim time t (the
+  /// candidates for hidden()), as last estimated.
+  std::vector<ObjectState> unobserved(double t) const;
   /// The object each arm holds ("" none), by arm name.
   std::map<std::string, std::string> holding() const;
   /// Estimates doubted so far (see TrackingOptions::max_jump_m).
