@@ -35,6 +35,13 @@ DepthSegments segment_depth(const CameraFrame& frame, const PinholeCamera& camer
 const ObjectModel* classify_cluster(const std::vector<ColoredPoint>& cluster,
                                     const std::vector<ObjectModel>& models);
 
+/// Whether an unclassified cluster is a piece of a pan's cluster cut off from it: a handle the
+/// missing depth along the rim's silhouette separated from the wall (its own size matches no
+/// model). True when the piece has the pan's colours, stands no higher than the pan, lies within
+/// `gap_m` of the body and within the pan's footprint of the body's centre.
+bool is_pan_piece(const std::vector<ColoredPoint>& piece, const std::vector<ColoredPoint>& body,
+                  const ObjectModel& pan, double gap_m);
+
 /// The object frame of a cluster of a known model, seen by a camera at `eye` (world).
 ClusterObservation fit_cluster(const std::vector<ColoredPoint>& cluster, const ObjectModel& model,
                                const std::string& camera, const Eigen::Vector3d& eye);

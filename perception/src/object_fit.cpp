@@ -218,35 +218,30 @@ ClusterObservation fit_pan(const ObjectModel& m, const std::vector<ColoredPoint>
     if (step.norm() < 1e-7 && iter >= 20) break;
   }
   ClusterObservation o;
-  // Handles: the points beyond the rim. Their principal axis is the handles' direction (a
-  // camera sees one side of a handle, so the points' mean direction from the centre leans that
-  // way), turned to point from the centre to them. A handle cut short (by the image border, by
-  // what stands in front of it) leaves a short piece that may be wider than long: where the
-  // principal axis is more than 15 deg from the mean direction (taken over the handles' symmetry),
-  // the mean direction is the yaw.
-  std::vector<Eigen::Vector2d> all, handle_points;
-  Eigen::Vector2d handle_mean = Eigen::Vector2d::Zero(), radial = Eigen::Vector2d::Zero();
-  const int k = std::max(1, m.symmetry);
+  // Handles: the points beyond the rim. The yaw is their mean direction from the fitted centre
+  // (taken over the handles' symmetry), over their top faces only: the side face a camera also
+  // sees would pull it sideways. The direction from the centre has a long lever; the principal
+  // axis of a handle cut short (by the image border, by what stands in front of it) has none.
+  std::vector<Eigen::Vector2d> all;
+  std::vector<double> handle_heights;
   for (const auto& p : cl) {
     all.push_back(p.p.head<2>());
+    if ((p.p.head<2>() - c).norm() >= outer + 0.015) handle_heights.push_back(p.height);
+  }
+  const double handle_top = percentile(handle_heights, 0.95);
+  const int k = std::max(1, m.symmetry);
+  Eigen::Vector2d radial = Eigen::Vector2d::Zero();
+  for (const auto& p : cl) {
     const Eigen::Vector2d d = p.p.head<2>() - c;
-    if (d.norm() < outer + 0.015) continue;
-    handle_points.push_back(p.p.head<2>());
-    handle_mean += p.p.head<2>();
+    if (d.norm() < outer + 0.015 || p.height < handle_top - 0.005) continue;
     const double a = k * std::atan2(d.y(), d.x());
     radial += Eigen::Vector2d(std::cos(a), std::sin(a));
   }
   // A few stray points beyond the rim are not a handle.
-  o.yaw_observed = handle_points.size() >= 10;
+  o.yaw_observed = handle_heights.size() >= 10;
   if (o.yaw_observed) {
-    handle_mean /= static_cast<double>(handle_points.size());
-    double phi = principal_angle(handle_points, handle_mean);
-    const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
-    if (u.dot(handle_mean - c) < 0) phi += kPi;
-    const double theta = std::atan2(radial.y(), radial.x()) / k;
-    if (yaw_error(phi, theta, k) > 15.0 * kPi / 180) phi = theta;
     const double handle = m.handle_angles.empty() ? 0.0 : m.handle_angles.front();
-    o.yaw = wrap_yaw(phi - handle, m.symmetry);
+    o.yaw = wrap_yaw(std::atan2(radial.y(), radial.x()) / k - handle, m.symmetry);
   }
   const double rim_top = ring_z.empty() ? top : percentile(ring_z, 0.5);
   o.position = Eigen::Vector3d(c.x(), c.y(), rim_top - (m.height - m.frame_height));
@@ -291,6 +286,28 @@ const ObjectModel* classify_cluster(const std::vector<ColoredPoint>& cluster,
     }
   }
   return best && best_fraction >= 0.4 ? best : nullptr;
+}
+
+bool is_pan_piece(const std::vector<ColoredPoint>& piece, const std::vector<ColoredPoint>& body,
+                  const ObjectModel& pan, double gap_m) {
+  if (pan.shape != ObjectShape::Pan || piece.empty() || body.empty()) return false;
+  int match = 0;
+  for (const auto& p : piece) {
+    if (p.height > pan.height + 0.008) return false;
+    match += std::any_of(pan.colours.begin(), pan.colours.end(),
+                         [&](const Eigen::Vector3d& c) { return colour_matches(p.rgb, c); });
+  }
+  if (match < 0.4 * static_cast<double>(piece.size())) return false;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& p : body) centre += p.p.head<2>();
+  centre /= static_cast<double>(body.size());
+  const double reach = std::max(pan.length, pan.width);
+  double gap = std::numeric_limits<double>::infinity();
+  for (const auto& p : piece) {
+    if ((p.p.head<2>() - centre).norm() > reach) return false;
+    for (const auto& q : body) gap = std::min(gap, (p.p - q.p).squaredNorm());
+  }
+  return std::sqrt(gap) <= gap_m;
 }
 
 ClusterObservation fit_cluster(const std::vector<ColoredPoint>& cluster, const ObjectModel& model,

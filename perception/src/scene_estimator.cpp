@@ -210,9 +210,13 @@ struct SceneEstimator::Impl {
     // other (a pan whose low base drops below the plane threshold falls into its near and far
     // walls), and fit each merged cluster.
     std::vector<std::pair<const ObjectModel*, std::vector<detail::ColoredPoint>>> found;
+    std::vector<const std::vector<detail::ColoredPoint>*> unclassified;
     for (const auto& cluster : seg.clusters) {
       const ObjectModel* m = detail::classify_cluster(cluster, cell.objects);
-      if (!m) continue;
+      if (!m) {
+        unclassified.push_back(&cluster);
+        continue;
+      }
       const Eigen::Vector3d c = centroid(cluster);
       bool merged = false;
       for (auto& [model, points] : found)
@@ -223,6 +227,7 @@ struct SceneEstimator::Impl {
         }
       if (!merged) found.emplace_back(m, cluster);
     }
+    join_pan_pieces(unclassified, found);
     for (const auto& [model, points] : found)
       if (points.size() >= static_cast<std::size_t>(options.min_fit_points))
         out.clusters.push_back(
@@ -240,6 +245,20 @@ struct SceneEstimator::Impl {
            number_text(tilt) +
            " deg, where the cell has it at z = " + number_text(cell.table_height) +
            " m: has the camera moved, or is its calibration of another cell?";
+  }
+
+  // A pan's handle that the missing depth along the rim's edge cut off from its wall is a
+  // cluster of its own that no model fits; it goes back to the pan, whose yaw it carries.
+  void join_pan_pieces(
+      const std::vector<const std::vector<detail::ColoredPoint>*>& pieces,
+      std::vector<std::pair<const ObjectModel*, std::vector<detail::ColoredPoint>>>& found) const {
+    const double gap = 3.0 * options.cluster_tolerance_m;
+    for (const auto* piece : pieces)
+      for (auto& [model, points] : found)
+        if (detail::is_pan_piece(*piece, points, *model, gap)) {
+          points.insert(points.end(), piece->begin(), piece->end());
+          break;
+        }
   }
 
   static Eigen::Vector3d centroid(const std::vector<detail::ColoredPoint>& points) {

@@ -52,15 +52,18 @@ TEST_P(Clusters, EachCameraClassifiesEveryObjectAndFitsItsFrame) {
     const sim::ObjectSpec& truth = *v.scene.object(name);
     EXPECT_EQ(o->source, EstimateSource::Depth);
     EXPECT_LT((o->position - truth.pose.position).norm(), 0.003) << name;
-    if (o->yaw_observed) {
-      EXPECT_LT(yaw_error(o->yaw, truth.pose.yaw(), o->symmetry), 3.0 * kDeg) << name;
-    }
+    // Every object's yaw is seen: a pan's from its handles, which a camera may see only in
+    // part (the handle cut off from the wall by missing depth along the rim's edge).
+    EXPECT_TRUE(o->yaw_observed) << name;
+    EXPECT_LT(yaw_error(o->yaw, truth.pose.yaw(), o->symmetry), 2.0 * kDeg) << name;
     EXPECT_FALSE(o->cameras.empty()) << name;
   }
 }
 
 INSTANTIATE_TEST_SUITE_P(Scenes, Clusters,
                          ::testing::Values(Case{sim::Task::Clean, 3, {"pan", "sponge"}},
+                                           Case{sim::Task::MoveWet, 1, {"sponge", "pan"}},
+                                           Case{sim::Task::MoveWet, 2, {"sponge", "pan"}},
                                            Case{sim::Task::MoveWet, 3, {"sponge", "pan"}},
                                            Case{sim::Task::CookSteak, 3, {"pan", "steak"}},
                                            // The front camera sees a short piece of the pan's
