@@ -333,6 +333,9 @@ std::optional<ObjectEstimate> fuse_clusters(const ObjectModel& model,
   for (const auto* o : seen)
     if (o->residual_m <= 0.006) use.push_back(o);
   if (use.empty()) return std::nullopt;
+  // A full view is worth more than any number of partial ones.
+  const bool any_full = std::any_of(use.begin(), use.end(), [](auto* o) { return !o->partial; });
+  if (any_full) std::erase_if(use, [](auto* o) { return o->partial; });
   // Every view's estimate is checked against the others: one that lies more than 15 mm from the
   // median of the views is an outlier. With two views that disagree, the one with more points
   // is kept.
@@ -361,6 +364,7 @@ std::optional<ObjectEstimate> fuse_clusters(const ObjectModel& model,
   e.symmetry = std::max(1, model.symmetry);
   e.size = model.size;
   e.used = static_cast<int>(use.size());
+  e.partial = !any_full;
   e.rejected = static_cast<int>(seen.size() - use.size());
   double weight = 0.0, sx = 0.0, sy = 0.0, residual = 0.0;
   std::size_t points = 0;

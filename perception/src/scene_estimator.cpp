@@ -203,7 +203,7 @@ struct SceneEstimator::Impl {
     camera.name = f.camera;
     camera.intrinsics = view.intrinsics;
     camera.world_from_camera = view.world_from_camera;
-    const detail::DepthSegments seg = detail::segment_depth(f, camera, cell, options);
+    detail::DepthSegments seg = detail::segment_depth(f, camera, cell, options);
     out.table_plane = seg.plane;
     if (seg.plane) out.calibration_warning = check_table(*seg.plane, f.camera);
     // Classify, then merge the clusters of one class that lie within the object's size of each
@@ -211,7 +211,8 @@ struct SceneEstimator::Impl {
     // walls), and fit each merged cluster.
     std::vector<std::pair<const ObjectModel*, std::vector<detail::ColoredPoint>>> found;
     std::vector<const std::vector<detail::ColoredPoint>*> unclassified;
-    for (const auto& cluster : seg.clusters) {
+    for (auto& cluster : seg.clusters) {
+      stand_on_fixtures(cluster);
       const ObjectModel* m = detail::classify_cluster(cluster, cell.objects);
       if (!m) {
         unclassified.push_back(&cluster);
@@ -228,10 +229,17 @@ struct SceneEstimator::Impl {
       if (!merged) found.emplace_back(m, cluster);
     }
     join_pan_pieces(unclassified, found);
-    for (const auto& [model, points] : found)
-      if (points.size() >= static_cast<std::size_t>(options.min_fit_points))
-        out.clusters.push_back(
-            detail::fit_cluster(points, *model, f.camera, view.world_from_camera.translation()));
+    for (const auto& [model, points] : found) {
+      if (points.size() < static_cast<std::size_t>(options.min_fit_points)) continue;
+      out.clusters.push_back(
+          detail::fit_cluster(points, *model, f.camera, view.world_from_camera.translation()));
+      ClusterObservation& o = out.clusters.back();
+      const double major = std::max(model->length, model->width);
+      const double minor = std::min(model->length, model->width);
+      o.partial =
+          model->shape == ObjectShape::Block && (o.extent.x() < options.partial_extent * major ||
+                                                 o.extent.y() < options.partial_extent * minor);
+    }
   }
 
   std::string check_table(const Eigen::Vector4d& plane, const std::string& camera) const {
@@ -245,6 +253,21 @@ struct SceneEstimator::Impl {
            number_text(tilt) +
            " deg, where the cell has it at z = " + number_text(cell.table_height) +
            " m: has the camera moved, or is its calibration of another cell?";
+  }
+
+  // Heights are above what an object stands on: a cluster over a fixture's top (a pan on the
+  // stove) is measured from that top, not from the table, so that its size still matches.
+  void stand_on_fixtures(std::vector<detail::ColoredPoint>& cluster) const {
+    const Eigen::Vector3d c = centroid(cluster);
+    double base = cell.table_height;
+    for (const Fixture& f : cell.fixtures) {
+      const bool over = !f.box.isEmpty() && c.z() > f.top &&
+                        f.box.contains(Eigen::Vector3d(c.x(), c.y(), f.box.center().z()));
+      if (over) base = std::max(base, f.top);
+    }
+    const double lift = base - cell.table_height;
+    if (lift > 0.0)
+      for (auto& p : cluster) p.height -= lift;
   }
 
   // A pan's handle that the missing depth along the rim's edge cut off from its wall is a

@@ -89,8 +89,56 @@ void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
   }
 }
 
+namespace {
+
+// The heights an object standing on `s` may rest at (its top, a container's floor, a basin's
+// bottom), world z, m; none when the point xy with a margin is not over its footprint.
+std::vector<double> rest_heights(const ObjectState& s, const Vec3& at, double margin) {
+  const Box& b = s.geometry.box;
+  if (!b.described()) return {};
+  const Eigen::Vector2d d = Eigen::Rotation2Dd(-s.psi) * (at - s.position).head<2>();
+  const Eigen::Vector2d q = (d - b.centre.head<2>()).cwiseAbs();
+  if (q.x() > b.half_extents.x() + margin || q.y() > b.half_extents.y() + margin) return {};
+  std::vector<double> h{s.position.z() + b.centre.z() + b.half_extents.z()};
+  if (s.geometry.floor_height > 0.0) h.push_back(s.position.z() + s.geometry.floor_height);
+  const Box& basin = s.geometry.basin;
+  if (basin.described()) h.push_back(s.position.z() + basin.centre.z() - basin.half_extents.z());
+  return h;
+}
+
+}  // namespace
+
+bool SceneTracker::supported(const std::string& name, const ObjectEstimate& e) const {
+  const auto self = std::find_if(described_.begin(), described_.end(),
+                                 [&](const DescribedObject& d) { return d.state.name == name; });
+  if (self == described_.end() || !self->state.geometry.box.described()) return true;
+  const Box& box = self->state.geometry.box;
+  const double underside = e.position.z() + box.centre.z() - box.half_extents.z();
+  auto rests_on = [&](const ObjectState& s) {
+    if (s.name == name || !s.parent.empty()) return false;
+    for (double h : rest_heights(s, e.position, self->state.size / 2))
+      if (std::abs(underside - h) <= options_.support_tolerance_m) return true;
+    return false;
+  };
+  for (const auto& d : described_)
+    if (d.fixed && rests_on(d.state)) return true;
+  for (const auto& [other, track] : tracks_)
+    if (track.seen && !track.held && rests_on(track.state)) return true;
+  return false;
+}
+
 bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t,
                          const std::vector<ArmState>& arms) const {
+  // A partial view (a hand over the object) says less than the estimate held: it neither moves
+  // a free object nor corrects where a held one sits in the hand.
+  if (e.partial && track.seen) {
+    track.doubted = 0;
+    return true;
+  }
+  if (!track.held && track.state.parent.empty() && !supported(track.state.name, e)) {
+    track.doubted = 0;
+    return true;
+  }
   const bool fresh = track.seen && t - track.accounted <= options_.stale_after_s;
   const bool jumped = (e.position - track.state.position).norm() > options_.max_jump_m;
   const bool less_sure = e.cameras.size() < track.state.cameras.size() ||

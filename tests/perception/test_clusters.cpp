@@ -108,6 +108,68 @@ TEST(Clusters, AFixtureIsLeftOutOfTheCloudsAndListedFromTheCell) {
   EXPECT_EQ(est.find("stove")->source, EstimateSource::CellDescription);
 }
 
+TEST(Clusters, APanOnTheStoveIsMeasuredFromTheStovesTop) {
+  // Cook Steak after the arms put the pan on the burner: it stands 3.5 cm above the table, which
+  // makes it too tall for a pan measured from the table.
+  sim::SceneSpec scene = sim::make_scene(sim::Task::CookSteak, 2);
+  const sim::ObjectSpec* stove = scene.object("stove");
+  ASSERT_NE(stove, nullptr);
+  ASSERT_FALSE(stove->frames.empty());
+  const sim::Pose burner = stove->pose * stove->frames.front().pose;
+  ASSERT_GT(burner.position.z(), 0.03);
+  for (auto& o : scene.objects)
+    if (o.name == "pan") o.pose.position = burner.position;
+  const auto v = testing::view_of(scene);
+  SceneEstimator e = testing::estimator_for(v);
+  std::vector<FrameObservations> obs;
+  for (const auto& f : v.frames) obs.push_back(e.observe(f));
+  const ObjectEstimate* pan = e.fuse(obs).find("pan");
+  ASSERT_NE(pan, nullptr);
+  EXPECT_LT((pan->position - burner.position).norm(), 0.003);
+  EXPECT_TRUE(pan->yaw_observed);
+}
+
+TEST(Clusters, APartOfABlockInViewIsAPartialViewAndAFullViewWins) {
+  auto v = testing::view_of(sim::make_scene(sim::Task::Clean, 1));
+  const sim::ObjectSpec& truth = *v.scene.object("sponge");
+  // Something the self-filter took out (a hand over it) hides one half of the sponge's image in
+  // a camera: no depth there.
+  auto hide_half = [&](CameraFrame& f) {
+    const sim::Camera& cam = v.scene.camera(f.camera);
+    const Eigen::Vector3d p = cam.world_from_camera.inverse() * truth.pose.position;
+    const int u = static_cast<int>(cam.intrinsics.fx * p.x() / p.z() + cam.intrinsics.cx);
+    const int c = static_cast<int>(cam.intrinsics.fy * p.y() / p.z() + cam.intrinsics.cy);
+    for (int y = std::max(0, c - 60); y < std::min(f.depth.height, c + 60); ++y)
+      for (int x = u; x < std::min(f.depth.width, u + 60); ++x)
+        f.depth.data[static_cast<std::size_t>(y) * f.depth.width + x] = 0;
+  };
+  SceneEstimator e = testing::estimator_for(v);
+  auto sponge_of = [](const FrameObservations& o) -> const ClusterObservation* {
+    for (const auto& c : o.clusters)
+      if (c.object == "sponge") return &c;
+    return nullptr;
+  };
+  CameraFrame front = v.frames[0];
+  ASSERT_EQ(front.camera, "front");
+  hide_half(front);
+  const std::vector<FrameObservations> obs{e.observe(front), e.observe(v.frames[1])};
+  ASSERT_NE(sponge_of(obs[0]), nullptr);
+  ASSERT_NE(sponge_of(obs[1]), nullptr);
+  EXPECT_TRUE(sponge_of(obs[0])->partial);
+  EXPECT_FALSE(sponge_of(obs[1])->partial);
+  const ObjectEstimate* full = e.fuse(obs).find("sponge");
+  ASSERT_NE(full, nullptr);
+  EXPECT_FALSE(full->partial);
+  EXPECT_EQ(full->cameras, std::vector<std::string>{"side"});
+  EXPECT_LT((full->position - truth.pose.position).norm(), 0.003);
+  // Hidden so in both: the estimate says it is partial.
+  CameraFrame side = v.frames[1];
+  hide_half(side);
+  const ObjectEstimate* half = e.fuse({obs[0], e.observe(side)}).find("sponge");
+  ASSERT_NE(half, nullptr);
+  EXPECT_TRUE(half->partial);
+}
+
 TEST(Clusters, ACameraThatMovedSinceItsCalibrationIsFlagged) {
   const auto v = testing::view_of(sim::make_scene(sim::Task::Clean, 1));
   CameraCalibration moved = testing::true_calibration(v.scene, "front");

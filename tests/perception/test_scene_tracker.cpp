@@ -207,5 +207,95 @@ TEST(SceneTracker, ALessSureEstimateThatJumpsIsDoubtedUntilItRepeatsNearAHand) {
   EXPECT_NEAR(find(tracker.objects(3.0, {away}), "red_cube")->position.y(), 0.13, 1e-12);
 }
 
+// Objects described with their boxes, as the cell describes them: a 1 m table whose top is at
+// z = 0, two 4 cm cubes and a pan (a container with its floor 5 mm above its frame).
+SceneTracker described_cell() {
+  auto boxed = [](DescribedObject d, const Vec3& centre, const Vec3& half) {
+    d.state.geometry.box.centre = centre;
+    d.state.geometry.box.half_extents = half;
+    return d;
+  };
+  DescribedObject table =
+      boxed(fixture("table", Vec3::Zero()), Vec3(0, 0, -0.02), Vec3(0.5, 0.5, 0.02));
+  DescribedObject pan = boxed(movable("pan", 0.24), Vec3(0, 0, 0.025), Vec3(0.12, 0.12, 0.025));
+  pan.state.geometry.floor_height = 0.005;
+  return SceneTracker({table, boxed(movable("red_cube", 0.04), Vec3::Zero(), Vec3::Constant(0.02)),
+                       boxed(movable("blue_cube", 0.04), Vec3::Zero(), Vec3::Constant(0.02)), pan,
+                       boxed(movable("sponge", 0.09), Vec3::Zero(), Vec3(0.045, 0.03, 0.0175))});
+}
+
+TEST(SceneTracker, AnEstimateThatLeavesAFreeObjectFloatingOrSunkIsNeverTaken) {
+  SceneTracker tracker = described_cell();
+  const Vec3 cube(0.2, 0.1, 0.02);  // on the table
+  const ArmState near = arm(cube + Vec3(0, 0, 0.08), 0.08);
+  ASSERT_LT((near.position - cube).norm(), tracker.options().touch_radius_m);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {near});
+  ASSERT_NE(find(tracker.objects(0.0, {near}), "red_cube"), nullptr);
+  // One small marker read as another face: 2.8 cm high, then 1.8 cm into the table. Both
+  // cameras and a high confidence do not make it so, nor does a hand near it, nor repetition.
+  for (const double dz : {0.028, -0.018}) {
+    for (int k = 1; k <= 3 * tracker.options().doubt_frames; ++k) {
+      const double t = 0.1 * k + (dz > 0 ? 0.0 : 2.0);
+      tracker.update(estimate_of(t, {seen("red_cube", cube + Vec3(-0.017, 0, dz), t)}), {near});
+      const ObjectState* red = find(tracker.objects(t, {near}), "red_cube");
+      ASSERT_NEAR((red->position - cube).norm(), 0.0, 1e-12) << dz << " " << k;
+      ASSERT_FALSE(red->stale) << k;  // something is seen there
+    }
+  }
+  // Resting on what holds it up: the table (a few mm of estimate error), the other cube, the
+  // pan's floor.
+  tracker.update(estimate_of(4.0, {seen("blue_cube", Vec3(0.3, 0.1, 0.026), 4.0)}), {near});
+  ASSERT_NE(find(tracker.objects(4.0, {near}), "blue_cube"), nullptr);
+  const Vec3 on_blue(0.305, 0.1, 0.066);
+  tracker.update(estimate_of(4.1, {seen("red_cube", on_blue, 4.1)}), {near});
+  EXPECT_NEAR((find(tracker.objects(4.1, {near}), "red_cube")->position - on_blue).norm(), 0.0,
+              1e-12);
+  const Vec3 pan(-0.2, 0, 0.0), in_pan(-0.2, 0.02, 0.005 + 0.0175);
+  tracker.update(estimate_of(4.2, {seen("pan", pan, 4.2), seen("sponge", in_pan, 4.2)}), {near});
+  EXPECT_NEAR((find(tracker.objects(4.2, {near}), "sponge")->position - in_pan).norm(), 0.0, 1e-12);
+  // Not over the other cube: floating beside it.
+  tracker.update(estimate_of(4.3, {seen("red_cube", Vec3(0.4, 0.1, 0.066), 4.3)}), {near});
+  EXPECT_NEAR((find(tracker.objects(4.3, {near}), "red_cube")->position - on_blue).norm(), 0.0,
+              1e-12);
+}
+
+TEST(SceneTracker, APartialViewMovesNoObjectSeenBeforeNorCorrectsAHeldOne) {
+  SceneTracker tracker = described_cell();
+  const Vec3 sponge(0.2, -0.1, 0.0175);
+  ObjectEstimate partial = seen("sponge", sponge + Vec3(0, 0.01, 0), 0.0);
+  partial.partial = true;
+  // Never seen: a partial view is all there is, and it is taken.
+  tracker.update(estimate_of(0.0, {partial}), {arm(Vec3(0.3, 0, 0.4), 0.08)});
+  ASSERT_NEAR((find(tracker.objects(0.0, {}), "sponge")->position - partial.position).norm(), 0.0,
+              1e-12);
+  tracker.update(estimate_of(0.1, {seen("sponge", sponge, 0.1)}), {});
+  ASSERT_NEAR((find(tracker.objects(0.1, {}), "sponge")->position - sponge).norm(), 0.0, 1e-12);
+  // The hand over it hides a part: the fit of the rest slides 2.3 cm along it, in full
+  // confidence and both cameras. Not taken; the object is not stale either.
+  const ArmState over = arm(sponge + Vec3(0, 0, 0.05), 0.08);
+  partial.position = sponge + Vec3(0, -0.023, 0);
+  for (int k = 1; k <= 3 * tracker.options().doubt_frames; ++k) {
+    const double t = 0.1 + 0.1 * k;
+    partial.stamp = t;
+    tracker.update(estimate_of(t, {partial}), {over});
+    const ObjectState* s = find(tracker.objects(t, {over}), "sponge");
+    ASSERT_NEAR((s->position - sponge).norm(), 0.0, 1e-12) << k;
+    ASSERT_FALSE(s->stale) << k;
+  }
+  // Held: a partial view does not correct where it sits in the hand either.
+  const ArmState grasp = arm(sponge + Vec3(0, 0, 0.01), 0.05);
+  tracker.objects(3.0, {grasp});
+  ASSERT_EQ(tracker.holding().at(""), "sponge");
+  partial.stamp = 3.1;
+  partial.position = sponge + Vec3(0, -0.015, 0);  // within what a grasp may slip
+  ASSERT_LT(0.015, tracker.options().max_slip_m);
+  tracker.update(estimate_of(3.1, {partial}), {grasp});
+  const ArmState lifted = arm(grasp.position + Vec3(0, 0, 0.1), 0.05);
+  EXPECT_NEAR(
+      (find(tracker.objects(3.2, {lifted}), "sponge")->position - (sponge + Vec3(0, 0, 0.1)))
+          .norm(),
+      0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace narrate::perception

@@ -7,6 +7,9 @@
 #include <map>
 #include <numbers>
 
+#include <fmt/ranges.h>
+#include <spdlog/spdlog.h>
+
 #include "narrate/core/error.hpp"
 #include "narrate/core/statistics.hpp"
 #include "narrate/perception/sim_cell.hpp"
@@ -59,6 +62,8 @@ std::vector<sim::RobotPosture> postures_of(const sim::SceneSpec& scene,
 // The self-filter removes depth within 1.5 cm of the robot's surface and 2 px of its silhouette:
 // the depth noise at 1 m (2.4 mm), a calibration 2 mm off, mixed pixels at its edges.
 constexpr double kSelfFilterTolerance_m = 0.015;
+// An object the planner is told of this far from the truth is traced (--log-level debug), mm.
+constexpr double kTraceError_mm = 6.0;
 constexpr int kSelfFilterGrow_px = 2;
 
 }  // namespace
@@ -201,6 +206,13 @@ struct ScenePerception::Impl {
         if (g.name == o.name) {
           const double e = (o.position - g.position).norm() * 1e3;
           error_mm.push_back(e);
+          if (e > kTraceError_mm)
+            spdlog::debug(
+                "perception t={:.1f} s: {} off by {:.1f} mm (x, y, z {:.1f}, {:.1f}, {:.1f} mm; "
+                "cameras {}, confidence {:.2f})",
+                t, o.name, e, 1e3 * (o.position.x() - g.position.x()),
+                1e3 * (o.position.y() - g.position.y()), 1e3 * (o.position.z() - g.position.z()),
+                fmt::join(o.cameras, ","), o.confidence);
           if (e >= figures.error_mm_max) figures.error_mm_max = e, figures.worst_object = o.name;
         }
     }

@@ -197,6 +197,7 @@ CellDescription cell_from_scene(const sim::SceneSpec& scene, const MarkerMap& ma
       f.world_from_fixture = o.pose.isometry();
       f.size = o.size;
       f.box = world_box(o, 0.005);
+      f.top = world_box(o, 0.0).max().z();
       cell.fixtures.push_back(f);
       for (const auto& fr : o.frames) {
         Fixture ff;

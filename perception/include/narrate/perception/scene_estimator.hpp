@@ -56,6 +56,7 @@ struct Fixture {
   Eigen::Isometry3d world_from_fixture = Eigen::Isometry3d::Identity();
   double size = 0.0;
   Eigen::AlignedBox3d box;  ///< world; empty: nothing to leave out of the clouds
+  double top = 0.0;  ///< world z of its top, where an object may stand on it (a pan on a stove)
 };
 
 /// The cell as perception sees it: the marker map, the objects without markers, the fixtures,
@@ -77,7 +78,10 @@ struct EstimatorOptions {
   double above_plane_m = 0.006;      ///< points this far above the plane may be objects
   double cluster_tolerance_m = 0.012;
   int min_cluster_points = 20;
-  int min_fit_points = 60;        ///< fewer points of an object (a sliver in view) are not fitted
+  int min_fit_points = 60;  ///< fewer points of an object (a sliver in view) are not fitted
+  /// A block's cluster whose footprint is shorter than this fraction of the model's along either
+  /// axis is a partial view (in full view the footprint is at least 0.92 of it).
+  double partial_extent = 0.85;
   double marker_inlier_px = 2.5;  ///< a marker whose RMS reprojection error under the fused
                                   ///< pose exceeds this is an outlier
   double max_marker_distance_m = 2.5;
@@ -114,6 +118,9 @@ struct ClusterObservation {
   bool yaw_observed = true;  ///< false when what shows the yaw was not seen (a pan's handles)
   Eigen::Vector3d extent = Eigen::Vector3d::Zero();  ///< along its principal axes and z
   double residual_m = 0.0;                           ///< RMS of the shape fit
+  /// A block whose footprint is short of the model's (a hand over it, a pan's wall in front):
+  /// the fit may slide along what is missing.
+  bool partial = false;
 };
 
 /// Everything one camera frame gave.
@@ -149,8 +156,9 @@ struct ObjectEstimate {
   double confidence = 0.0;           ///< 0 .. 1
   double stamp = 0.0;                ///< time of the newest observation used, s
   EstimateSource source = EstimateSource::Markers;
-  int used = 0;      ///< observations used (markers or clusters)
-  int rejected = 0;  ///< observations rejected as outliers
+  int used = 0;          ///< observations used (markers or clusters)
+  int rejected = 0;      ///< observations rejected as outliers
+  bool partial = false;  ///< every view used was partial (ClusterObservation::partial)
 };
 
 /// The scene at one time.

@@ -40,6 +40,11 @@ struct TrackingOptions {
   double doubt_ratio = 0.75;
   int doubt_frames = 5;
   double touch_radius_m = 0.12;
+  /// An object no hand holds rests on something: the underside of its described box lies within
+  /// this of the table's top, of another object's top (a cube on a cube) or of a container's
+  /// floor under it, m. An estimate that leaves it floating or sunk is never taken: one small
+  /// marker seen alone may be read as another face of the cube, which puts it 2-3 cm high or low.
+  double support_tolerance_m = 0.01;
 };
 
 /// An object of the cell as its description gives it: name, size, shape and parent, and for a
@@ -51,7 +56,9 @@ struct DescribedObject {
 };
 
 /// Perception's scene over time (see the file comment). Deterministic: the same estimates and
-/// arm states in the same order give the same objects.
+/// arm states in the same order give the same objects. An estimate from partial views only
+/// (ObjectEstimate::partial) of an object seen before is not taken: the fit of what a hand leaves
+/// in view slides along what it hides.
 class SceneTracker {
  public:
   /// `described`: every object in the order the planner lists them (a frame after its parent).
@@ -93,6 +100,7 @@ class SceneTracker {
   void take_offset(Track& track, const ArmState& arm, bool check_slip) const;
   bool doubt(Track& track, const ObjectEstimate& e, double t,
              const std::vector<ArmState>& arms) const;
+  bool supported(const std::string& name, const ObjectEstimate& e) const;
   Track* root_of(const std::string& name);
   const ArmState* arm_named(const std::vector<ArmState>& arms, const std::string& name) const;
 
