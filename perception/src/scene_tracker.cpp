@@ -141,17 +141,27 @@ bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t,
   }
   const bool fresh = track.seen && t - track.accounted <= options_.stale_after_s;
   const bool jumped = (e.position - track.state.position).norm() > options_.max_jump_m;
-  const bool less_sure = e.cameras.size() < track.state.cameras.size() ||
-                         e.confidence < options_.doubt_ratio * track.state.confidence;
-  if (track.held || !fresh || !jumped || !less_sure) {
+  if (track.held || !fresh || !jumped) {
     track.doubted = 0;
     return false;
   }
-  // Nothing moves an object no hand is near: a less sure view of it is wrong, however often.
+  const bool less_sure = e.cameras.size() < track.state.cameras.size() ||
+                         e.confidence < options_.doubt_ratio * track.state.confidence;
   const bool touched = std::any_of(arms.begin(), arms.end(), [&](const ArmState& a) {
     return (a.position - track.state.position).norm() < options_.touch_radius_m;
   });
-  if (!touched) return true;
+  // Nothing moves an object no hand is near: a less sure view of it is wrong, however often;
+  // a view as sure as the estimate held is taken.
+  if (!touched) {
+    track.doubted = 0;
+    return less_sure;
+  }
+  // Near a hand, a jump is taken once it repeats: doubt_frames estimates in a row that agree
+  // with the first of them (a hand passing over the object skews one frame's view of it).
+  if (track.doubted == 0 || (e.position - track.pending).norm() > options_.max_jump_m) {
+    track.doubted = 0;
+    track.pending = e.position;
+  }
   if (++track.doubted < options_.doubt_frames) return true;
   track.doubted = 0;
   return false;

@@ -207,6 +207,36 @@ TEST(SceneTracker, ALessSureEstimateThatJumpsIsDoubtedUntilItRepeatsNearAHand) {
   EXPECT_NEAR(find(tracker.objects(3.0, {away}), "red_cube")->position.y(), 0.13, 1e-12);
 }
 
+TEST(SceneTracker, NearAHandAJumpIsTakenOnlyOnceEstimatesInARowAgreeOnIt) {
+  SceneTracker tracker = cube_and_table();
+  const Vec3 cube(0.5, 0.1, 0.02);
+  const ArmState near = arm(cube + Vec3(0, 0, 0.08), 0.08);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {near});
+  auto red_at = [&](double t) { return find(tracker.objects(t, {near}), "red_cube")->position; };
+  // As sure as the track (both cameras, 0.9), but a frame the passing hand skewed: 2 cm off for
+  // one frame, then back; then off one way and the other, never twice in the same place.
+  double t = 0.1;
+  tracker.update(estimate_of(t, {seen("red_cube", cube + Vec3(0.02, 0, 0), t)}), {near});
+  EXPECT_NEAR((red_at(t) - cube).norm(), 0.0, 1e-12);
+  for (int k = 0; k < 3 * tracker.options().doubt_frames; ++k) {
+    t += 0.1;
+    const Vec3 skew(k % 2 ? 0.02 : -0.02, 0, 0);
+    tracker.update(estimate_of(t, {seen("red_cube", cube + skew, t)}), {near});
+    ASSERT_NEAR((red_at(t) - cube).norm(), 0.0, 1e-12) << k;
+  }
+  // Pushed 3 cm, and seen there (within noise) frame after frame: taken at the
+  // doubt_frames-th.
+  const Vec3 pushed = cube + Vec3(0, 0.03, 0);
+  for (int k = 1; k <= tracker.options().doubt_frames; ++k) {
+    t += 0.1;
+    tracker.update(estimate_of(t, {seen("red_cube", pushed + Vec3(0.001 * k, 0, 0), t)}), {near});
+    if (k < tracker.options().doubt_frames) {
+      ASSERT_NEAR((red_at(t) - cube).norm(), 0.0, 1e-12) << k;
+    }
+  }
+  EXPECT_NEAR((red_at(t) - pushed).norm(), 0.001 * tracker.options().doubt_frames, 1e-12);
+}
+
 // Objects described with their boxes, as the cell describes them: a 1 m table whose top is at
 // z = 0, two 4 cm cubes and a pan (a container with its floor 5 mm above its frame).
 SceneTracker described_cell() {

@@ -27,15 +27,15 @@ struct TrackingOptions {
   /// A held object's observed offset from the hand replaces the carried one only when it moved
   /// less than this, m: an estimate of a half-hidden cube may be off; an object does not slip so.
   double max_slip_m = 0.02;
-  /// An estimate that moves a freshly estimated object by more than `max_jump_m` while being
-  /// less sure of it (from fewer cameras, or a confidence below `doubt_ratio` times the
-  /// object's) is doubted: the object keeps its pose until `doubt_frames` estimates in a row say
-  /// so. One camera seeing one small marker of a cube may put it on the wrong face (2 cm off),
-  /// or the part of a sponge the hand leaves in view turned by 90 degrees; an object that really
-  /// moved is seen so again, or by both cameras.
-  /// With no hand within `touch_radius_m` of the object nothing can have moved it, and such an
-  /// estimate is doubted for as long as it lasts (a static occlusion gives the same wrong view
-  /// frame after frame).
+  /// An estimate that moves a freshly estimated object no hand holds by more than `max_jump_m`
+  /// is doubted while a hand is within `touch_radius_m` of it: the object keeps its pose until
+  /// `doubt_frames` estimates in a row agree on where it went (within `max_jump_m` of the
+  /// first). One camera seeing one small marker of a cube may put it on the wrong face (2 cm
+  /// off), the part of a sponge the hand leaves in view is fitted 2 cm off for a frame; an object
+  /// that really moved is seen so again. With no hand near nothing can have moved it: an
+  /// estimate less sure than the object's (from fewer cameras, or a confidence below
+  /// `doubt_ratio` times the object's) is doubted for as long as it lasts (a static occlusion
+  /// gives the same wrong view frame after frame); one as sure is taken.
   double max_jump_m = 0.01;
   double doubt_ratio = 0.75;
   int doubt_frames = 5;
@@ -87,8 +87,9 @@ class SceneTracker {
   struct Track {
     ObjectState state;  // the newest estimate, or where the hand carried it
     bool seen = false;
-    double accounted = -1.0;  // newest time it was observed, carried or known to be hidden, s
-    int doubted = 0;          // estimates in a row doubted (see TrackingOptions::max_jump_m)
+    double accounted = -1.0;      // newest time it was observed, carried or known to be hidden, s
+    int doubted = 0;              // estimates in a row doubted (see TrackingOptions::max_jump_m)
+    Vec3 pending = Vec3::Zero();  // where the first of them put it
     bool held = false;
     std::string held_by;                    // the arm's name ("" is the single arm's)
     Vec3 offset = Vec3::Zero();             // in the hand's yaw frame, m
