@@ -122,7 +122,7 @@ target_include_directories(test_language PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/
 narrate_test(test_executive episode/test_executive.cpp)
 target_link_libraries(test_executive PRIVATE narrate_episode)
 
-narrate_test(test_closed_loop episode/test_closed_loop.cpp)
+narrate_test(test_closed_loop episode/test_closed_loop.cpp episode/test_verdict.cpp)
 target_link_libraries(test_closed_loop PRIVATE narrate_runner narrate_sim narrate_tracker)
 target_compile_definitions(test_closed_loop PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -456,6 +456,17 @@ TEST(Participants, APerceptionRunIsTheInProcessPerceptionRun) {
   EXPECT_EQ((*verdict_of(s.out))["perception"]["planned_on"], "estimated");  // the premise
   EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
   EXPECT_TRUE((*verdict_of(m.out))["success"]);
+  // The simulator judges the estimate the planner was told as the one-process run does, and the
+  // perception participant reports its own figures: the same "perception", but for wall times.
+  const json mp = verdict_of(m.out)->value("perception", json());
+  const json sp = verdict_of(s.out)->value("perception", json());
+  ASSERT_TRUE(mp.is_object()) << m.out;
+  EXPECT_GT(sp["position_error_samples"].get<long>(), 100);
+  for (const char* key :
+       {"frames", "rejected_frames", "position_error_mm_median", "position_error_mm_max",
+        "position_error_samples", "worst_object", "stale_waits", "calibration", "planned_on"})
+    EXPECT_EQ(mp[key], sp[key]) << key;
+  EXPECT_GT(mp["latency_ms_median"].get<double>(), 0.0);
 }
 
 TEST(Participants, ACameraThatStopsMakesTheEstimatesStaleAndTheArmsHold) {

@@ -171,8 +171,10 @@ class LanguageLoop {
 
   // This tick's status: progress lines, steps, statistics (the simulator's verdict uses them).
   void report(unsigned long long k, double t) {
-    for (const auto& e : ex().take_events())
+    for (const auto& e : ex().take_events()) {
       pending_.push_back(runner::progress_line(e.t, episode::describe(e, ex().steps_total())));
+      stale_waits_ += runner::is_stale_wait(e);
+    }
     msg::EpisodeStatus out;
     out.source("language");
     out.tick(k);
@@ -189,6 +191,7 @@ class LanguageLoop {
     const auto& stats = ex().statistics();
     out.mpc_solves(static_cast<uint32_t>(stats.solves));
     out.mpc_holds(static_cast<uint32_t>(stats.holds));
+    out.stale_waits(stale_waits_);
     for (; solves_sent_ < stats.solve_times.size(); ++solves_sent_)
       out.solve_times_ms().push_back(stats.solve_times[solves_sent_] * 1e3);
     out.fault(mpc_fault_);
@@ -221,7 +224,8 @@ class LanguageLoop {
   bool expect_ = false;  // the MPC solves at the last decision's tick
   long long prev_ = -1;  // the last decision's tick
   std::size_t solves_sent_ = 0, plan_sent_ = 0;
-  std::string mpc_fault_;  // the MPC vanished: every decision from then on holds
+  uint32_t stale_waits_ = 0;  // the arms held for a stale estimate, so far
+  std::string mpc_fault_;     // the MPC vanished: every decision from then on holds
 };
 
 }  // namespace

@@ -15,6 +15,7 @@
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
 #include "narrate/runner/scene_perception.hpp"
+#include "narrate/runner/verdict.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
 #include "waits.hpp"
@@ -52,6 +53,7 @@ struct PerceptionTopics {
   StatusReader verdicts, ready_in;
   std::vector<std::unique_ptr<CameraInputs>> cameras;
   dds::Writer<msg::SceneSample, msg::SceneSamplePubSubType> estimated;
+  StatusWriter status;
   MarkersWriter markers;
   CloudWriter points;
   ReadyWriter ready;
@@ -60,6 +62,7 @@ struct PerceptionTopics {
         verdicts(bus, kVerdict, TopicKind::Events),
         ready_in(bus, kReady, TopicKind::Events),
         estimated(bus, kEstimated, TopicKind::Lockstep),
+        status(bus, kPerceptionStatus, TopicKind::Events),
         markers(bus, kMarkers, TopicKind::Frames),
         points(bus, kPoints, TopicKind::Frames),
         ready(bus, kReady, TopicKind::Events) {
@@ -112,6 +115,7 @@ class PerceptionLoop {
         perception_.take_frames(t, arms, frames);
         publish_inspection(k, t);
       }
+      report(k, t);
       auto out = to_msg(k, perception_.objects(t, arms), true);
       io_.estimated.write(out);
     }
@@ -151,6 +155,19 @@ class PerceptionLoop {
       }
     }
     return true;
+  }
+
+  // The figures so far, for the simulator's verdict (it scores the estimate against the truth
+  // itself): written before the estimate of the same tick.
+  void report(unsigned long long k, double t) {
+    runner::PerceptionFigures f = perception_.figures();
+    f.rejected_frames += rejected_;
+    msg::EpisodeStatus s;
+    s.source("perception");
+    s.tick(k);
+    s.t(t);
+    s.verdict_json(runner::perception_json(f).dump());
+    io_.status.write(s);
   }
 
   void publish_inspection(unsigned long long k, double t) {

@@ -31,8 +31,9 @@ void announce_ready(ReadyWriter& ready, const std::string& who,
   ready.write(r);
 }
 
-void await_ready(StatusReader& ready, double timeout_s) {
-  std::set<std::string> seen, needed{"language", "mpc", "tracker"};
+std::map<std::string, std::vector<std::string>> await_ready(StatusReader& ready, double timeout_s) {
+  std::map<std::string, std::vector<std::string>> seen;
+  std::set<std::string> needed{"language", "mpc", "tracker"};
   auto missing = [&] {
     std::string m;
     for (const auto& n : needed)
@@ -43,7 +44,7 @@ void await_ready(StatusReader& ready, double timeout_s) {
     wait_for_peers(
         [&] {
           while (auto r = ready.poll()) {
-            seen.insert(r->source());
+            seen[r->source()] = r->awaits();
             needed.insert(r->awaits().begin(), r->awaits().end());
           }
           return missing().empty();
@@ -52,6 +53,7 @@ void await_ready(StatusReader& ready, double timeout_s) {
   } catch (const dds::PeerLost& e) {
     throw dds::PeerLost(std::string(e.what()) + " (not ready: " + missing() + ")");
   }
+  return seen;
 }
 
 }  // namespace narrate::nodes

@@ -6,7 +6,9 @@
 // every participant one of them said it reads from (perception, the cameras).
 
 #include <functional>
+#include <map>
 #include <string>
+#include <vector>
 
 #include "setup.hpp"
 
@@ -25,8 +27,9 @@ void announce_ready(ReadyWriter& ready, const std::string& who,
                     const std::vector<std::string>& writes = {});
 
 /// The simulator's side: waits until the language, MPC and tracker participants, and every
-/// participant an announcement awaits, have announced themselves on `ready`. Throws
-/// dds::PeerLost naming the missing ones after `timeout_s` or when a stop is requested.
-void await_ready(StatusReader& ready, double timeout_s);
+/// participant an announcement awaits, have announced themselves on `ready`. Returns what each
+/// awaits, by participant. Throws dds::PeerLost naming the missing ones after `timeout_s` or
+/// when a stop is requested.
+std::map<std::string, std::vector<std::string>> await_ready(StatusReader& ready, double timeout_s);
 
 }  // namespace narrate::nodes

@@ -3,6 +3,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <iostream>
@@ -14,6 +15,7 @@
 #include "narrate/runner/episode_parts.hpp"
 #include "narrate/runner/verdict.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
+#include "perception_judge.hpp"
 #include "ready.hpp"
 #include "sim_lockstep.hpp"
 
@@ -42,10 +44,13 @@ class SimPort final : public SimLockstep::Port {
   // a reader of it says it is ready only once it sees this writer (the topic is transient
   // local, so nothing written before is lost to it).
   bool peers_matched() const { return states_.matched() >= 1 && states_mpc_.matched() >= 1; }
+  // Perception in the run: its estimate is scored against the truth (for the verdict only).
+  void judge_perception(PerceptionJudge* judge) { judge_ = judge; }
   void publish(unsigned long long k, bool mpc_tick) override {
     if (mpc_tick) {
       auto sc = to_msg(k, sim_.objects());
       scenes_.write(sc);
+      if (judge_) judge_->at_mpc_tick(k, sim_.time(), sim_.objects());
       msg::Clock c;
       c.tick(k);
       c.t(sim_.time());
@@ -79,6 +84,7 @@ class SimPort final : public SimLockstep::Port {
   dds::Writer<msg::SceneSample, msg::SceneSamplePubSubType> scenes_;
   dds::Writer<msg::Clock, msg::ClockPubSubType> clock_;
   msg::RobotStates st_, prev_;  // the states of ticks k and k - 1, sent again when asked
+  PerceptionJudge* judge_ = nullptr;
 };
 
 // What the language participant reported, for the verdict.
@@ -239,23 +245,35 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   spdlog::info("sim: task {} seed {}, domain {} partition {}", options.task, options.seed,
                node.domain, node.partition);
   // Everyone must be there before tick 0: volatile samples written earlier would be lost.
+  std::map<std::string, std::vector<std::string>> participants;
   try {
     wait_for_peers(
         [&] { return port.peers_matched() && commands.writers() >= 1 && statuses.writers() >= 1; },
         node.join_timeout_s, "language and tracker participants");
-    await_ready(ready, node.join_timeout_s);
+    participants = await_ready(ready, node.join_timeout_s);
   } catch (const PeerLost& e) {
     std::cerr << "narrate: the episode did not start: " << e.what() << "\n";
     return kNodeVanished;
   }
+  // Both of perception's topics are transient local: what it writes from tick 0 on reaches
+  // readers made now.
+  std::optional<PerceptionJudge> judge;
+  if (participants.count("perception")) port.judge_perception(&judge.emplace(bus));
 
   sim.start_clock();  // tick 0 (joining the domain took a while; it is not the episode's time)
   const LanguageReport lang =
       SimLoop(m, mutex, wake, statuses, commands, options, node.wait_timeout_s).run();
   std::unique_lock<std::mutex> lock(mutex);  // the middleware's thread drops commands from now on
-  const runner::RunResult r = verdict_of(sim, m, lang);
+  runner::RunResult r = verdict_of(sim, m, lang);
   const unsigned long long end_tick = m.tick();
   lock.unlock();
+  if (judge) {
+    r.perception = judge->figures(lang.last.tick(), node.wait_timeout_s,
+                                  static_cast<long>(lang.last.stale_waits()));
+    const auto& awaits = participants["language"];
+    r.perception->planned_on_estimate =
+        std::find(awaits.begin(), awaits.end(), "perception") != awaits.end();
+  }
 
   const nlohmann::json verdict = runner::verdict_json(r, options.task, options.seed);
   msg::EpisodeStatus end;

@@ -37,6 +37,8 @@ std::vector<TopicSpec> all_topics() {
        "the markers found at a frame tick, poses in the optical frame"},
       {kPoints, type::kPointCloud2, TopicKind::Frames, "perception",
        "the clustered depth points of a frame tick, world"},
+      {kPerceptionStatus, "narrate::msg::EpisodeStatus", TopicKind::Events, "perception",
+       "perception's figures so far (frames, latency, calibration) at MPC ticks, for the verdict"},
       {kInstruction, "narrate::msg::UserMessage", TopicKind::Latched, "language",
        "the instruction the plan was made for"},
       {kFeedback, "narrate::msg::UserMessage", TopicKind::Events, "a person",

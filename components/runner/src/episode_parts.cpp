@@ -19,6 +19,10 @@ std::string progress_line(double t, const std::string& text) {
   return buf + text;
 }
 
+bool is_stale_wait(const episode::Event& e) {
+  return e.kind == episode::Event::Kind::Waiting && e.text.rfind("holding", 0) == 0;
+}
+
 std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene) {
   const bool single = scene.robots.size() == 1;
   std::vector<episode::ArmSetup> arms;

@@ -95,7 +95,7 @@ RunResult run_episode(const RunOptions& options) {
     answer.first = ep.tick(t, sim.inputs(), objects);
     answer.second = ep.finished();
     for (const episode::Event& e : ep.take_events()) {
-      stale_waits += e.kind == episode::Event::Kind::Waiting && e.text.rfind("holding", 0) == 0;
+      stale_waits += is_stale_wait(e);
       if (options.progress)
         options.progress(progress_line(e.t, episode::describe(e, ep.executive().steps_total())));
     }

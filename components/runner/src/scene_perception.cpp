@@ -113,7 +113,8 @@ struct ScenePerception::Impl {
   long long frame_tick = -1;     // the tick of the last frame taken
   std::vector<perception::FrameObservations> latest;
   std::map<std::string, perception::CameraCalibration> calibrations;
-  std::vector<double> latency_ms, error_mm;
+  std::vector<double> latency_ms;
+  PerceptionScore score;
   PerceptionFigures figures;
 
   Impl(const sim::SceneSpec& s, const std::vector<episode::ArmSetup>& setups,
@@ -197,27 +198,34 @@ struct ScenePerception::Impl {
     for (std::size_t i = 0; i < observers.size() && i < in.size(); ++i)
       observers[i].observe(in[i].q, in[i].qd, in[i].gripper_width, arms[i]);
   }
-
-  void score(double t, const std::vector<ObjectState>& planned,
-             const std::vector<ObjectState>& truth) {
-    for (const auto& o : planned) {
-      if (o.held || !o.parent.empty() || o.stamp != t || o.cameras.empty()) continue;
-      for (const auto& g : truth)
-        if (g.name == o.name) {
-          const double e = (o.position - g.position).norm() * 1e3;
-          error_mm.push_back(e);
-          if (e > kTraceError_mm)
-            spdlog::debug(
-                "perception t={:.1f} s: {} off by {:.1f} mm (x, y, z {:.1f}, {:.1f}, {:.1f} mm; "
-                "cameras {}, confidence {:.2f})",
-                t, o.name, e, 1e3 * (o.position.x() - g.position.x()),
-                1e3 * (o.position.y() - g.position.y()), 1e3 * (o.position.z() - g.position.z()),
-                fmt::join(o.cameras, ","), o.confidence);
-          if (e >= figures.error_mm_max) figures.error_mm_max = e, figures.worst_object = o.name;
-        }
-    }
-  }
 };
+
+void PerceptionScore::add(double t, const std::vector<ObjectState>& planned,
+                          const std::vector<ObjectState>& truth) {
+  for (const auto& o : planned) {
+    if (o.held || !o.parent.empty() || o.stamp != t || o.cameras.empty()) continue;
+    for (const auto& g : truth)
+      if (g.name == o.name) {
+        const double e = (o.position - g.position).norm() * 1e3;
+        error_mm_.push_back(e);
+        if (e > kTraceError_mm)
+          spdlog::debug(
+              "perception t={:.1f} s: {} off by {:.1f} mm (x, y, z {:.1f}, {:.1f}, {:.1f} mm; "
+              "cameras {}, confidence {:.2f})",
+              t, o.name, e, 1e3 * (o.position.x() - g.position.x()),
+              1e3 * (o.position.y() - g.position.y()), 1e3 * (o.position.z() - g.position.z()),
+              fmt::join(o.cameras, ","), o.confidence);
+        if (e >= max_mm_) max_mm_ = e, worst_ = o.name;
+      }
+  }
+}
+
+void PerceptionScore::fill(PerceptionFigures& f) const {
+  f.error_mm_median = percentile(error_mm_, 0.5);
+  f.error_mm_max = max_mm_;
+  f.error_samples = static_cast<long>(error_mm_.size());
+  f.worst_object = worst_;
+}
 
 ScenePerception::ScenePerception(const sim::SceneSpec& scene,
                                  const std::vector<episode::ArmSetup>& arms,
@@ -244,7 +252,7 @@ void ScenePerception::take_frames(double t, const std::vector<episode::ArmInput>
   m.tracker.update(m.estimator.fuse(m.latest), m.arms);
   m.account_hidden(t, frames);
   m.figures.frames += static_cast<long>(frames.size());
-  if (truth) m.score(t, m.tracker.objects(t, m.arms), *truth);
+  if (truth) m.score.add(t, m.tracker.objects(t, m.arms), *truth);
 }
 
 std::vector<ObjectState> ScenePerception::objects(double t,
@@ -264,8 +272,7 @@ PerceptionFigures ScenePerception::figures() const {
   f.rejected_frames = impl_->estimator.stats().rejected_frames;
   f.latency_ms_median = percentile(impl_->latency_ms, 0.5);
   f.latency_ms_p99 = percentile(impl_->latency_ms, 0.99);
-  f.error_mm_median = percentile(impl_->error_mm, 0.5);
-  f.error_samples = static_cast<long>(impl_->error_mm.size());
+  impl_->score.fill(f);
   return f;
 }
 

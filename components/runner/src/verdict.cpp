@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <type_traits>
+
+#include "narrate/core/error.hpp"
 
 namespace narrate::runner {
 
@@ -42,21 +45,50 @@ nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigne
       {"designer", r.designer},
       {"query", r.query},
       {"plan", r.plan}};
-  if (r.perception) {
-    const PerceptionFigures& f = *r.perception;
-    j["perception"] = {{"frames", f.frames},
-                       {"rejected_frames", f.rejected_frames},
-                       {"latency_ms_median", f.latency_ms_median},
-                       {"latency_ms_p99", f.latency_ms_p99},
-                       {"position_error_mm_median", f.error_mm_median},
-                       {"position_error_mm_max", f.error_mm_max},
-                       {"position_error_samples", f.error_samples},
-                       {"worst_object", f.worst_object},
-                       {"stale_waits", f.stale_waits},
-                       {"calibration", f.calibration},
-                       {"planned_on", f.planned_on_estimate ? "estimated" : "ground_truth"}};
-  }
+  if (r.perception) j["perception"] = perception_json(*r.perception);
   return j;
+}
+
+nlohmann::json perception_json(const PerceptionFigures& f) {
+  return {{"frames", f.frames},
+          {"rejected_frames", f.rejected_frames},
+          {"latency_ms_median", f.latency_ms_median},
+          {"latency_ms_p99", f.latency_ms_p99},
+          {"position_error_mm_median", f.error_mm_median},
+          {"position_error_mm_max", f.error_mm_max},
+          {"position_error_samples", f.error_samples},
+          {"worst_object", f.worst_object},
+          {"stale_waits", f.stale_waits},
+          {"calibration", f.calibration},
+          {"planned_on", f.planned_on_estimate ? "estimated" : "ground_truth"}};
+}
+
+PerceptionFigures perception_from_json(const nlohmann::json& j) {
+  PerceptionFigures f;
+  auto take = [&](const char* key, auto& field, const char* kind) {
+    if (!j.contains(key)) return;
+    try {
+      field = j.at(key).get<std::decay_t<decltype(field)>>();
+    } catch (const nlohmann::json::exception&) {
+      throw InputError(std::string("perception figures: \"") + key + "\" is " +
+                       j.at(key).type_name() + ", not a " + kind);
+    }
+  };
+  if (!j.is_object()) throw InputError("perception figures: not a JSON object");
+  take("frames", f.frames, "number");
+  take("rejected_frames", f.rejected_frames, "number");
+  take("latency_ms_median", f.latency_ms_median, "number");
+  take("latency_ms_p99", f.latency_ms_p99, "number");
+  take("position_error_mm_median", f.error_mm_median, "number");
+  take("position_error_mm_max", f.error_mm_max, "number");
+  take("position_error_samples", f.error_samples, "number");
+  take("worst_object", f.worst_object, "string");
+  take("stale_waits", f.stale_waits, "number");
+  take("calibration", f.calibration, "list of strings");
+  std::string planned_on = "estimated";
+  take("planned_on", planned_on, "string");
+  f.planned_on_estimate = planned_on != "ground_truth";
+  return f;
 }
 
 }  // namespace narrate::runner

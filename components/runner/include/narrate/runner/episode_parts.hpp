@@ -133,4 +133,7 @@ class EpisodePlan {
 /// "t=  3.20 s  " + text: a progress line.
 std::string progress_line(double t, const std::string& text);
 
+/// Whether an executive event is the arms holding for a stale estimate (counted in the verdict).
+bool is_stale_wait(const episode::Event& e);
+
 }  // namespace narrate::runner

@@ -38,6 +38,24 @@ class SimCameras {
   std::unique_ptr<Impl> impl_;
 };
 
+/// The judge's score of what the planner was told against the truth: the position error of
+/// every object observed at sim time t (stamped t, by a camera) and not in a hand, frames of
+/// objects left out. The one-process run and the simulator participant (from /scene/estimated)
+/// score alike, so both verdicts give the same figures.
+class PerceptionScore {
+ public:
+  /// The planner's objects at t (as perception told them) against the truth at t.
+  void add(double t, const std::vector<ObjectState>& planned,
+           const std::vector<ObjectState>& truth);
+  /// Sets the error fields of `f` (median, max, samples, worst object).
+  void fill(PerceptionFigures& f) const;
+
+ private:
+  std::vector<double> error_mm_;
+  double max_mm_ = 0.0;
+  std::string worst_;
+};
+
 /// The perception block of an episode (see the file comment).
 class ScenePerception {
  public:

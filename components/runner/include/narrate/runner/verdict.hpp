@@ -14,4 +14,12 @@ namespace narrate::runner {
 /// "final_objects", "reasons", "measures", "mpc", ...}.
 nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigned seed);
 
+/// The verdict's "perception" object: {"frames", "rejected_frames", "latency_ms_median",
+/// "latency_ms_p99", "position_error_mm_median", "position_error_mm_max",
+/// "position_error_samples", "worst_object", "stale_waits", "calibration", "planned_on"}.
+nlohmann::json perception_json(const PerceptionFigures& f);
+/// The figures of a "perception" object (what the perception participant reports); a field it
+/// lacks keeps its default. Throws InputError naming the field of the wrong type.
+PerceptionFigures perception_from_json(const nlohmann::json& j);
+
 }  // namespace narrate::runner
