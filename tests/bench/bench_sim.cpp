@@ -1,12 +1,19 @@
 // Simulator figures (printed, never asserted): real-time factor of the physics alone at 1 kHz with
-// the arms held by gravity compensation, and the time to render one 640 x 480 RGB-D frame.
-//   narrate_bench_sim [--seconds S] [--frames N]
+// the arms held by gravity compensation, and the time to render 640 x 480 RGB-D frames: one camera
+// alone, both perception cameras of one instant together (Renderer::render_views), their depth
+// alone (render_depths, the robot self-filter's pass) and the sensor noise. A checksum of the
+// images tells two builds' pixels apart.
+//   narrate_bench_sim [--seconds S] [--frames N] [--render-only]
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
+#include <vector>
 
+#include "narrate/core/fnv1a.hpp"
+#include "narrate/core/statistics.hpp"
+#include "narrate/sim/camera_noise.hpp"
 #include "narrate/sim/checkers.hpp"
 #include "narrate/sim/render.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -37,41 +44,118 @@ double real_time_factor(Task task, double sim_seconds, bool judge = false) {
   return sim_seconds / seconds_since(t0);
 }
 
+// Median milliseconds of `frames` calls of `f` (after one to warm up).
+template <typename F>
+double median_ms(int frames, F&& f) {
+  f();
+  std::vector<double> ms;
+  for (int i = 0; i < frames; ++i) {
+    const auto t0 = Clock::now();
+    f();
+    ms.push_back(1e3 * seconds_since(t0));
+  }
+  return narrate::percentile(ms, 0.5);
+}
+
+// Folds bytes into a running FNV-1a 64 checksum.
+void fold(std::uint64_t& h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const std::uint8_t*>(data);
+  h ^= narrate::fnv1a64(std::span<const std::uint8_t>(p, n));
+  h *= 0x100000001b3ull;
+}
+
+void fold(std::uint64_t& h, const narrate::sim::RgbdFrame& f) {
+  fold(h, f.color.pixels.data(), f.color.pixels.size());
+  fold(h, f.depth.metres.data(), f.depth.metres.size() * sizeof(float));
+}
+
+void fold(std::uint64_t& h, const narrate::sim::SensorImages& s) {
+  fold(h, s.color.pixels.data(), s.color.pixels.size());
+  fold(h, s.depth_mm.data(), s.depth_mm.size() * sizeof(std::uint16_t));
+}
+
+// The images of both perception cameras of every task's seed-1 scene (and the viewer's), each
+// way the renderer makes them, as one checksum.
+std::uint64_t image_checksum() {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  const narrate::sim::Renderer renderer;
+  for (Task task : {Task::Stack, Task::Pyramid, Task::CookSteak, Task::Clean}) {
+    for (int seed : {1, 2}) {
+      const narrate::sim::SceneSpec scene = narrate::sim::make_scene(task, seed);
+      narrate::sim::World w = narrate::sim::build_world(scene);
+      const auto shapes = w.visuals();
+      const std::vector<narrate::sim::Camera> cams{scene.camera("front"), scene.camera("side")};
+      for (const auto& f : renderer.render_views(shapes, cams, {2, 1})) fold(h, f);
+      for (const auto& d : renderer.render_depths(shapes, cams))
+        fold(h, d.metres.data(), d.metres.size() * sizeof(float));
+      for (const auto& s : narrate::sim::render_sensors(renderer, shapes, cams, 7, 3)) fold(h, s);
+      fold(h, renderer.render(shapes, scene.camera("viewer")));
+      const auto c = renderer.render_color(shapes, scene.camera("viewer"), 3);
+      fold(h, c.pixels.data(), c.pixels.size());
+    }
+  }
+  return h;
+}
+
+void render_figures(int frames) {
+  const narrate::sim::SceneSpec scene = narrate::sim::make_scene(Task::Stack, 1);
+  narrate::sim::World w = narrate::sim::build_world(scene);
+  const narrate::sim::Renderer renderer;
+  const auto shapes = w.visuals();
+  for (const char* cam : {"front", "viewer"}) {
+    const narrate::sim::Camera& camera = scene.camera(cam);
+    const double ms = median_ms(frames, [&] { renderer.render(shapes, camera); });
+    std::printf("  render 640x480 RGB-D, %-6s camera:    %7.1f ms per frame  (target <= 30)\n", cam,
+                ms);
+  }
+  const std::vector<narrate::sim::Camera> cams{scene.camera("front"), scene.camera("side")};
+  std::vector<int> supersample;
+  for (const auto& c : cams)
+    supersample.push_back(narrate::sim::sensor_model_for(c.name).color.supersample);
+  std::printf("  both perception cameras (front, side), median of %d frames:\n", frames);
+  std::printf("    render_views (colour at 2x, depth):  %7.1f ms per frame\n",
+              median_ms(frames, [&] { renderer.render_views(shapes, cams, supersample); }));
+  std::printf("    render_depths (depth alone):         %7.1f ms per frame\n",
+              median_ms(frames, [&] { renderer.render_depths(shapes, cams); }));
+  const auto ideal = renderer.render_views(shapes, cams, supersample);
+  const narrate::sim::SensorModel model = narrate::sim::sensor_model_for("front");
+  std::uint64_t frame = 0;
+  std::printf(
+      "    apply_sensor_noise, one camera:      %7.1f ms per frame\n",
+      median_ms(frames, [&] { narrate::sim::apply_sensor_noise(ideal[0], model, 1, frame++); }));
+  std::printf(
+      "    render_sensors (all of the above):   %7.1f ms per frame\n",
+      median_ms(frames, [&] { narrate::sim::render_sensors(renderer, shapes, cams, 1, frame++); }));
+  std::printf("  image checksum: %016llx\n", static_cast<unsigned long long>(image_checksum()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   double sim_seconds = 10.0;
   int frames = 30;
-  for (int i = 1; i + 1 < argc; i += 2) {
+  bool render_only = false;
+  for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
+    if (a == "--render-only") render_only = true;
+    if (i + 1 >= argc) continue;
     if (a == "--seconds") sim_seconds = std::atof(argv[i + 1]);
     if (a == "--frames") frames = std::atoi(argv[i + 1]);
   }
-  std::printf("simulator benchmark (physics at 1 kHz, arms held by gravity compensation)\n");
-  const double rtf_stack = real_time_factor(Task::Stack, sim_seconds);
-  std::printf("  physics, single arm, Stack scene:      %7.1f x real time   (target >= 20)\n",
-              rtf_stack);
-  const double rtf_cook = real_time_factor(Task::CookSteak, sim_seconds);
-  std::printf("  physics, two arms, Cook Steak scene:   %7.1f x real time   (target >= 10)\n",
-              rtf_cook);
-
-  std::printf("  the same with the episode judge observing every step:\n");
-  std::printf("    Stack %.1f x, Cook Steak %.1f x\n",
-              real_time_factor(Task::Stack, sim_seconds, true),
-              real_time_factor(Task::CookSteak, sim_seconds, true));
-
-  const narrate::sim::SceneSpec scene = narrate::sim::make_scene(Task::Stack, 1);
-  narrate::sim::World w = narrate::sim::build_world(scene);
-  const narrate::sim::Renderer renderer;
-  for (const char* cam : {"front", "viewer"}) {
-    const narrate::sim::Camera& camera = scene.camera(cam);
-    const auto shapes = w.visuals();
-    renderer.render(shapes, camera);  // warm up
-    const auto t0 = Clock::now();
-    for (int i = 0; i < frames; ++i) renderer.render(w.visuals(), camera);
-    const double ms = 1e3 * seconds_since(t0) / frames;
-    std::printf("  render 640x480 RGB-D, %-6s camera:    %7.1f ms per frame  (target <= 30)\n", cam,
-                ms);
+  if (!render_only) {
+    std::printf("simulator benchmark (physics at 1 kHz, arms held by gravity compensation)\n");
+    const double rtf_stack = real_time_factor(Task::Stack, sim_seconds);
+    std::printf("  physics, single arm, Stack scene:      %7.1f x real time   (target >= 20)\n",
+                rtf_stack);
+    const double rtf_cook = real_time_factor(Task::CookSteak, sim_seconds);
+    std::printf("  physics, two arms, Cook Steak scene:   %7.1f x real time   (target >= 10)\n",
+                rtf_cook);
+    std::printf("  the same with the episode judge observing every step:\n");
+    std::printf("    Stack %.1f x, Cook Steak %.1f x\n",
+                real_time_factor(Task::Stack, sim_seconds, true),
+                real_time_factor(Task::CookSteak, sim_seconds, true));
   }
+  std::printf("renderer benchmark (Stack scene, seed 1)\n");
+  render_figures(frames);
   return 0;
 }
