@@ -174,8 +174,15 @@ void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex
   const double ax = -(c.y - b.y), bx = -(a.y - c.y), cx = -(b.y - a.y);
   for (int y = y0; y <= y1; ++y) {
     double w0 = edge(b, c, x0, y), w1 = edge(c, a, x0, y), w2 = edge(a, b, x0, y);
+    // Each w only grows or only shrinks along the row (adding a constant rounds monotonically),
+    // so the covered pixels are one run: the row ends where the run does.
+    bool in_run = false;
     for (int x = x0; x <= x1; ++x, w0 += ax, w1 += bx, w2 += cx) {
-      if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+      if (w0 < 0 || w1 < 0 || w2 < 0) {
+        if (in_run) break;
+        continue;
+      }
+      in_run = true;
       const bool swapped = pb != &b0;
       // Barycentrics in the caller's vertex order (a, b0, c0).
       const double l0 = w0 * inv, l1 = w1 * inv, l2 = w2 * inv;
@@ -233,17 +240,24 @@ struct ShadowMap {
   Eigen::Matrix3d to_light;  // rows: light x, y, z (z along the light's travel)
   double x0 = 0, y0 = 0, scale = 1;
   std::vector<float> depth;
-  // Fraction of light reaching light-space point l (3 x 3 percentage-closer filter); `cosine`
-  // is the surface's
-  // cosine to the light, which scales the depth bias (grazing surfaces need more).
-  double light(const Vec3& l, double cosine) const {
-    const double fx = (l.x() - x0) * scale, fy = (l.y() - y0) * scale;
-    const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
+  // Depth bias for a surface at `cosine` to the light: grazing surfaces need more.
+  double bias(double cosine) const {
     const double c = std::clamp(cosine, 0.05, 1.0);
-    const double bias = 0.002 + std::min(0.02, 1.5 / scale * std::sqrt(1 - c * c) / c);
+    return 0.002 + std::min(0.02, 1.5 / scale * std::sqrt(1 - c * c) / c);
+  }
+  // Fraction of light reaching light-space point (lx, ly, lz) (3 x 3 percentage-closer filter)
+  // with the depth bias `bias` (bias(), which the caller keeps while the cosine repeats).
+  double light(double lx, double ly, double lz, double bias) const {
+    const double fx = (lx - x0) * scale, fy = (ly - y0) * scale;
+    // Beyond a texel outside the map every sample is outside, so lit (NaN included).
+    if (!(fx >= -1.0 && fx < kShadowSize + 1.0 && fy >= -1.0 && fy < kShadowSize + 1.0)) return 1.0;
+    const int ix = floor_int(fx), iy = floor_int(fy);
+    const float* d = depth.data();
+    // Inside the map the samples need no bounds test (most pixels).
+    const bool inside = ix >= 1 && iy >= 1 && ix < kShadowSize - 1 && iy < kShadowSize - 1;
     auto sample = [&](int x, int y) {
-      return x < 0 || y < 0 || x >= kShadowSize || y >= kShadowSize ||
-             l.z() <= depth[static_cast<std::size_t>(y) * kShadowSize + x] + bias;
+      if (!inside && (x < 0 || y < 0 || x >= kShadowSize || y >= kShadowSize)) return true;
+      return lz <= d[static_cast<std::size_t>(y) * kShadowSize + x] + bias;
     };
     // Four corners first: away from shadow edges they agree and the answer is 0 or 1.
     const int corners = sample(ix - 1, iy - 1) + sample(ix + 1, iy - 1) + sample(ix - 1, iy + 1) +
@@ -252,6 +266,11 @@ struct ShadowMap {
     const int edges = sample(ix, iy - 1) + sample(ix - 1, iy) + sample(ix + 1, iy) +
                       sample(ix, iy + 1) + sample(ix, iy);
     return (corners + edges) / 9.0;
+  }
+  // std::floor as an int for |f| well inside int's range, without a library call.
+  static int floor_int(double f) {
+    const int i = static_cast<int>(f);
+    return f < i ? i - 1 : i;
   }
 };
 
@@ -457,6 +476,9 @@ struct Renderer::Impl {
     const Col sky_top(0.78f, 0.82f, 0.88f), sky_bottom(0.92f, 0.93f, 0.95f);
     const float inv_diffuse =
         options.diffuse > 0 ? static_cast<float>(1.0 / options.diffuse) : 0.0f;
+    // The bias depends on the pixel's diffuse term alone, which repeats along a flat face.
+    float bias_for = -1.0f;
+    double bias = 0.0;
     for (int y = 0; y < g.height; ++y) {
       const float s = static_cast<float>(y) / static_cast<float>(std::max(1, g.height - 1));
       const Col sky = (1 - s) * sky_top + s * sky_bottom;
@@ -470,10 +492,21 @@ struct Renderer::Impl {
           continue;
         }
         float light = g.ambient[i];
-        if (g.diffuse[i] > 0.0f) {
+        const float diffuse = g.diffuse[i];
+        if (diffuse > 0.0f) {
           double lit = 1.0;
-          if (shadows) lit = shadow.light(z * (row + x * step) + o, g.diffuse[i] * inv_diffuse);
-          light += static_cast<float>(lit) * g.diffuse[i];
+          if (shadows) {
+            if (diffuse != bias_for) {
+              bias_for = diffuse;
+              bias = shadow.bias(diffuse * inv_diffuse);
+            }
+            // z * (row + x * step) + o, one coordinate at a time.
+            const double dz = z, dx = x;
+            lit = shadow.light(dz * (row.x() + dx * step.x()) + o.x(),
+                               dz * (row.y() + dx * step.y()) + o.y(),
+                               dz * (row.z() + dx * step.z()) + o.z(), bias);
+          }
+          light += static_cast<float>(lit) * diffuse;
         }
         out[i] = (g.colour[i] * light).cwiseMin(1.0f).cwiseMax(0.0f);
       }
