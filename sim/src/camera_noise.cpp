@@ -38,9 +38,10 @@ class FrameRandom {
   /// Zero mean, unit variance: the sum of four 16-bit uniforms (Irwin-Hall, within +-3.46).
   double normal(std::uint64_t stream, std::uint64_t index) const {
     const std::uint64_t b = bits(stream, index);
-    double s = 0.0;
-    for (int k = 0; k < 4; ++k) s += static_cast<double>((b >> (16 * k)) & 0xffffu);
-    return (s / 65536.0 - 2.0) * std::sqrt(3.0);
+    // The integer sum is what adding the four as doubles gives (exact below 2^53).
+    const std::uint64_t s =
+        (b & 0xffffu) + ((b >> 16) & 0xffffu) + ((b >> 32) & 0xffffu) + (b >> 48);
+    return (static_cast<double>(s) / 65536.0 - 2.0) * std::sqrt(3.0);
   }
 
  private:
@@ -55,12 +56,26 @@ std::vector<double> field_nodes(const FrameRandom& rnd, int nodes_x, int nodes_y
   return nodes;
 }
 
+// Where pixels fall between the smooth field's nodes along one image axis: node index and
+// fraction of the way to the next, per pixel (computed once per frame, not per pixel).
+struct FieldAxis {
+  std::vector<int> node;
+  std::vector<double> frac;
+  FieldAxis(int pixels, int spacing) : node(pixels), frac(pixels) {
+    for (int u = 0; u < pixels; ++u) {
+      const double f = static_cast<double>(u) / spacing;
+      node[u] = static_cast<int>(f);
+      frac[u] = f - node[u];
+    }
+  }
+};
+
 // The smooth part of the depth noise at pixel (u, v): bilinear between unit normals on a grid
 // of nodes, rescaled to unit variance everywhere (interpolation alone would lower it mid-cell).
-double field(const std::vector<double>& nodes, int u, int v, int spacing, int nodes_x) {
-  const double fu = static_cast<double>(u) / spacing, fv = static_cast<double>(v) / spacing;
-  const int iu = static_cast<int>(fu), iv = static_cast<int>(fv);
-  const double a = fu - iu, b = fv - iv;
+double field(const std::vector<double>& nodes, const FieldAxis& cols, const FieldAxis& rows, int u,
+             int v, int nodes_x) {
+  const int iu = cols.node[u], iv = rows.node[v];
+  const double a = cols.frac[u], b = rows.frac[v];
   auto node = [&](int x, int y) { return nodes[static_cast<std::size_t>(y) * nodes_x + x]; };
   const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
   const double n = w00 * node(iu, iv) + w10 * node(iu + 1, iv) + w01 * node(iu, iv + 1) +
@@ -73,12 +88,20 @@ double field(const std::vector<double>& nodes, int u, int v, int spacing, int no
 bool at_edge(const DepthImage& d, int u, int v, const DepthNoise& m) {
   const float z = d.at(u, v);
   const double jump = std::max(m.edge_jump_m, m.edge_jump_relative * z);
+  auto differs = [&](float q) { return q <= 0.0f || std::abs(q - z) > jump; };
+  if (u > 0 && v > 0 && u + 1 < d.width && v + 1 < d.height) {
+    // Inside the image: the eight neighbours without bounds tests.
+    const float* above = &d.metres[static_cast<std::size_t>(v - 1) * d.width + u];
+    const float* here = above + d.width;
+    const float* below = here + d.width;
+    return differs(above[-1]) || differs(above[0]) || differs(above[1]) || differs(here[-1]) ||
+           differs(here[1]) || differs(below[-1]) || differs(below[0]) || differs(below[1]);
+  }
   for (int dv = -1; dv <= 1; ++dv)
     for (int du = -1; du <= 1; ++du) {
       const int x = u + du, y = v + dv;
       if ((du == 0 && dv == 0) || x < 0 || y < 0 || x >= d.width || y >= d.height) continue;
-      const float q = d.at(x, y);
-      if (q <= 0.0f || std::abs(q - z) > jump) return true;
+      if (differs(d.at(x, y))) return true;
     }
   return false;
 }
@@ -141,6 +164,7 @@ SensorImages apply_sensor_noise(const RgbdFrame& ideal, const SensorModel& model
   const int spacing = std::max(1, m.correlation_px);
   const int nodes_x = w / spacing + 2;
   const std::vector<double> nodes = field_nodes(rnd, nodes_x, h / spacing + 2);
+  const FieldAxis cols(w, spacing), rows(h, spacing);
   out.depth_mm.assign(static_cast<std::size_t>(w) * h, 0);
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
@@ -151,7 +175,7 @@ SensorImages apply_sensor_noise(const RgbdFrame& ideal, const SensorModel& model
       if (at_edge(ideal.depth, u, v, m) && rnd.uniform(kEdge, i) < m.edge_dropout) continue;
       const double sigma = m.sigma_base_m + m.sigma_quadratic * z * z;
       const double n = std::sqrt(0.5) * rnd.normal(kDepthPixel, i) +
-                       std::sqrt(0.5) * field(nodes, u, v, spacing, nodes_x);
+                       std::sqrt(0.5) * field(nodes, cols, rows, u, v, nodes_x);
       const double noisy = z + sigma * n;
       if (!(noisy >= m.min_range_m && noisy <= m.max_range_m)) continue;
       const long q = round_half_up(noisy * 1000.0);  // whole millimetres
