@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -44,17 +45,30 @@ double real_time_factor(Task task, double sim_seconds, bool judge = false) {
   return sim_seconds / seconds_since(t0);
 }
 
-// Median milliseconds of `frames` calls of `f` (after one to warm up).
+// Wall and processor (all threads) milliseconds of one call: the machine may be shared, and the
+// processor time is what the others' load leaves alone.
+struct FrameTime {
+  double wall_ms = 0.0;
+  double cpu_ms = 0.0;
+};
+
+// Medians over `frames` calls of `f` (after one to warm up).
 template <typename F>
-double median_ms(int frames, F&& f) {
+FrameTime median_ms(int frames, F&& f) {
   f();
-  std::vector<double> ms;
+  std::vector<double> wall, cpu;
   for (int i = 0; i < frames; ++i) {
     const auto t0 = Clock::now();
+    const std::clock_t c0 = std::clock();
     f();
-    ms.push_back(1e3 * seconds_since(t0));
+    cpu.push_back(1e3 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
+    wall.push_back(1e3 * seconds_since(t0));
   }
-  return narrate::percentile(ms, 0.5);
+  return {narrate::percentile(wall, 0.5), narrate::percentile(cpu, 0.5)};
+}
+
+void print_times(const char* what, const FrameTime& t) {
+  std::printf("    %-36s %7.1f ms per frame (%6.1f ms processor)\n", what, t.wall_ms, t.cpu_ms);
 }
 
 // Folds bytes into a running FNV-1a 64 checksum.
@@ -104,28 +118,28 @@ void render_figures(int frames) {
   const auto shapes = w.visuals();
   for (const char* cam : {"front", "viewer"}) {
     const narrate::sim::Camera& camera = scene.camera(cam);
-    const double ms = median_ms(frames, [&] { renderer.render(shapes, camera); });
+    const FrameTime t = median_ms(frames, [&] { renderer.render(shapes, camera); });
     std::printf("  render 640x480 RGB-D, %-6s camera:    %7.1f ms per frame  (target <= 30)\n", cam,
-                ms);
+                t.wall_ms);
   }
   const std::vector<narrate::sim::Camera> cams{scene.camera("front"), scene.camera("side")};
   std::vector<int> supersample;
   for (const auto& c : cams)
     supersample.push_back(narrate::sim::sensor_model_for(c.name).color.supersample);
-  std::printf("  both perception cameras (front, side), median of %d frames:\n", frames);
-  std::printf("    render_views (colour at 2x, depth):  %7.1f ms per frame\n",
+  std::printf("  both perception cameras (front, side), medians of %d frames:\n", frames);
+  print_times("render_views (colour at 2x, depth):",
               median_ms(frames, [&] { renderer.render_views(shapes, cams, supersample); }));
-  std::printf("    render_depths (depth alone):         %7.1f ms per frame\n",
+  print_times("render_depths (depth alone):",
               median_ms(frames, [&] { renderer.render_depths(shapes, cams); }));
   const auto ideal = renderer.render_views(shapes, cams, supersample);
   const narrate::sim::SensorModel model = narrate::sim::sensor_model_for("front");
   std::uint64_t frame = 0;
-  std::printf(
-      "    apply_sensor_noise, one camera:      %7.1f ms per frame\n",
-      median_ms(frames, [&] { narrate::sim::apply_sensor_noise(ideal[0], model, 1, frame++); }));
-  std::printf(
-      "    render_sensors (all of the above):   %7.1f ms per frame\n",
-      median_ms(frames, [&] { narrate::sim::render_sensors(renderer, shapes, cams, 1, frame++); }));
+  print_times("apply_sensor_noise, one camera:", median_ms(frames, [&] {
+                narrate::sim::apply_sensor_noise(ideal[0], model, 1, frame++);
+              }));
+  print_times("render_sensors (all of the above):", median_ms(frames, [&] {
+                narrate::sim::render_sensors(renderer, shapes, cams, 1, frame++);
+              }));
   std::printf("  image checksum: %016llx\n", static_cast<unsigned long long>(image_checksum()));
 }
 
