@@ -150,10 +150,19 @@ double edge(const ScreenVertex& a, const ScreenVertex& b, double px, double py) 
   return (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x);
 }
 
-// Calls `pixel(x, y, w0, w1, w2)` with normalized barycentrics for every pixel centre covered.
+// A lower bound of the depths a triangle's pixels get: its vertices' least depth, less a margin
+// far above the rounding of interpolation (relative 1e-5 of the largest magnitude).
+double nearest_depth(double z0, double z1, double z2) {
+  const double largest = std::max({std::abs(z0), std::abs(z1), std::abs(z2)});
+  return std::min({z0, z1, z2}) - 1e-5 * largest;
+}
+
+// Calls `pixel(x, y, w0, w1, w2)` with normalized barycentrics for every pixel centre covered
+// where the target's `depth` buffer (`width` a row) is farther than `nearest`, the triangle's
+// least depth: where it is not, the pixel would fail its depth test anyway.
 template <typename F>
 void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex& c0, int width,
-               int height, F&& pixel) {
+               int height, const std::vector<float>& depth, double nearest, F&& pixel) {
   const ScreenVertex* pb = &b0;
   const ScreenVertex* pc = &c0;
   double area = edge(a, *pb, pc->x, pc->y);
@@ -177,12 +186,14 @@ void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex
     // Each w only grows or only shrinks along the row (adding a constant rounds monotonically),
     // so the covered pixels are one run: the row ends where the run does.
     bool in_run = false;
+    const float* row = &depth[static_cast<std::size_t>(y) * width];
     for (int x = x0; x <= x1; ++x, w0 += ax, w1 += bx, w2 += cx) {
       if (w0 < 0 || w1 < 0 || w2 < 0) {
         if (in_run) break;
         continue;
       }
       in_run = true;
+      if (row[x] <= nearest) continue;  // a nearer surface is drawn there
       const bool swapped = pb != &b0;
       // Barycentrics in the caller's vertex order (a, b0, c0).
       const double l0 = w0 * inv, l1 = w1 * inv, l2 = w2 * inv;
@@ -382,7 +393,8 @@ struct Renderer::Impl {
       if (!t.two_sided &&
           (t.v[1].p - t.v[0].p).cross(t.v[2].p - t.v[0].p).dot(m.to_light.row(2)) > 0)
         continue;
-      rasterize(sv[0], sv[1], sv[2], kShadowSize, kShadowSize,
+      rasterize(sv[0], sv[1], sv[2], kShadowSize, kShadowSize, m.depth,
+                nearest_depth(sv[0].iz, sv[1].iz, sv[2].iz),
                 [&](int x, int y, double b0, double b1, double b2) {
                   const float z = static_cast<float>(b0 * sv[0].iz + b1 * sv[1].iz + b2 * sv[2].iz);
                   float& d = m.depth[static_cast<std::size_t>(y) * kShadowSize + x];
@@ -442,22 +454,26 @@ struct Renderer::Impl {
         const ScreenVertex& A = sv[0];
         const ScreenVertex& B = sv[f];
         const ScreenVertex& C = sv[f + 1];
-        rasterize(A, B, C, k.width, k.height, [&](int x, int y, double b0, double b1, double b2) {
-          const double iz = b0 * A.iz + b1 * B.iz + b2 * C.iz;
-          const double z = 1.0 / iz;
-          const std::size_t idx = static_cast<std::size_t>(y) * k.width + x;
-          if (!(z < g.depth[idx])) return;
-          g.depth[idx] = static_cast<float>(z);
-          if (depth_only) return;
-          const double w0 = b0 * A.iz * z, w1 = b1 * B.iz * z, w2 = b2 * C.iz * z;
-          const Vertex &va = *A.src, &vb = *B.src, &vc = *C.src;
-          g.ambient[idx] = static_cast<float>(w0 * va.n.x() + w1 * vb.n.x() + w2 * vc.n.x());
-          g.diffuse[idx] = static_cast<float>(w0 * va.n.y() + w1 * vb.n.y() + w2 * vc.n.y());
-          g.colour[idx] = (surf.marker < 0 ? surf.colour
-                                           : surface_colour(surf, w0 * va.u + w1 * vb.u + w2 * vc.u,
-                                                            w0 * va.v + w1 * vb.v + w2 * vc.v))
-                              .cast<float>();
-        });
+        const double nearest = nearest_depth(A.cam.z(), B.cam.z(), C.cam.z());
+        rasterize(
+            A, B, C, k.width, k.height, g.depth, nearest,
+            [&](int x, int y, double b0, double b1, double b2) {
+              const double iz = b0 * A.iz + b1 * B.iz + b2 * C.iz;
+              const double z = 1.0 / iz;
+              const std::size_t idx = static_cast<std::size_t>(y) * k.width + x;
+              if (!(z < g.depth[idx])) return;
+              g.depth[idx] = static_cast<float>(z);
+              if (depth_only) return;
+              const double w0 = b0 * A.iz * z, w1 = b1 * B.iz * z, w2 = b2 * C.iz * z;
+              const Vertex &va = *A.src, &vb = *B.src, &vc = *C.src;
+              g.ambient[idx] = static_cast<float>(w0 * va.n.x() + w1 * vb.n.x() + w2 * vc.n.x());
+              g.diffuse[idx] = static_cast<float>(w0 * va.n.y() + w1 * vb.n.y() + w2 * vc.n.y());
+              g.colour[idx] =
+                  (surf.marker < 0 ? surf.colour
+                                   : surface_colour(surf, w0 * va.u + w1 * vb.u + w2 * vc.u,
+                                                    w0 * va.v + w1 * vb.v + w2 * vc.v))
+                      .cast<float>();
+            });
       }
     }
   }
