@@ -150,6 +150,31 @@ double edge(const ScreenVertex& a, const ScreenVertex& b, double px, double py) 
   return (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x);
 }
 
+// std::floor as an int for |f| well inside int's range, without a library call.
+int floor_int(double f) {
+  const int i = static_cast<int>(f);
+  return f < i ? i - 1 : i;
+}
+
+// Narrows the pixels [xa, xb] of a row to those where an edge function, w at pixel x0 and
+// stepping by s a pixel, is not below 0 by much: two pixels of margin, far above what rounding
+// of the stepped sums can reach. An edge nearly along the row (|w| >= 1e7 |s|) narrows nothing.
+void narrow_to_edge(double w, double s, int x0, int& xa, int& xb) {
+  if (!(std::abs(w) < 1e7 * std::abs(s))) return;
+  const double zero = x0 - w / s;  // where the edge function is 0
+  if (s > 0)
+    xa = std::max(xa, floor_int(zero) - 2);
+  else
+    xb = std::min(xb, floor_int(zero) + 3);
+}
+
+// True when no pixel in [xa, xb] of a depth row is farther than `nearest`.
+bool row_hidden(const float* row, int xa, int xb, double nearest) {
+  for (int x = xa; x <= xb; ++x)
+    if (!(row[x] <= nearest)) return false;
+  return true;
+}
+
 // A lower bound of the depths a triangle's pixels get: its vertices' least depth, less a margin
 // far above the rounding of interpolation (relative 1e-5 of the largest magnitude).
 double nearest_depth(double z0, double z1, double z2) {
@@ -183,10 +208,17 @@ void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex
   const double ax = -(c.y - b.y), bx = -(a.y - c.y), cx = -(b.y - a.y);
   for (int y = y0; y <= y1; ++y) {
     double w0 = edge(b, c, x0, y), w1 = edge(c, a, x0, y), w2 = edge(a, b, x0, y);
+    // A row whose pixels near the triangle all hold a nearer surface is passed over: none of
+    // them would be drawn.
+    int xa = x0, xb = x1;
+    narrow_to_edge(w0, ax, x0, xa, xb);
+    narrow_to_edge(w1, bx, x0, xa, xb);
+    narrow_to_edge(w2, cx, x0, xa, xb);
+    const float* row = &depth[static_cast<std::size_t>(y) * width];
+    if (xa > xb || row_hidden(row, xa, xb, nearest)) continue;
     // Each w only grows or only shrinks along the row (adding a constant rounds monotonically),
     // so the covered pixels are one run: the row ends where the run does.
     bool in_run = false;
-    const float* row = &depth[static_cast<std::size_t>(y) * width];
     for (int x = x0; x <= x1; ++x, w0 += ax, w1 += bx, w2 += cx) {
       if (w0 < 0 || w1 < 0 || w2 < 0) {
         if (in_run) break;
@@ -277,11 +309,6 @@ struct ShadowMap {
     const int edges = sample(ix, iy - 1) + sample(ix - 1, iy) + sample(ix + 1, iy) +
                       sample(ix, iy + 1) + sample(ix, iy);
     return (corners + edges) / 9.0;
-  }
-  // std::floor as an int for |f| well inside int's range, without a library call.
-  static int floor_int(double f) {
-    const int i = static_cast<int>(f);
-    return f < i ? i - 1 : i;
   }
 };
 
