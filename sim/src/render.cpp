@@ -478,31 +478,49 @@ struct Renderer::Impl {
       if (!t.two_sided && edge(sv[0], sv[1], sv[2].x, sv[2].y) >= 0) continue;
       const Surface& surf = surfaces[t.surface];
       for (int f = 1; f + 1 < n; ++f) {
-        const ScreenVertex& A = sv[0];
-        const ScreenVertex& B = sv[f];
-        const ScreenVertex& C = sv[f + 1];
-        const double nearest = nearest_depth(A.cam.z(), B.cam.z(), C.cam.z());
-        rasterize(
-            A, B, C, k.width, k.height, g.depth, nearest,
-            [&](int x, int y, double b0, double b1, double b2) {
-              const double iz = b0 * A.iz + b1 * B.iz + b2 * C.iz;
-              const double z = 1.0 / iz;
-              const std::size_t idx = static_cast<std::size_t>(y) * k.width + x;
-              if (!(z < g.depth[idx])) return;
-              g.depth[idx] = static_cast<float>(z);
-              if (depth_only) return;
-              const double w0 = b0 * A.iz * z, w1 = b1 * B.iz * z, w2 = b2 * C.iz * z;
-              const Vertex &va = *A.src, &vb = *B.src, &vc = *C.src;
-              g.ambient[idx] = static_cast<float>(w0 * va.n.x() + w1 * vb.n.x() + w2 * vc.n.x());
-              g.diffuse[idx] = static_cast<float>(w0 * va.n.y() + w1 * vb.n.y() + w2 * vc.n.y());
-              g.colour[idx] =
-                  (surf.marker < 0 ? surf.colour
-                                   : surface_colour(surf, w0 * va.u + w1 * vb.u + w2 * vc.u,
-                                                    w0 * va.v + w1 * vb.v + w2 * vc.v))
-                      .cast<float>();
-            });
+        if (depth_only)
+          draw_triangle<true>(sv[0], sv[f], sv[f + 1], surf, g);
+        else
+          draw_triangle<false>(sv[0], sv[f], sv[f + 1], surf, g);
       }
     }
+  }
+
+  // One clipped triangle into the G-buffer, its depth alone when `DepthOnly`. What each pixel
+  // reads is copied out of the vertices first, so the pixel loop keeps it at hand.
+  template <bool DepthOnly>
+  void draw_triangle(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C,
+                     const Surface& surf, GBuffer& g) const {
+    const double iza = A.iz, izb = B.iz, izc = C.iz;
+    const Vertex &va = *A.src, &vb = *B.src, &vc = *C.src;
+    // Light terms in the normal's slot (x: ambient, y: diffuse), face coordinates.
+    const double amb_a = va.n.x(), amb_b = vb.n.x(), amb_c = vc.n.x();
+    const double dif_a = va.n.y(), dif_b = vb.n.y(), dif_c = vc.n.y();
+    const double ua = va.u, ub = vb.u, uc = vc.u, va_ = va.v, vb_ = vb.v, vc_ = vc.v;
+    const bool marker = surf.marker >= 0;
+    const Col base = surf.colour.cast<float>();
+    float* depth = g.depth.data();
+    float* ambient = g.ambient.data();
+    float* diffuse = g.diffuse.data();
+    Col* colour = g.colour.data();
+    const std::size_t width = static_cast<std::size_t>(g.width);
+    const double nearest = nearest_depth(A.cam.z(), B.cam.z(), C.cam.z());
+    rasterize(A, B, C, g.width, g.height, g.depth, nearest,
+              [&](int x, int y, double b0, double b1, double b2) {
+                const double p0 = b0 * iza, p1 = b1 * izb, p2 = b2 * izc;
+                const double z = 1.0 / (p0 + p1 + p2);
+                const std::size_t idx = static_cast<std::size_t>(y) * width + x;
+                if (!(z < depth[idx])) return;
+                depth[idx] = static_cast<float>(z);
+                if constexpr (DepthOnly) return;
+                const double w0 = p0 * z, w1 = p1 * z, w2 = p2 * z;
+                ambient[idx] = static_cast<float>(w0 * amb_a + w1 * amb_b + w2 * amb_c);
+                diffuse[idx] = static_cast<float>(w0 * dif_a + w1 * dif_b + w2 * dif_c);
+                colour[idx] = marker ? surface_colour(surf, w0 * ua + w1 * ub + w2 * uc,
+                                                      w0 * va_ + w1 * vb_ + w2 * vc_)
+                                           .cast<float>()
+                                     : base;
+              });
   }
 
   // Final colours (linear floats) from the G-buffer, with shadows and the background.
