@@ -175,6 +175,15 @@ bool row_hidden(const float* row, int xa, int xb, double nearest) {
   return true;
 }
 
+// One row of a triangle being rasterized: its edge functions at the current pixel, its depth row,
+// the last pixel it may cover and whether it is drawn at all.
+struct RowWalk {
+  std::array<double, 3> w{};
+  const float* depth = nullptr;
+  int end = 0;
+  bool drawn = false;
+};
+
 // A lower bound of the depths a triangle's pixels get: its vertices' least depth, less a margin
 // far above the rounding of interpolation (relative 1e-5 of the largest magnitude).
 double nearest_depth(double z0, double z1, double z2) {
@@ -206,33 +215,60 @@ void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex
   const double inv = 1.0 / area;
   // Edge functions are affine in x: step them along each row.
   const double ax = -(c.y - b.y), bx = -(a.y - c.y), cx = -(b.y - a.y);
-  for (int y = y0; y <= y1; ++y) {
-    double w0 = edge(b, c, x0, y), w1 = edge(c, a, x0, y), w2 = edge(a, b, x0, y);
-    // A row whose pixels near the triangle all hold a nearer surface is passed over: none of
-    // them would be drawn.
-    int xa = x0, xb = x1;
-    narrow_to_edge(w0, ax, x0, xa, xb);
-    narrow_to_edge(w1, bx, x0, xa, xb);
-    narrow_to_edge(w2, cx, x0, xa, xb);
-    const float* row = &depth[static_cast<std::size_t>(y) * width];
-    if (xa > xb || row_hidden(row, xa, xb, nearest)) continue;
-    // Each w only grows or only shrinks along the row (adding a constant rounds monotonically),
-    // so the covered pixels are one run: the row ends where the run does.
-    bool in_run = false;
-    for (int x = x0; x <= x1; ++x, w0 += ax, w1 += bx, w2 += cx) {
-      if (w0 < 0 || w1 < 0 || w2 < 0) {
-        if (in_run) break;
-        continue;
+  const bool swapped = pb != &b0;
+  // Rows are walked kRowBatch at a time: the steps before any of them may be covered are taken
+  // together, as independent sums run side by side (one row's are a chain of dependent adds).
+  constexpr int kRowBatch = 4;
+  for (int yb = y0; yb <= y1; yb += kRowBatch) {
+    std::array<RowWalk, kRowBatch> rows{};
+    int lead = x1 - x0 + 1;  // steps every drawn row of the batch takes before its run
+    bool any = false;
+    for (int i = 0; i < kRowBatch && yb + i <= y1; ++i) {
+      RowWalk& r = rows[i];
+      const int y = yb + i;
+      r.w = {edge(b, c, x0, y), edge(c, a, x0, y), edge(a, b, x0, y)};
+      // A row whose pixels near the triangle all hold a nearer surface is passed over: none of
+      // them would be drawn.
+      int xa = x0, xb = x1;
+      narrow_to_edge(r.w[0], ax, x0, xa, xb);
+      narrow_to_edge(r.w[1], bx, x0, xa, xb);
+      narrow_to_edge(r.w[2], cx, x0, xa, xb);
+      r.depth = &depth[static_cast<std::size_t>(y) * width];
+      r.drawn = xa <= xb && !row_hidden(r.depth, xa, xb, nearest);
+      r.end = xb;
+      if (!r.drawn) continue;
+      any = true;
+      lead = std::min(lead, std::max(0, xa - x0));
+    }
+    if (!any) continue;
+    for (int k = 0; k < lead; ++k)
+      for (RowWalk& r : rows) {
+        r.w[0] += ax;
+        r.w[1] += bx;
+        r.w[2] += cx;
       }
-      in_run = true;
-      if (row[x] <= nearest) continue;  // a nearer surface is drawn there
-      const bool swapped = pb != &b0;
-      // Barycentrics in the caller's vertex order (a, b0, c0).
-      const double l0 = w0 * inv, l1 = w1 * inv, l2 = w2 * inv;
-      if (swapped)
-        pixel(x, y, l0, l2, l1);
-      else
-        pixel(x, y, l0, l1, l2);
+    for (int i = 0; i < kRowBatch && yb + i <= y1; ++i) {
+      RowWalk& r = rows[i];
+      if (!r.drawn) continue;
+      const int y = yb + i;
+      double w0 = r.w[0], w1 = r.w[1], w2 = r.w[2];
+      // Each w only grows or only shrinks along the row (adding a constant rounds
+      // monotonically), so the covered pixels are one run: the row ends where the run does.
+      bool in_run = false;
+      for (int x = x0 + lead; x <= r.end; ++x, w0 += ax, w1 += bx, w2 += cx) {
+        if (w0 < 0 || w1 < 0 || w2 < 0) {
+          if (in_run) break;
+          continue;
+        }
+        in_run = true;
+        if (r.depth[x] <= nearest) continue;  // a nearer surface is drawn there
+        // Barycentrics in the caller's vertex order (a, b0, c0).
+        const double l0 = w0 * inv, l1 = w1 * inv, l2 = w2 * inv;
+        if (swapped)
+          pixel(x, y, l0, l2, l1);
+        else
+          pixel(x, y, l0, l1, l2);
+      }
     }
   }
 }
