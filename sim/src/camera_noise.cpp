@@ -9,7 +9,6 @@
 
 #include "narrate/core/error.hpp"
 #include "narrate/core/fnv1a.hpp"
-#include "narrate/core/parallel.hpp"
 
 namespace narrate::sim {
 namespace {
@@ -209,12 +208,11 @@ std::vector<SensorImages> render_sensors(const Renderer& renderer,
     models.push_back(sensor_model_for(c.name));
     supersample.push_back(models.back().color.supersample);
   }
-  const std::vector<RgbdFrame> ideal = renderer.render_views(shapes, cameras, supersample);
+  // Each camera's noise on its own thread as soon as its frame is drawn.
   std::vector<SensorImages> out(cameras.size());
-  const auto one = [&](std::size_t i) {
-    out[i] = apply_sensor_noise(ideal[i], models[i], seed, frame_index);
-  };
-  for_each_on_threads(cameras.size(), one);
+  renderer.render_views(shapes, cameras, supersample, [&](std::size_t i, const RgbdFrame& ideal) {
+    out[i] = apply_sensor_noise(ideal, models[i], seed, frame_index);
+  });
   return out;
 }
 

@@ -191,12 +191,18 @@ double nearest_depth(double z0, double z1, double z2) {
   return std::min({z0, z1, z2}) - 1e-5 * largest;
 }
 
+// The rows [begin, end) of a target that a rasterization draws.
+struct RowBand {
+  int begin = 0;
+  int end = 0;
+};
+
 // Calls `pixel(x, y, w0, w1, w2)` with normalized barycentrics for every pixel centre covered
 // where the target's `depth` buffer (`width` a row) is farther than `nearest`, the triangle's
 // least depth: where it is not, the pixel would fail its depth test anyway.
 template <typename F>
 void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex& c0, int width,
-               int height, const std::vector<float>& depth, double nearest, F&& pixel) {
+               RowBand rows, const std::vector<float>& depth, double nearest, F&& pixel) {
   const ScreenVertex* pb = &b0;
   const ScreenVertex* pc = &c0;
   double area = edge(a, *pb, pc->x, pc->y);
@@ -209,8 +215,8 @@ void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex
   const ScreenVertex& c = *pc;
   const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({a.x, b.x, c.x}))));
   const int x1 = std::min(width - 1, static_cast<int>(std::floor(std::max({a.x, b.x, c.x}))));
-  const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y}))));
-  const int y1 = std::min(height - 1, static_cast<int>(std::floor(std::max({a.y, b.y, c.y}))));
+  const int y0 = std::max(rows.begin, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y}))));
+  const int y1 = std::min(rows.end - 1, static_cast<int>(std::floor(std::max({a.y, b.y, c.y}))));
   if (x0 > x1 || y0 > y1) return;
   const double inv = 1.0 / area;
   // Edge functions are affine in x: step them along each row.
@@ -445,6 +451,17 @@ struct Renderer::Impl {
     m.x0 = xmin;
     m.y0 = ymin;
     m.scale = (kShadowSize - 1) / std::max(xmax - xmin, ymax - ymin);
+    // Two bands of rows drawn at once: each pixel's depth is the least of its triangles', in any
+    // order.
+    for_each_on_threads(2, [&](std::size_t i) {
+      shadow_rows(
+          {static_cast<int>(i) * kShadowSize / 2, static_cast<int>(i + 1) * kShadowSize / 2});
+    });
+  }
+
+  // The shadow map's rows `band` from the prepared triangles.
+  void shadow_rows(RowBand band) {
+    ShadowMap& m = shadow;
     for (const auto& t : tris) {
       if (!t.casts_shadow) continue;
       std::array<ScreenVertex, 3> sv;
@@ -456,7 +473,7 @@ struct Renderer::Impl {
       if (!t.two_sided &&
           (t.v[1].p - t.v[0].p).cross(t.v[2].p - t.v[0].p).dot(m.to_light.row(2)) > 0)
         continue;
-      rasterize(sv[0], sv[1], sv[2], kShadowSize, kShadowSize, m.depth,
+      rasterize(sv[0], sv[1], sv[2], kShadowSize, band, m.depth,
                 nearest_depth(sv[0].iz, sv[1].iz, sv[2].iz),
                 [&](int x, int y, double b0, double b1, double b2) {
                   const float z = static_cast<float>(b0 * sv[0].iz + b1 * sv[1].iz + b2 * sv[2].iz);
@@ -541,7 +558,7 @@ struct Renderer::Impl {
     Col* colour = g.colour.data();
     const std::size_t width = static_cast<std::size_t>(g.width);
     const double nearest = nearest_depth(A.cam.z(), B.cam.z(), C.cam.z());
-    rasterize(A, B, C, g.width, g.height, g.depth, nearest,
+    rasterize(A, B, C, g.width, {0, g.height}, g.depth, nearest,
               [&](int x, int y, double b0, double b1, double b2) {
                 const double p0 = b0 * iza, p1 = b1 * izb, p2 = b2 * izc;
                 const double z = 1.0 / (p0 + p1 + p2);
@@ -753,9 +770,10 @@ std::vector<DepthImage> Renderer::render_depths(const std::vector<VisualShape>& 
   return depths;
 }
 
-std::vector<RgbdFrame> Renderer::render_views(const std::vector<VisualShape>& shapes,
-                                              const std::vector<Camera>& cameras,
-                                              const std::vector<int>& supersample) const {
+std::vector<RgbdFrame> Renderer::render_views(
+    const std::vector<VisualShape>& shapes, const std::vector<Camera>& cameras,
+    const std::vector<int>& supersample,
+    const std::function<void(std::size_t, const RgbdFrame&)>& each) const {
   if (supersample.size() != cameras.size())
     throw InputError("render_views: " + std::to_string(supersample.size()) +
                      " supersampling factors for " + std::to_string(cameras.size()) + " cameras");
@@ -767,6 +785,7 @@ std::vector<RgbdFrame> Renderer::render_views(const std::vector<VisualShape>& sh
   const auto one = [&](std::size_t i) {
     m.render_view(cameras[i], std::clamp(supersample[i], 1, 4), i == 0 ? m.view : m.extra[i - 1],
                   frames[i]);
+    if (each) each(i, frames[i]);
   };
   // One thread per further camera; each draws into its own view of the shared triangles.
   for_each_on_threads(cameras.size(), one);

@@ -100,6 +100,42 @@ TEST(Render, IsDeterministicAndShowsTheScene) {
   EXPECT_GT(bluish, 5);
 }
 
+TEST(Render, ASurfaceDrawnBehindANearerOneShowsOnlyWhereTheNearerDoesNot) {
+  // A large plate behind a smaller box: drawn after the box (rows and pixels the box already
+  // covers are passed over) or before it, the images are the same, and the plate shows around
+  // the box at its own depth.
+  const Camera cam = look_at("down", Vec3(0, 0, 1.0), Vec3::Zero(), 320, 240, 50.0, Vec3::UnitX());
+  const VisualShape near = shape(Shape::box(Vec3(0.2, 0.2, 0.1)), Vec3(0, 0, 0.3), {1, 0, 0, 1});
+  const VisualShape far = shape(Shape::box(Vec3(1.5, 1.5, 0.02)), Vec3(0, 0, 0), {0, 0, 1, 1});
+  const Renderer r;
+  const RgbdFrame after = r.render({near, far}, cam);
+  const RgbdFrame before = r.render({far, near}, cam);
+  EXPECT_EQ(after.depth.metres, before.depth.metres);
+  EXPECT_EQ(after.color.pixels, before.color.pixels);
+  EXPECT_NEAR(after.depth.at(160, 120), 1.0 - 0.35, 1e-4);  // the box's top
+  EXPECT_NEAR(after.depth.at(10, 10), 1.0 - 0.01, 1e-4);    // the plate around it
+}
+
+TEST(Render, EachCamerasFrameIsHandedOnAsSoonAsItIsDrawn) {
+  const SceneSpec scene = make_scene(Task::Stack, 3);
+  const auto shapes = build_world(scene).visuals();
+  const std::vector<Camera> cameras{scene.camera("front"), scene.camera("side")};
+  const Renderer r;
+  std::vector<RgbdFrame> handed(cameras.size());
+  std::vector<int> calls(cameras.size(), 0);
+  const auto frames =
+      r.render_views(shapes, cameras, {2, 1}, [&](std::size_t i, const RgbdFrame& f) {
+        handed[i] = f;  // each camera's own slot, from its own thread
+        ++calls[i];
+      });
+  ASSERT_EQ(frames.size(), cameras.size());
+  for (std::size_t i = 0; i < cameras.size(); ++i) {
+    EXPECT_EQ(calls[i], 1) << cameras[i].name;
+    EXPECT_EQ(handed[i].color.pixels, frames[i].color.pixels) << cameras[i].name;
+    EXPECT_EQ(handed[i].depth.metres, frames[i].depth.metres) << cameras[i].name;
+  }
+}
+
 TEST(Render, CubeMarkersAreRealArucoMarkers) {
   const SceneSpec scene = make_scene(Task::Stack, 2);
   World w = build_world(scene);

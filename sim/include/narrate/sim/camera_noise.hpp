@@ -82,8 +82,8 @@ SensorImages render_sensor(const Renderer& renderer, const std::vector<VisualSha
                            std::uint64_t frame_index);
 
 /// Every camera's noisy frame of one instant, each through its own sensor model (by camera
-/// name): the same images render_sensor gives, rendered together (Renderer::render_views) and
-/// the noise applied to each camera at once, one thread per camera.
+/// name): the same images render_sensor gives, rendered together (Renderer::render_views), each
+/// camera's noise applied on its thread as soon as its frame is drawn.
 std::vector<SensorImages> render_sensors(const Renderer& renderer,
                                          const std::vector<VisualShape>& shapes,
                                          const std::vector<Camera>& cameras, std::uint64_t seed,

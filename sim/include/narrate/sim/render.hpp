@@ -3,6 +3,7 @@
 // pinhole camera, as an RGB image and a metric depth image. No GPU and no display needed.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -61,10 +62,13 @@ class Renderer {
   /// Every camera's frame of one instant: depth as render() gives it and colour as
   /// render_color() with that camera's `supersample` gives it, bit for bit, with the shapes
   /// tessellated and the shadow map drawn once for all of them and the cameras drawn at once
-  /// (one thread each). Throws InputError for a bad camera or a wrong number of factors.
-  std::vector<RgbdFrame> render_views(const std::vector<VisualShape>& shapes,
-                                      const std::vector<Camera>& cameras,
-                                      const std::vector<int>& supersample) const;
+  /// (one thread each). `each`, when given, is called on a camera's thread with its index and
+  /// frame as soon as that frame is drawn (a sensor model's noise: the cameras need not wait for
+  /// each other). Throws InputError for a bad camera or a wrong number of factors.
+  std::vector<RgbdFrame> render_views(
+      const std::vector<VisualShape>& shapes, const std::vector<Camera>& cameras,
+      const std::vector<int>& supersample,
+      const std::function<void(std::size_t, const RgbdFrame&)>& each = {}) const;
   /// Every camera's depth of the shapes alone (no colour, no shadows), one thread per camera.
   std::vector<DepthImage> render_depths(const std::vector<VisualShape>& shapes,
                                         const std::vector<Camera>& cameras) const;
