@@ -150,10 +150,59 @@ double edge(const ScreenVertex& a, const ScreenVertex& b, double px, double py) 
   return (b.x - a.x) * (py - a.y) - (b.y - a.y) * (px - a.x);
 }
 
-// Calls `pixel(x, y, w0, w1, w2)` with normalized barycentrics for every pixel centre covered.
+// std::floor as an int for |f| well inside int's range, without a library call.
+int floor_int(double f) {
+  const int i = static_cast<int>(f);
+  return f < i ? i - 1 : i;
+}
+
+// Narrows the pixels [xa, xb] of a row to those where an edge function, w at pixel x0 and
+// stepping by s a pixel, is not below 0 by much: two pixels of margin, far above what rounding
+// of the stepped sums can reach. An edge nearly along the row (|w| >= 1e7 |s|) narrows nothing.
+void narrow_to_edge(double w, double s, int x0, int& xa, int& xb) {
+  if (!(std::abs(w) < 1e7 * std::abs(s))) return;
+  const double zero = x0 - w / s;  // where the edge function is 0
+  if (s > 0)
+    xa = std::max(xa, floor_int(zero) - 2);
+  else
+    xb = std::min(xb, floor_int(zero) + 3);
+}
+
+// True when no pixel in [xa, xb] of a depth row is farther than `nearest`.
+bool row_hidden(const float* row, int xa, int xb, double nearest) {
+  for (int x = xa; x <= xb; ++x)
+    if (!(row[x] <= nearest)) return false;
+  return true;
+}
+
+// One row of a triangle being rasterized: its edge functions at the current pixel, its depth row,
+// the last pixel it may cover and whether it is drawn at all.
+struct RowWalk {
+  std::array<double, 3> w{};
+  const float* depth = nullptr;
+  int end = 0;
+  bool drawn = false;
+};
+
+// A lower bound of the depths a triangle's pixels get: its vertices' least depth, less a margin
+// far above the rounding of interpolation (relative 1e-5 of the largest magnitude).
+double nearest_depth(double z0, double z1, double z2) {
+  const double largest = std::max({std::abs(z0), std::abs(z1), std::abs(z2)});
+  return std::min({z0, z1, z2}) - 1e-5 * largest;
+}
+
+// The rows [begin, end) of a target that a rasterization draws.
+struct RowBand {
+  int begin = 0;
+  int end = 0;
+};
+
+// Calls `pixel(x, y, w0, w1, w2)` with normalized barycentrics for every pixel centre covered
+// where the target's `depth` buffer (`width` a row) is farther than `nearest`, the triangle's
+// least depth: where it is not, the pixel would fail its depth test anyway.
 template <typename F>
 void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex& c0, int width,
-               int height, F&& pixel) {
+               RowBand rows, const std::vector<float>& depth, double nearest, F&& pixel) {
   const ScreenVertex* pb = &b0;
   const ScreenVertex* pc = &c0;
   double area = edge(a, *pb, pc->x, pc->y);
@@ -166,23 +215,66 @@ void rasterize(const ScreenVertex& a, const ScreenVertex& b0, const ScreenVertex
   const ScreenVertex& c = *pc;
   const int x0 = std::max(0, static_cast<int>(std::ceil(std::min({a.x, b.x, c.x}))));
   const int x1 = std::min(width - 1, static_cast<int>(std::floor(std::max({a.x, b.x, c.x}))));
-  const int y0 = std::max(0, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y}))));
-  const int y1 = std::min(height - 1, static_cast<int>(std::floor(std::max({a.y, b.y, c.y}))));
+  const int y0 = std::max(rows.begin, static_cast<int>(std::ceil(std::min({a.y, b.y, c.y}))));
+  const int y1 = std::min(rows.end - 1, static_cast<int>(std::floor(std::max({a.y, b.y, c.y}))));
   if (x0 > x1 || y0 > y1) return;
   const double inv = 1.0 / area;
   // Edge functions are affine in x: step them along each row.
   const double ax = -(c.y - b.y), bx = -(a.y - c.y), cx = -(b.y - a.y);
-  for (int y = y0; y <= y1; ++y) {
-    double w0 = edge(b, c, x0, y), w1 = edge(c, a, x0, y), w2 = edge(a, b, x0, y);
-    for (int x = x0; x <= x1; ++x, w0 += ax, w1 += bx, w2 += cx) {
-      if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-      const bool swapped = pb != &b0;
-      // Barycentrics in the caller's vertex order (a, b0, c0).
-      const double l0 = w0 * inv, l1 = w1 * inv, l2 = w2 * inv;
-      if (swapped)
-        pixel(x, y, l0, l2, l1);
-      else
-        pixel(x, y, l0, l1, l2);
+  const bool swapped = pb != &b0;
+  // Rows are walked kRowBatch at a time: the steps before any of them may be covered are taken
+  // together, as independent sums run side by side (one row's are a chain of dependent adds).
+  constexpr int kRowBatch = 4;
+  for (int yb = y0; yb <= y1; yb += kRowBatch) {
+    std::array<RowWalk, kRowBatch> rows{};
+    int lead = x1 - x0 + 1;  // steps every drawn row of the batch takes before its run
+    bool any = false;
+    for (int i = 0; i < kRowBatch && yb + i <= y1; ++i) {
+      RowWalk& r = rows[i];
+      const int y = yb + i;
+      r.w = {edge(b, c, x0, y), edge(c, a, x0, y), edge(a, b, x0, y)};
+      // A row whose pixels near the triangle all hold a nearer surface is passed over: none of
+      // them would be drawn.
+      int xa = x0, xb = x1;
+      narrow_to_edge(r.w[0], ax, x0, xa, xb);
+      narrow_to_edge(r.w[1], bx, x0, xa, xb);
+      narrow_to_edge(r.w[2], cx, x0, xa, xb);
+      r.depth = &depth[static_cast<std::size_t>(y) * width];
+      r.drawn = xa <= xb && !row_hidden(r.depth, xa, xb, nearest);
+      r.end = xb;
+      if (!r.drawn) continue;
+      any = true;
+      lead = std::min(lead, std::max(0, xa - x0));
+    }
+    if (!any) continue;
+    for (int k = 0; k < lead; ++k)
+      for (RowWalk& r : rows) {
+        r.w[0] += ax;
+        r.w[1] += bx;
+        r.w[2] += cx;
+      }
+    for (int i = 0; i < kRowBatch && yb + i <= y1; ++i) {
+      RowWalk& r = rows[i];
+      if (!r.drawn) continue;
+      const int y = yb + i;
+      double w0 = r.w[0], w1 = r.w[1], w2 = r.w[2];
+      // Each w only grows or only shrinks along the row (adding a constant rounds
+      // monotonically), so the covered pixels are one run: the row ends where the run does.
+      bool in_run = false;
+      for (int x = x0 + lead; x <= r.end; ++x, w0 += ax, w1 += bx, w2 += cx) {
+        if (w0 < 0 || w1 < 0 || w2 < 0) {
+          if (in_run) break;
+          continue;
+        }
+        in_run = true;
+        if (r.depth[x] <= nearest) continue;  // a nearer surface is drawn there
+        // Barycentrics in the caller's vertex order (a, b0, c0).
+        const double l0 = w0 * inv, l1 = w1 * inv, l2 = w2 * inv;
+        if (swapped)
+          pixel(x, y, l0, l2, l1);
+        else
+          pixel(x, y, l0, l1, l2);
+      }
     }
   }
 }
@@ -233,17 +325,24 @@ struct ShadowMap {
   Eigen::Matrix3d to_light;  // rows: light x, y, z (z along the light's travel)
   double x0 = 0, y0 = 0, scale = 1;
   std::vector<float> depth;
-  // Fraction of light reaching light-space point l (3 x 3 percentage-closer filter); `cosine`
-  // is the surface's
-  // cosine to the light, which scales the depth bias (grazing surfaces need more).
-  double light(const Vec3& l, double cosine) const {
-    const double fx = (l.x() - x0) * scale, fy = (l.y() - y0) * scale;
-    const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
+  // Depth bias for a surface at `cosine` to the light: grazing surfaces need more.
+  double bias(double cosine) const {
     const double c = std::clamp(cosine, 0.05, 1.0);
-    const double bias = 0.002 + std::min(0.02, 1.5 / scale * std::sqrt(1 - c * c) / c);
+    return 0.002 + std::min(0.02, 1.5 / scale * std::sqrt(1 - c * c) / c);
+  }
+  // Fraction of light reaching light-space point (lx, ly, lz) (3 x 3 percentage-closer filter)
+  // with the depth bias `bias` (bias(), which the caller keeps while the cosine repeats).
+  double light(double lx, double ly, double lz, double bias) const {
+    const double fx = (lx - x0) * scale, fy = (ly - y0) * scale;
+    // Beyond a texel outside the map every sample is outside, so lit (NaN included).
+    if (!(fx >= -1.0 && fx < kShadowSize + 1.0 && fy >= -1.0 && fy < kShadowSize + 1.0)) return 1.0;
+    const int ix = floor_int(fx), iy = floor_int(fy);
+    const float* d = depth.data();
+    // Inside the map the samples need no bounds test (most pixels).
+    const bool inside = ix >= 1 && iy >= 1 && ix < kShadowSize - 1 && iy < kShadowSize - 1;
     auto sample = [&](int x, int y) {
-      return x < 0 || y < 0 || x >= kShadowSize || y >= kShadowSize ||
-             l.z() <= depth[static_cast<std::size_t>(y) * kShadowSize + x] + bias;
+      if (!inside && (x < 0 || y < 0 || x >= kShadowSize || y >= kShadowSize)) return true;
+      return lz <= d[static_cast<std::size_t>(y) * kShadowSize + x] + bias;
     };
     // Four corners first: away from shadow edges they agree and the answer is 0 or 1.
     const int corners = sample(ix - 1, iy - 1) + sample(ix + 1, iy - 1) + sample(ix - 1, iy + 1) +
@@ -352,6 +451,17 @@ struct Renderer::Impl {
     m.x0 = xmin;
     m.y0 = ymin;
     m.scale = (kShadowSize - 1) / std::max(xmax - xmin, ymax - ymin);
+    // Two bands of rows drawn at once: each pixel's depth is the least of its triangles', in any
+    // order.
+    for_each_on_threads(2, [&](std::size_t i) {
+      shadow_rows(
+          {static_cast<int>(i) * kShadowSize / 2, static_cast<int>(i + 1) * kShadowSize / 2});
+    });
+  }
+
+  // The shadow map's rows `band` from the prepared triangles.
+  void shadow_rows(RowBand band) {
+    ShadowMap& m = shadow;
     for (const auto& t : tris) {
       if (!t.casts_shadow) continue;
       std::array<ScreenVertex, 3> sv;
@@ -363,7 +473,8 @@ struct Renderer::Impl {
       if (!t.two_sided &&
           (t.v[1].p - t.v[0].p).cross(t.v[2].p - t.v[0].p).dot(m.to_light.row(2)) > 0)
         continue;
-      rasterize(sv[0], sv[1], sv[2], kShadowSize, kShadowSize,
+      rasterize(sv[0], sv[1], sv[2], kShadowSize, band, m.depth,
+                nearest_depth(sv[0].iz, sv[1].iz, sv[2].iz),
                 [&](int x, int y, double b0, double b1, double b2) {
                   const float z = static_cast<float>(b0 * sv[0].iz + b1 * sv[1].iz + b2 * sv[2].iz);
                   float& d = m.depth[static_cast<std::size_t>(y) * kShadowSize + x];
@@ -420,27 +531,49 @@ struct Renderer::Impl {
       if (!t.two_sided && edge(sv[0], sv[1], sv[2].x, sv[2].y) >= 0) continue;
       const Surface& surf = surfaces[t.surface];
       for (int f = 1; f + 1 < n; ++f) {
-        const ScreenVertex& A = sv[0];
-        const ScreenVertex& B = sv[f];
-        const ScreenVertex& C = sv[f + 1];
-        rasterize(A, B, C, k.width, k.height, [&](int x, int y, double b0, double b1, double b2) {
-          const double iz = b0 * A.iz + b1 * B.iz + b2 * C.iz;
-          const double z = 1.0 / iz;
-          const std::size_t idx = static_cast<std::size_t>(y) * k.width + x;
-          if (!(z < g.depth[idx])) return;
-          g.depth[idx] = static_cast<float>(z);
-          if (depth_only) return;
-          const double w0 = b0 * A.iz * z, w1 = b1 * B.iz * z, w2 = b2 * C.iz * z;
-          const Vertex &va = *A.src, &vb = *B.src, &vc = *C.src;
-          g.ambient[idx] = static_cast<float>(w0 * va.n.x() + w1 * vb.n.x() + w2 * vc.n.x());
-          g.diffuse[idx] = static_cast<float>(w0 * va.n.y() + w1 * vb.n.y() + w2 * vc.n.y());
-          g.colour[idx] = (surf.marker < 0 ? surf.colour
-                                           : surface_colour(surf, w0 * va.u + w1 * vb.u + w2 * vc.u,
-                                                            w0 * va.v + w1 * vb.v + w2 * vc.v))
-                              .cast<float>();
-        });
+        if (depth_only)
+          draw_triangle<true>(sv[0], sv[f], sv[f + 1], surf, g);
+        else
+          draw_triangle<false>(sv[0], sv[f], sv[f + 1], surf, g);
       }
     }
+  }
+
+  // One clipped triangle into the G-buffer, its depth alone when `DepthOnly`. What each pixel
+  // reads is copied out of the vertices first, so the pixel loop keeps it at hand.
+  template <bool DepthOnly>
+  void draw_triangle(const ScreenVertex& A, const ScreenVertex& B, const ScreenVertex& C,
+                     const Surface& surf, GBuffer& g) const {
+    const double iza = A.iz, izb = B.iz, izc = C.iz;
+    const Vertex &va = *A.src, &vb = *B.src, &vc = *C.src;
+    // Light terms in the normal's slot (x: ambient, y: diffuse), face coordinates.
+    const double amb_a = va.n.x(), amb_b = vb.n.x(), amb_c = vc.n.x();
+    const double dif_a = va.n.y(), dif_b = vb.n.y(), dif_c = vc.n.y();
+    const double ua = va.u, ub = vb.u, uc = vc.u, va_ = va.v, vb_ = vb.v, vc_ = vc.v;
+    const bool marker = surf.marker >= 0;
+    const Col base = surf.colour.cast<float>();
+    float* depth = g.depth.data();
+    float* ambient = g.ambient.data();
+    float* diffuse = g.diffuse.data();
+    Col* colour = g.colour.data();
+    const std::size_t width = static_cast<std::size_t>(g.width);
+    const double nearest = nearest_depth(A.cam.z(), B.cam.z(), C.cam.z());
+    rasterize(A, B, C, g.width, {0, g.height}, g.depth, nearest,
+              [&](int x, int y, double b0, double b1, double b2) {
+                const double p0 = b0 * iza, p1 = b1 * izb, p2 = b2 * izc;
+                const double z = 1.0 / (p0 + p1 + p2);
+                const std::size_t idx = static_cast<std::size_t>(y) * width + x;
+                if (!(z < depth[idx])) return;
+                depth[idx] = static_cast<float>(z);
+                if constexpr (DepthOnly) return;
+                const double w0 = p0 * z, w1 = p1 * z, w2 = p2 * z;
+                ambient[idx] = static_cast<float>(w0 * amb_a + w1 * amb_b + w2 * amb_c);
+                diffuse[idx] = static_cast<float>(w0 * dif_a + w1 * dif_b + w2 * dif_c);
+                colour[idx] = marker ? surface_colour(surf, w0 * ua + w1 * ub + w2 * uc,
+                                                      w0 * va_ + w1 * vb_ + w2 * vc_)
+                                           .cast<float>()
+                                     : base;
+              });
   }
 
   // Final colours (linear floats) from the G-buffer, with shadows and the background.
@@ -457,6 +590,9 @@ struct Renderer::Impl {
     const Col sky_top(0.78f, 0.82f, 0.88f), sky_bottom(0.92f, 0.93f, 0.95f);
     const float inv_diffuse =
         options.diffuse > 0 ? static_cast<float>(1.0 / options.diffuse) : 0.0f;
+    // The bias depends on the pixel's diffuse term alone, which repeats along a flat face.
+    float bias_for = -1.0f;
+    double bias = 0.0;
     for (int y = 0; y < g.height; ++y) {
       const float s = static_cast<float>(y) / static_cast<float>(std::max(1, g.height - 1));
       const Col sky = (1 - s) * sky_top + s * sky_bottom;
@@ -470,10 +606,21 @@ struct Renderer::Impl {
           continue;
         }
         float light = g.ambient[i];
-        if (g.diffuse[i] > 0.0f) {
+        const float diffuse = g.diffuse[i];
+        if (diffuse > 0.0f) {
           double lit = 1.0;
-          if (shadows) lit = shadow.light(z * (row + x * step) + o, g.diffuse[i] * inv_diffuse);
-          light += static_cast<float>(lit) * g.diffuse[i];
+          if (shadows) {
+            if (diffuse != bias_for) {
+              bias_for = diffuse;
+              bias = shadow.bias(diffuse * inv_diffuse);
+            }
+            // z * (row + x * step) + o, one coordinate at a time.
+            const double dz = z, dx = x;
+            lit = shadow.light(dz * (row.x() + dx * step.x()) + o.x(),
+                               dz * (row.y() + dx * step.y()) + o.y(),
+                               dz * (row.z() + dx * step.z()) + o.z(), bias);
+          }
+          light += static_cast<float>(lit) * diffuse;
         }
         out[i] = (g.colour[i] * light).cwiseMin(1.0f).cwiseMax(0.0f);
       }
@@ -623,9 +770,10 @@ std::vector<DepthImage> Renderer::render_depths(const std::vector<VisualShape>& 
   return depths;
 }
 
-std::vector<RgbdFrame> Renderer::render_views(const std::vector<VisualShape>& shapes,
-                                              const std::vector<Camera>& cameras,
-                                              const std::vector<int>& supersample) const {
+std::vector<RgbdFrame> Renderer::render_views(
+    const std::vector<VisualShape>& shapes, const std::vector<Camera>& cameras,
+    const std::vector<int>& supersample,
+    const std::function<void(std::size_t, const RgbdFrame&)>& each) const {
   if (supersample.size() != cameras.size())
     throw InputError("render_views: " + std::to_string(supersample.size()) +
                      " supersampling factors for " + std::to_string(cameras.size()) + " cameras");
@@ -637,6 +785,7 @@ std::vector<RgbdFrame> Renderer::render_views(const std::vector<VisualShape>& sh
   const auto one = [&](std::size_t i) {
     m.render_view(cameras[i], std::clamp(supersample[i], 1, 4), i == 0 ? m.view : m.extra[i - 1],
                   frames[i]);
+    if (each) each(i, frames[i]);
   };
   // One thread per further camera; each draws into its own view of the shared triangles.
   for_each_on_threads(cameras.size(), one);
