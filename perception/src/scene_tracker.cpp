@@ -42,11 +42,9 @@ SceneTracker::Track* SceneTracker::root_of(const std::string& name) {
   return p == tracks_.end() ? &it->second : &p->second;
 }
 
-void SceneTracker::take_offset(Track& track, const ArmState& arm, bool check_slip) const {
+void SceneTracker::take_offset(Track& track, const ArmState& arm) const {
   const Eigen::Quaterniond hand_yaw = about_z(arm.psi);
-  const Vec3 offset = hand_yaw.inverse() * (track.state.position - arm.position);
-  if (check_slip && (offset - track.offset).norm() > options_.max_slip_m) return;
-  track.offset = offset;
+  track.offset = hand_yaw.inverse() * (track.state.position - arm.position);
   track.yaw_offset = std::remainder(track.state.psi - arm.psi, 2.0 * M_PI);
   track.hand_tilt = xyzw(hand_yaw.inverse() * quaternion(track.state.orientation));
 }
@@ -83,7 +81,7 @@ void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
         if (name != object && track.state.parent != object) continue;
         track.held = true;
         track.held_by = arm.name;
-        take_offset(track, arm, false);
+        take_offset(track, arm);
       }
     }
   }
@@ -186,13 +184,7 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
     seen.cameras = e->cameras;
     const ArmState* hand = track.held ? arm_named(arms, track.held_by) : nullptr;
     if (hand) {
-      // Held: the observation corrects where the object sits in the hand.
-      Track observed = track;
-      observed.state = seen;
-      take_offset(observed, *hand, true);
-      track.offset = observed.offset;
-      track.yaw_offset = observed.yaw_offset;
-      track.hand_tilt = observed.hand_tilt;
+      // Held: seen, but it stays where the grasp put it in the hand (see the class comment).
       track.state.confidence = seen.confidence;
       track.state.cameras = seen.cameras;
     } else {

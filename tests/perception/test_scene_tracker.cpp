@@ -126,17 +126,17 @@ TEST(SceneTracker, AHeldObjectFollowsTheHandWhileItsMarkersAreHidden) {
   EXPECT_TRUE(find(tracker.objects(3.0, {open}), "red_cube")->stale);
 }
 
-TEST(SceneTracker, AnObservationOfAHeldObjectCorrectsItsPlaceInTheHandUnlessItJumped) {
+TEST(SceneTracker, AnObservationOfAHeldObjectLeavesItsPlaceInTheHand) {
   SceneTracker tracker = cube_and_table();
   const Vec3 cube(0.5, 0.1, 0.02);
   const ArmState grasping = arm(cube, 0.04);
   tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {grasping});
   tracker.objects(0.0, {grasping});
   ASSERT_EQ(tracker.holding().at(""), "red_cube");
-  // Seen 5 mm lower in the hand: taken.
+  // Seen 5 mm lower in the hand, then 10 cm away (a bad fit of a half-hidden cube): the place
+  // the grasp gave it is kept.
   tracker.update(estimate_of(0.1, {seen("red_cube", cube - Vec3(0, 0, 0.005), 0.1)}), {grasping});
-  EXPECT_NEAR(find(tracker.objects(0.1, {grasping}), "red_cube")->position.z(), 0.015, 1e-12);
-  // "Seen" 10 cm away (a bad fit of a half-hidden cube): the hand's place is kept.
+  EXPECT_NEAR(find(tracker.objects(0.1, {grasping}), "red_cube")->position.z(), 0.02, 1e-12);
   tracker.update(estimate_of(0.2, {seen("red_cube", cube + Vec3(0.1, 0, 0), 0.2)}), {grasping});
   EXPECT_NEAR(find(tracker.objects(0.2, {grasping}), "red_cube")->position.x(), 0.5, 1e-12);
 }
@@ -312,19 +312,26 @@ TEST(SceneTracker, APartialViewMovesNoObjectSeenBeforeNorCorrectsAHeldOne) {
     ASSERT_NEAR((s->position - sponge).norm(), 0.0, 1e-12) << k;
     ASSERT_FALSE(s->stale) << k;
   }
-  // Held: a partial view does not correct where it sits in the hand either.
-  const ArmState grasp = arm(sponge + Vec3(0, 0, 0.01), 0.05);
-  tracker.objects(3.0, {grasp});
-  ASSERT_EQ(tracker.holding().at(""), "sponge");
-  partial.stamp = 3.1;
-  partial.position = sponge + Vec3(0, -0.015, 0);  // within what a grasp may slip
-  ASSERT_LT(0.015, tracker.options().max_slip_m);
-  tracker.update(estimate_of(3.1, {partial}), {grasp});
-  const ArmState lifted = arm(grasp.position + Vec3(0, 0, 0.1), 0.05);
-  EXPECT_NEAR(
-      (find(tracker.objects(3.2, {lifted}), "sponge")->position - (sponge + Vec3(0, 0, 0.1)))
-          .norm(),
-      0.0, 1e-9);
+}
+
+TEST(SceneTracker, AHeldObjectStaysWhereTheGraspPutItInTheHandWhateverIsSeen) {
+  SceneTracker tracker = described_cell();
+  const Vec3 cube(0.2, 0.1, 0.02);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {});
+  const ArmState grasp = arm(cube + Vec3(0, 0, 0.004), 0.04);
+  tracker.objects(0.1, {grasp});
+  ASSERT_EQ(tracker.holding().at(""), "red_cube");
+  // Carried up 10 cm: seen 1.5 cm higher in the hand, by both cameras, as sure as ever, frame
+  // after frame (a marker read as the face above it). The hand is where the cube is.
+  const ArmState lifted = arm(grasp.position + Vec3(0, 0, 0.1), 0.04);
+  for (int k = 1; k <= 10; ++k) {
+    const double t = 0.1 + 0.1 * k;
+    tracker.update(estimate_of(t, {seen("red_cube", cube + Vec3(0, 0, 0.115), t)}), {lifted});
+    const ObjectState* red = find(tracker.objects(t, {lifted}), "red_cube");
+    ASSERT_TRUE(red->held);
+    ASSERT_NEAR((red->position - (cube + Vec3(0, 0, 0.1))).norm(), 0.0, 1e-12) << k;
+    EXPECT_EQ(red->cameras, (std::vector<std::string>{"front", "side"}));  // it was seen
+  }
 }
 
 }  // namespace

@@ -24,9 +24,6 @@ struct TrackingOptions {
   double holding_max_width_m = 0.075;
   /// The held object is the nearest one whose frame is within this of the tool centre point, m.
   double grasp_radius_m = 0.06;
-  /// A held object's observed offset from the hand replaces the carried one only when it moved
-  /// less than this, m: an estimate of a half-hidden cube may be off; an object does not slip so.
-  double max_slip_m = 0.02;
   /// An estimate that moves a freshly estimated object no hand holds by more than `max_jump_m`
   /// is doubted while a hand is within `touch_radius_m` of it: the object keeps its pose until
   /// `doubt_frames` estimates in a row agree on where it went (within `max_jump_m` of the
@@ -55,10 +52,13 @@ struct DescribedObject {
   int symmetry = 1;    ///< its yaw is reported modulo 2 pi / symmetry (cubes 4), as estimated
 };
 
-/// Perception's scene over time (see the file comment). Deterministic: the same estimates and
-/// arm states in the same order give the same objects. An estimate from partial views only
-/// (ObjectEstimate::partial) of an object seen before is not taken: the fit of what a hand leaves
-/// in view slides along what it hides.
+/// Perception's scene over time (see the file comment). A held object keeps the offset in the
+/// hand taken at the grasp, from the estimate at rest: the fingers hide most of a held cube, and
+/// one camera's one marker read as another face put it 1.5-2 cm off in the hand, within any
+/// bound on slip, again and again (L: the cube placed where the carried one was thought to be).
+/// Deterministic: the same estimates and arm states in the same order give the same objects. An
+/// estimate from partial views only (ObjectEstimate::partial) of an object seen before is not
+/// taken: the fit of what a hand leaves in view slides along what it hides.
 class SceneTracker {
  public:
   /// `described`: every object in the order the planner lists them (a frame after its parent).
@@ -98,7 +98,7 @@ class SceneTracker {
   };
   void grasp_or_release(const std::vector<ArmState>& arms);
   void carry(Track& track, const ArmState& arm) const;
-  void take_offset(Track& track, const ArmState& arm, bool check_slip) const;
+  void take_offset(Track& track, const ArmState& arm) const;
   bool doubt(Track& track, const ObjectEstimate& e, double t,
              const std::vector<ArmState>& arms) const;
   bool supported(const std::string& name, const ObjectEstimate& e) const;
