@@ -82,6 +82,8 @@ void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
         track.held = true;
         track.held_by = arm.name;
         take_offset(track, arm);
+        track.grasp_offset = track.offset;
+        track.grasp_at = arm.position;
       }
     }
   }
@@ -184,7 +186,19 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
     seen.cameras = e->cameras;
     const ArmState* hand = track.held ? arm_named(arms, track.held_by) : nullptr;
     if (hand) {
-      // Held: seen, but it stays where the grasp put it in the hand (see the class comment).
+      // Held: while the hand is still where it grasped (the fingers centring the object as they
+      // close), what is seen corrects the offset, by at most max_slip_m; once it has moved
+      // away, the object stays where the grasp put it in the hand (see the class comment).
+      if ((hand->position - track.grasp_at).norm() <= options_.grasp_settle_m) {
+        Track observed = track;
+        observed.state = seen;
+        take_offset(observed, *hand);
+        if ((observed.offset - track.grasp_offset).norm() <= options_.max_slip_m) {
+          track.offset = observed.offset;
+          track.yaw_offset = observed.yaw_offset;
+          track.hand_tilt = observed.hand_tilt;
+        }
+      }
       track.state.confidence = seen.confidence;
       track.state.cameras = seen.cameras;
     } else {

@@ -126,17 +126,17 @@ TEST(SceneTracker, AHeldObjectFollowsTheHandWhileItsMarkersAreHidden) {
   EXPECT_TRUE(find(tracker.objects(3.0, {open}), "red_cube")->stale);
 }
 
-TEST(SceneTracker, AnObservationOfAHeldObjectLeavesItsPlaceInTheHand) {
+TEST(SceneTracker, WhileTheHandIsStillAtTheGraspAnObservationCorrectsThePlaceInIt) {
   SceneTracker tracker = cube_and_table();
   const Vec3 cube(0.5, 0.1, 0.02);
   const ArmState grasping = arm(cube, 0.04);
   tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {grasping});
   tracker.objects(0.0, {grasping});
   ASSERT_EQ(tracker.holding().at(""), "red_cube");
-  // Seen 5 mm lower in the hand, then 10 cm away (a bad fit of a half-hidden cube): the place
-  // the grasp gave it is kept.
+  // The fingers closing moved it 5 mm: taken.
   tracker.update(estimate_of(0.1, {seen("red_cube", cube - Vec3(0, 0, 0.005), 0.1)}), {grasping});
-  EXPECT_NEAR(find(tracker.objects(0.1, {grasping}), "red_cube")->position.z(), 0.02, 1e-12);
+  EXPECT_NEAR(find(tracker.objects(0.1, {grasping}), "red_cube")->position.z(), 0.015, 1e-12);
+  // "Seen" 10 cm away (a bad fit of a half-hidden cube): more than a grasp slips; kept.
   tracker.update(estimate_of(0.2, {seen("red_cube", cube + Vec3(0.1, 0, 0), 0.2)}), {grasping});
   EXPECT_NEAR(find(tracker.objects(0.2, {grasping}), "red_cube")->position.x(), 0.5, 1e-12);
 }

@@ -24,6 +24,11 @@ struct TrackingOptions {
   double holding_max_width_m = 0.075;
   /// The held object is the nearest one whose frame is within this of the tool centre point, m.
   double grasp_radius_m = 0.06;
+  /// While the hand is within `grasp_settle_m` of where it grasped (the fingers centring the
+  /// object as they close), an observation corrects the object's offset in the hand, by at most
+  /// `max_slip_m` from the offset the grasp took; after that the offset stays, m.
+  double grasp_settle_m = 0.01;
+  double max_slip_m = 0.02;
   /// An estimate that moves a freshly estimated object no hand holds by more than `max_jump_m`
   /// is doubted while a hand is within `touch_radius_m` of it: the object keeps its pose until
   /// `doubt_frames` estimates in a row agree on where it went (within `max_jump_m` of the
@@ -53,9 +58,10 @@ struct DescribedObject {
 };
 
 /// Perception's scene over time (see the file comment). A held object keeps the offset in the
-/// hand taken at the grasp, from the estimate at rest: the fingers hide most of a held cube, and
-/// one camera's one marker read as another face put it 1.5-2 cm off in the hand, within any
-/// bound on slip, again and again (L: the cube placed where the carried one was thought to be).
+/// hand it had when the hand left the grasp place: once carried, the fingers hide most of a held
+/// cube, and one camera's one marker read as another face put it 1.5-2 cm off in the hand, within
+/// any bound on slip, again and again (L: the cube placed where the carried one was thought to
+/// be).
 /// Deterministic: the same estimates and arm states in the same order give the same objects. An
 /// estimate from partial views only (ObjectEstimate::partial) of an object seen before is not
 /// taken: the fit of what a hand leaves in view slides along what it hides.
@@ -93,6 +99,8 @@ class SceneTracker {
     bool held = false;
     std::string held_by;                    // the arm's name ("" is the single arm's)
     Vec3 offset = Vec3::Zero();             // in the hand's yaw frame, m
+    Vec3 grasp_offset = Vec3::Zero();       // the offset taken at the grasp
+    Vec3 grasp_at = Vec3::Zero();           // where the hand was then, world, m
     double yaw_offset = 0.0;                // object yaw - hand yaw, rad
     Eigen::Vector4d hand_tilt{0, 0, 0, 1};  // the orientation with the hand's yaw taken out
   };
