@@ -76,6 +76,19 @@ Footprint footprint(const std::vector<Eigen::Vector2d>& pts) {
   return f;
 }
 
+// A cluster is of a model when at least this fraction of its points has one of its colours.
+constexpr double kMinColourFraction = 0.4;
+
+// The fraction of the points whose colour is one of the model's.
+double colour_fraction(const std::vector<ColoredPoint>& points, const ObjectModel& m) {
+  if (points.empty()) return 0.0;
+  const auto matches = std::count_if(points.begin(), points.end(), [&](const ColoredPoint& p) {
+    return std::any_of(m.colours.begin(), m.colours.end(),
+                       [&](const Eigen::Vector3d& c) { return colour_matches(p.rgb, c); });
+  });
+  return static_cast<double>(matches) / static_cast<double>(points.size());
+}
+
 bool within(double measured, double expected, double low, double high, double slack) {
   return measured >= low * expected - slack && measured <= high * expected + slack;
 }
@@ -272,32 +285,21 @@ const ObjectModel* classify_cluster(const std::vector<ColoredPoint>& cluster,
     if (!within(top, m.height, 0.6, 1.3, 0.008)) continue;
     if (!within(f.major, major, 0.3, 1.25, 0.015)) continue;
     if (!within(f.minor, minor, 0.2, 1.35, 0.015)) continue;
-    int match = 0;
-    for (const auto& p : cluster)
-      for (const auto& c : m.colours)
-        if (colour_matches(p.rgb, c)) {
-          ++match;
-          break;
-        }
-    const double fraction = static_cast<double>(match) / static_cast<double>(cluster.size());
+    const double fraction = colour_fraction(cluster, m);
     if (fraction > best_fraction) {
       best_fraction = fraction;
       best = &m;
     }
   }
-  return best && best_fraction >= 0.4 ? best : nullptr;
+  return best && best_fraction >= kMinColourFraction ? best : nullptr;
 }
 
 bool is_pan_piece(const std::vector<ColoredPoint>& piece, const std::vector<ColoredPoint>& body,
                   const ObjectModel& pan, double gap_m) {
   if (pan.shape != ObjectShape::Pan || piece.empty() || body.empty()) return false;
-  int match = 0;
-  for (const auto& p : piece) {
+  for (const auto& p : piece)
     if (p.height > pan.height + 0.008) return false;
-    match += std::any_of(pan.colours.begin(), pan.colours.end(),
-                         [&](const Eigen::Vector3d& c) { return colour_matches(p.rgb, c); });
-  }
-  if (match < 0.4 * static_cast<double>(piece.size())) return false;
+  if (colour_fraction(piece, pan) < kMinColourFraction) return false;
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   for (const auto& p : body) centre += p.p.head<2>();
   centre /= static_cast<double>(body.size());
