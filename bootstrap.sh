@@ -21,8 +21,9 @@ packages=(
   libyaml-cpp-dev
   # recorder: bags are SQLite files
   libsqlite3-dev
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks; ip (iproute2) brings up the loopback of a test's own network
+  # namespace, a host without multicast
+  libgtest-dev libgmock-dev libbenchmark-dev iproute2
   # simulator: Bullet (double precision), tinyxml2 (URDF line numbers), OpenCV + contrib aruco
   # (markers, PNG), ffmpeg (mp4)
   libbullet-dev libbullet-extras-dev libtinyxml2-dev libopencv-dev libopencv-contrib-dev ffmpeg

@@ -9,7 +9,7 @@
 # The sim service runs the episode; its exit ends the demo (--abort-on-container-exit stops the
 # others, --exit-code-from sim makes its exit code compose's: 0 success, 1 task failed).
 # network_mode host: Fast DDS discovery uses multicast on the host's interfaces; ipc host: its
-# shared-memory transport needs a common /dev/shm. init: a real PID 1 that forwards signals and
+# data sharing of the fixed-size types needs a common /dev/shm. init: a real PID 1 that forwards signals and
 # reaps.
 services:
   sim:

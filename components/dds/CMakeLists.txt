@@ -2,4 +2,4 @@
 # with per-topic QoS, liveliness-aware waits. Only participant sources include it.
 add_library(narrate_dds STATIC src/bus.cpp)
 target_include_directories(narrate_dds PUBLIC include)
-target_link_libraries(narrate_dds PUBLIC narrate_msgs fastrtps fastcdr PRIVATE narrate_warnings)
+target_link_libraries(narrate_dds PUBLIC narrate_msgs fastrtps fastcdr PRIVATE narrate_core narrate_warnings)

@@ -19,14 +19,14 @@ struct CliRun {
   std::string out, err;
 };
 
-/// `narrate <args>`; stderr goes through a file named per process and call, since ctest runs
-/// test cases in parallel.
-inline CliRun run_narrate(const std::string& args) {
+/// A shell command line; stderr goes through a file named per process and call, since ctest
+/// runs test cases in parallel.
+inline CliRun run_command(const std::string& command) {
   static int calls = 0;
   const std::string err_path = ::testing::TempDir() + "narrate_cli_" + std::to_string(getpid()) +
                                "_" + std::to_string(++calls) + ".txt";
   CliRun r;
-  FILE* p = popen((std::string(NARRATE_BIN) + " " + args + " 2>" + err_path).c_str(), "r");
+  FILE* p = popen((command + " 2>" + err_path).c_str(), "r");
   if (!p) return r;
   char buf[4096];
   std::size_t n;
@@ -39,6 +39,11 @@ inline CliRun run_narrate(const std::string& args) {
   r.err = ss.str();
   std::remove(err_path.c_str());
   return r;
+}
+
+/// `narrate <args>`.
+inline CliRun run_narrate(const std::string& args) {
+  return run_command(std::string(NARRATE_BIN) + " " + args);
 }
 
 }  // namespace narrate::testing

@@ -15,6 +15,7 @@ extern "C" {  // glibc 2.36's <sys/pidfd.h> lacks its own extern "C"
 }
 
 #include <chrono>
+#include <cstdlib>
 #include <fstream>
 #include <future>
 #include <map>
@@ -138,6 +139,22 @@ TEST(Participants, AStreamThatLosesSamplesAsksAgainAndTheRunStaysTheInProcessRun
   EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
   ASSERT_TRUE(verdict_of(m.out));
   EXPECT_GT((*verdict_of(m.out))["mpc"]["solves"].get<int>(), 20);
+}
+
+TEST(Participants, ARunOnAHostWithoutMulticastFindsItsPeers) {
+  // A network namespace of its own has nothing but a loopback, which has no multicast: discovery
+  // must reach this host's participants by unicast.
+  if (std::system("unshare -rn true >/dev/null 2>&1") != 0)
+    GTEST_SKIP() << "this machine gives no user and network namespaces (unshare -rn)";
+  const CliRun m = testing::run_command(
+      "unshare -rn sh -c 'ip link set lo up && "
+      "if ip -o link | grep -q MULTICAST; then echo premise: an interface has multicast >&2; "
+      "exit 99; fi; exec " +
+      std::string(NARRATE_BIN) + " launch " + kLaunch + "stack.yaml --seed 2 --json'");
+  ASSERT_EQ(m.code, 0) << m.err;
+  const auto verdict = verdict_of(m.out);
+  ASSERT_TRUE(verdict) << m.out;
+  EXPECT_TRUE((*verdict)["success"]) << m.out;
 }
 
 TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
@@ -346,6 +363,13 @@ struct Vanished {
   std::string log(const std::string& name) const {
     return read_file(started.episode.dir + "_" + name);
   }
+  // Every participant's log, each under its name: what a failure to start is read from.
+  std::string logs() const {
+    std::string all;
+    for (const char* n : {"sim", "language", "mpc", "tracker"})
+      all += std::string("--- ") + n + ":\n" + log(std::string(n) + ".log.err");
+    return all;
+  }
 };
 
 Vanished kill_once_under_way(const std::string& what, pid_t Episode::*victim) {
@@ -364,7 +388,7 @@ Vanished kill_once_under_way(const std::string& what, pid_t Episode::*victim) {
 TEST(Participants, AVanishedMpcIsNoticedNamedAndTheArmsHold) {
   // Once the episode is under way the MPC dies without a word.
   const Vanished r = kill_once_under_way("vanish", &Episode::mpc);
-  ASSERT_TRUE(r.started.under_way) << r.started.why << r.log("sim.log.err");
+  ASSERT_TRUE(r.started.under_way) << r.started.why << r.logs();
   ASSERT_TRUE(r.victim_was_running) << r.log("mpc.log.err");
   EXPECT_EQ(r.sim_exit, 3) << r.log("sim.log.err");
   ASSERT_TRUE(r.verdict) << r.log("sim.log");
@@ -382,7 +406,7 @@ TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
   // The tracker answers most ticks from the middleware's thread of the simulator; when it dies
   // mid-motion the simulator notices within the lease, holds the arms itself and names it.
   const Vanished r = kill_once_under_way("vanish-tracker", &Episode::tracker);
-  ASSERT_TRUE(r.started.under_way) << r.started.why << r.log("sim.log.err");
+  ASSERT_TRUE(r.started.under_way) << r.started.why << r.logs();
   ASSERT_TRUE(r.victim_was_running) << r.log("tracker.log.err");
   EXPECT_EQ(r.sim_exit, 3) << r.log("sim.log.err");
   ASSERT_TRUE(r.verdict) << r.log("sim.log");
@@ -545,9 +569,12 @@ TEST(Participants, TheSimulatorWaitsForWhomTheParticipantsAwait) {
   EXPECT_EQ(wait_exit(sim, 60.0), 3);
   EXPECT_THAT(read_file(dir + "_sim.log.err"),
               HasSubstr("the episode did not start: no ready participants joined within 4 s "
-                        "(not ready: perception)"));
+                        "(lacking perception ready)"));
   for (pid_t p : others) EXPECT_GE(wait_exit(p, 60.0), 0);
-  EXPECT_THAT(read_file(dir + "_perception.log.err"), HasSubstr("cameras"));
+  // It names what it lacked: the camera that never came.
+  EXPECT_THAT(
+      read_file(dir + "_perception.log.err"),
+      HasSubstr("(lacking camera front ready; /camera/front/color/image_raw: 0 of 1 writers"));
 }
 
 TEST(Participants, BadNodeFlagsAreExitTwo) {
@@ -570,6 +597,10 @@ TEST(Participants, BadNodeFlagsAreExitTwo) {
   r = testing::run_narrate("node camera --task stack");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--name"));
+  r = testing::run_command("NARRATE_DDS_TRANSPORT=tcp " + std::string(NARRATE_BIN) +
+                           " node mpc --task stack --join-timeout 1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("NARRATE_DDS_TRANSPORT: \"tcp\""));
 }
 
 }  // namespace

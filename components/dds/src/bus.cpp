@@ -1,15 +1,55 @@
 #include "narrate/dds/bus.hpp"
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <cstdlib>
+
+#include "narrate/core/error.hpp"
 
 namespace narrate::dds {
 
 using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
+
+namespace {
+
+// Participant ids on one host that discovery announces itself to by unicast: a whole perception
+// run is 7 participants, observers and two runs side by side (tests) a few more.
+constexpr uint32_t kLocalPeers = 64;
+
+// UDP only, unless NARRATE_DDS_TRANSPORT=shm asks for Fast DDS's own choice (UDP and shared
+// memory). Its shared-memory transport re-creates a port whose listeners do not answer a health
+// check within 1 s, and a participant starved of CPU that long is then cut off from every one
+// that joins after: on a loaded 2-core machine runs did not start, participants seeing none of
+// their peers. Sockets belong to the kernel, which also cleans up after a killed process. The
+// fixed-size types still go through shared memory by data sharing, which has no such check.
+void configure_transport(DomainParticipantQos& pq, int domain) {
+  const char* env = std::getenv("NARRATE_DDS_TRANSPORT");
+  const std::string kind = env ? env : "udp";
+  if (kind == "shm") return;
+  if (kind != "udp")
+    throw InputError("NARRATE_DDS_TRANSPORT: \"" + kind +
+                     "\" is neither udp (the default) nor shm");
+  auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+  udp->maxInitialPeersRange = kLocalPeers;
+  pq.transport().use_builtin_transports = false;
+  pq.transport().user_transports.push_back(udp);
+  // Discovery announces to the domain's multicast group (other hosts) and, so that one host needs
+  // no multicast (a container's loopback has none), to the first kLocalPeers participant ports
+  // of 127.0.0.1.
+  auto& peers = pq.wire_protocol().builtin.initialPeersList;
+  eprosima::fastrtps::rtps::Locator_t group, local;
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(group, 239, 255, 0, 1);
+  group.port = pq.wire_protocol().port.getMulticastPort(static_cast<uint32_t>(domain));
+  eprosima::fastrtps::rtps::IPLocator::setIPv4(local, 127, 0, 0, 1);
+  local.port = 0;  // every participant id below kLocalPeers
+  peers.push_back(group);
+  peers.push_back(local);
+}
+
+}  // namespace
 
 Bus::Bus(BusOptions options) : options_(std::move(options)) {
   if (options_.domain < 0 || options_.domain > 232)
@@ -21,11 +61,7 @@ Bus::Bus(BusOptions options) : options_(std::move(options)) {
   // liveliness below notices much sooner).
   pq.wire_protocol().builtin.discovery_config.leaseDuration = Duration_t(3.0);
   pq.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod = Duration_t(1.0);
-  if (const char* t = std::getenv("NARRATE_DDS_TRANSPORT"); t && std::string(t) == "udp") {
-    pq.transport().use_builtin_transports = false;
-    pq.transport().user_transports.push_back(
-        std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>());
-  }
+  configure_transport(pq, options_.domain);
   participant_ = DomainParticipantFactory::get_instance()->create_participant(
       options_.domain, pq, options_.discovery, StatusMask::none());
   if (!participant_)

@@ -54,9 +54,12 @@ class CameraPort {
     if (depth_) t.push_back(names_.depth);
     return t;
   }
-  /// Readers matched on every topic, the fewest.
-  int matched() const {
-    return std::min({color_.matched(), info_.matched(), depth_ ? depth_->matched() : 1 << 20});
+  /// A reader on every topic it writes, or which lack one.
+  Lacking lacking() const {
+    Lacking l;
+    l.readers_of(color_, 1).readers_of(info_, 1);
+    if (depth_) l.readers_of(*depth_, 1);
+    return l;
   }
   void flush(double timeout_s) {
     if (depth_) depth_->flush(timeout_s);
@@ -98,8 +101,8 @@ int run_sim_camera(const runner::RunOptions& o, const NodeOptions& n, const Came
   KeepWaiting go(verdicts);
   const std::string who = "camera " + c.name;
   try {
-    wait_for_peers([&] { return states.writers() >= 1 && truth.writers() >= 1; }, n.join_timeout_s,
-                   "simulator");
+    wait_for_peers([&] { return Lacking().writers_of(states, 1).writers_of(truth, 1); },
+                   n.join_timeout_s, "simulator");
     announce_ready(ready, who, {}, port.topics());
     for (unsigned long long k = 0;; k += static_cast<unsigned long long>(every)) {
       const auto st =
@@ -127,7 +130,7 @@ int play(const NodeOptions& n, const CameraOptions& c, FrameSource& source) {
   ReadyWriter ready(bus, kReady, TopicKind::Events);
   const std::string who = "camera " + c.name;
   try {
-    wait_for_peers([&] { return port.matched() >= 1; }, n.join_timeout_s,
+    wait_for_peers([&] { return port.lacking(); }, n.join_timeout_s,
                    "reader of " + camera_topics(c.name).color);
   } catch (const PeerLost& e) {
     spdlog::error("{}: {}", who, e.what());

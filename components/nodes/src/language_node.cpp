@@ -45,9 +45,14 @@ struct LanguageTopics {
         plans(bus, kPlan, TopicKind::Latched),
         instructions(bus, kInstruction, TopicKind::Latched),
         ready(bus, kReady, TopicKind::Events) {}
-  bool matched() {
-    return decisions.matched() >= 2 && formulations.matched() >= 1 && trajectories.writers() >= 1 &&
-           states.writers() >= 1 && scenes.writers() >= 1 && status.matched() >= 1;
+  Lacking lacking() const {
+    return Lacking()
+        .readers_of(decisions, 2)
+        .readers_of(formulations, 1)
+        .writers_of(trajectories, 1)
+        .writers_of(states, 1)
+        .writers_of(scenes, 1)
+        .readers_of(status, 1);
   }
 };
 
@@ -237,7 +242,7 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
   const bool estimated = node.scene_estimated;
   LanguageTopics io(bus, estimated ? kEstimated : kScene);
   try {
-    wait_for_peers([&] { return io.matched(); }, node.join_timeout_s,
+    wait_for_peers([&] { return io.lacking(); }, node.join_timeout_s,
                    estimated ? "simulator, perception, MPC and tracker participants"
                              : "simulator, MPC and tracker participants");
     announce_ready(io.ready, "language",

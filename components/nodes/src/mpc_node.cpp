@@ -73,8 +73,10 @@ int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
   try {
     wait_for_peers(
         [&] {
-          return trajectories.matched() >= 2 && decisions.writers() >= 1 &&
-                 formulations.writers() >= 1;
+          return Lacking()
+              .readers_of(trajectories, 2)
+              .writers_of(decisions, 1)
+              .writers_of(formulations, 1);
         },
         node.join_timeout_s, "tracker and language participants");
     announce_ready(ready, "mpc");

@@ -42,8 +42,9 @@ struct CameraInputs {
         depth(bus, topics.depth, TopicKind::Frames),
         info(bus, topics.info, TopicKind::Frames) {}
   std::string who() const { return "camera " + name; }
-  bool matched() {
-    return color.writers() >= 1 && info.writers() >= 1 && (!has_depth || depth.writers() >= 1);
+  void lacking(Lacking& l) const {
+    l.writers_of(color, 1).writers_of(info, 1);
+    if (has_depth) l.writers_of(depth, 1);
   }
 };
 
@@ -69,16 +70,19 @@ struct PerceptionTopics {
     for (const auto& n : names) cameras.push_back(std::make_unique<CameraInputs>(bus, n));
   }
   // Every camera announced itself (which tells whether it has depth) and every topic matched.
-  bool matched() {
+  Lacking lacking() {
     while (auto r = ready_in.poll())
       for (auto& c : cameras)
         if (r->source() == c->who()) {
           announced_.insert(c->name);
           for (const auto& t : r->writes()) c->has_depth |= t == c->topics.depth;
         }
-    for (auto& c : cameras)
-      if (!announced_.count(c->name) || !c->matched()) return false;
-    return states.writers() >= 1 && estimated.matched() >= 1;
+    Lacking l;
+    for (auto& c : cameras) {
+      l.need(c->who() + " ready", announced_.count(c->name) > 0);
+      c->lacking(l);
+    }
+    return l.writers_of(states, 1).readers_of(estimated, 1);
   }
 
  private:
@@ -198,7 +202,7 @@ int run_perception_node(const runner::RunOptions& options, const NodeOptions& no
   std::vector<std::string> awaits;
   for (const auto& c : io.cameras) awaits.push_back(c->who());
   try {
-    wait_for_peers([&] { return io.matched(); }, node.join_timeout_s,
+    wait_for_peers([&] { return io.lacking(); }, node.join_timeout_s,
                    "simulator, cameras and a reader of " + std::string(kEstimated));
     announce_ready(io.ready, "perception", awaits, {kEstimated, kMarkers, kPoints});
     return PerceptionLoop(s, perception, io, node.wait_timeout_s).run();

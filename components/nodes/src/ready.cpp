@@ -7,17 +7,28 @@
 
 namespace narrate::nodes {
 
-void wait_for_peers(const std::function<bool()>& matched, double timeout_s,
+Lacking& Lacking::need(const std::string& what, bool there) {
+  if (!there) text_ += (text_.empty() ? "" : "; ") + what;
+  return *this;
+}
+
+Lacking& Lacking::need(const std::string& topic, int have, int want, const char* what) {
+  return need(topic + ": " + std::to_string(have) + " of " + std::to_string(want) + " " + what,
+              have >= want);
+}
+
+void wait_for_peers(const std::function<Lacking()>& lacking, double timeout_s,
                     const std::string& who) {
   const StopSignal& stop = StopSignal::install();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (!matched()) {
+  for (Lacking l = lacking(); !l.none(); l = lacking()) {
     // Matching is told by the middleware's listeners, which cannot wake us: look every 5 ms
     // (or at once on a stop request).
     if (stop.wait_for(0.005)) throw dds::PeerLost("stopped while waiting for " + who);
     if (std::chrono::steady_clock::now() >= deadline)
       throw dds::PeerLost("no " + who + " joined within " +
-                          std::to_string(static_cast<int>(timeout_s)) + " s");
+                          std::to_string(static_cast<int>(timeout_s)) + " s (lacking " + l.str() +
+                          ")");
   }
 }
 
@@ -34,25 +45,17 @@ void announce_ready(ReadyWriter& ready, const std::string& who,
 std::map<std::string, std::vector<std::string>> await_ready(StatusReader& ready, double timeout_s) {
   std::map<std::string, std::vector<std::string>> seen;
   std::set<std::string> needed{"language", "mpc", "tracker"};
-  auto missing = [&] {
-    std::string m;
-    for (const auto& n : needed)
-      if (!seen.count(n)) m += (m.empty() ? "" : ", ") + n;
-    return m;
-  };
-  try {
-    wait_for_peers(
-        [&] {
-          while (auto r = ready.poll()) {
-            seen[r->source()] = r->awaits();
-            needed.insert(r->awaits().begin(), r->awaits().end());
-          }
-          return missing().empty();
-        },
-        timeout_s, "ready participants");
-  } catch (const dds::PeerLost& e) {
-    throw dds::PeerLost(std::string(e.what()) + " (not ready: " + missing() + ")");
-  }
+  wait_for_peers(
+      [&] {
+        while (auto r = ready.poll()) {
+          seen[r->source()] = r->awaits();
+          needed.insert(r->awaits().begin(), r->awaits().end());
+        }
+        Lacking l;
+        for (const auto& n : needed) l.need(n + " ready", seen.count(n) > 0);
+        return l;
+      },
+      timeout_s, "ready participants");
   return seen;
 }
 

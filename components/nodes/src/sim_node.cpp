@@ -43,7 +43,7 @@ class SimPort final : public SimLockstep::Port {
   // The truth's readers are not counted: with --scene estimated only the cameras read it, and
   // a reader of it says it is ready only once it sees this writer (the topic is transient
   // local, so nothing written before is lost to it).
-  bool peers_matched() const { return states_.matched() >= 1 && states_mpc_.matched() >= 1; }
+  void lacking(Lacking& l) const { l.readers_of(states_, 1).readers_of(states_mpc_, 1); }
   // Perception in the run: its estimate is scored against the truth (for the verdict only).
   void judge_perception(PerceptionJudge* judge) { judge_ = judge; }
   void publish(unsigned long long k, bool mpc_tick) override {
@@ -248,7 +248,11 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   std::map<std::string, std::vector<std::string>> participants;
   try {
     wait_for_peers(
-        [&] { return port.peers_matched() && commands.writers() >= 1 && statuses.writers() >= 1; },
+        [&] {
+          Lacking l;
+          port.lacking(l);
+          return l.writers_of(commands, 1).writers_of(statuses, 1);
+        },
         node.join_timeout_s, "language and tracker participants");
     participants = await_ready(ready, node.join_timeout_s);
   } catch (const PeerLost& e) {

@@ -191,8 +191,11 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
   try {
     wait_for_peers(
         [&] {
-          return commands.matched() >= 1 && states.writers() >= 1 && decisions.writers() >= 1 &&
-                 trajectories.writers() >= 1;
+          return Lacking()
+              .readers_of(commands, 1)
+              .writers_of(states, 1)
+              .writers_of(decisions, 1)
+              .writers_of(trajectories, 1);
         },
         node.join_timeout_s, "simulator, language and MPC participants");
     announce_ready(ready, "tracker");

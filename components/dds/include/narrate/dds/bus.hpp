@@ -146,6 +146,8 @@ class Writer : public ReaderWatch {
   void flush(double timeout_s) {
     writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s));
   }
+  /// The topic it writes.
+  std::string topic() const { return writer_->get_topic()->get_name(); }
   /// Readers matched so far.
   int matched() const {
     eprosima::fastdds::dds::PublicationMatchedStatus s;
@@ -245,7 +247,7 @@ class Subscription : public PeerWatch {
  public:
   Subscription(Bus& bus, const std::string& topic, TopicKind kind,
                std::function<void(const T&)> on_sample)
-      : bus_(bus), on_sample_(std::move(on_sample)) {
+      : bus_(bus), name_(topic), on_sample_(std::move(on_sample)) {
     auto& t =
         bus.topic(topic, eprosima::fastdds::dds::TypeSupport(std::make_unique<PubSub>().release()));
     reader_ = bus.subscriber().create_datareader(
@@ -261,6 +263,8 @@ class Subscription : public PeerWatch {
   }
   Subscription(const Subscription&) = delete;
   Subscription& operator=(const Subscription&) = delete;
+  /// The topic it reads.
+  const std::string& topic() const { return name_; }
 
  private:
   void on_data_available(eprosima::fastdds::dds::DataReader* r) override {
@@ -275,6 +279,7 @@ class Subscription : public PeerWatch {
   }
 
   Bus& bus_;
+  std::string name_;
   std::function<void(const T&)> on_sample_;
   T sample_;  // only the middleware's thread touches it
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;
@@ -292,6 +297,8 @@ class Reader : public PeerWatch {
     reader_ = bus.subscriber().create_datareader(&t, bus.reader_qos(kind), this, watched());
     if (!reader_) throw std::runtime_error("DDS: cannot create a reader for " + topic);
   }
+  /// The topic it reads.
+  const std::string& topic() const { return name_; }
   ~Reader() override {
     if (reader_) {
       reader_->set_listener(nullptr);
