@@ -14,6 +14,7 @@ extern "C" {  // glibc 2.36's <sys/pidfd.h> lacks its own extern "C"
 #include <sys/pidfd.h>
 }
 
+#include <algorithm>
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
@@ -189,11 +190,21 @@ TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
   EXPECT_EQ(f->tick() % 50, 0u) << "it applies from an MPC tick on";
   // While the run goes: the OD answer's topic is read by the MPC participant (and this test),
   // never by the tracker, which reads the decisions.
-  const CliRun list = testing::run_narrate("topic list --json --wait 1.5 --partition " + partition);
-  ASSERT_EQ(list.code, 0) << list.err;
+  // A new participant's discovery of the run takes a while on a loaded machine: listed again
+  // until it has seen the MPC's readers, a few times at most.
   std::map<std::string, std::vector<std::string>> readers;
-  for (const auto& t : json::parse(list.out))
-    readers[t["name"].get<std::string>()] = t["readers"].get<std::vector<std::string>>();
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    const CliRun list =
+        testing::run_narrate("topic list --json --wait 1.5 --partition " + partition);
+    ASSERT_EQ(list.code, 0) << list.err;
+    readers.clear();
+    for (const auto& t : json::parse(list.out))
+      readers[t["name"].get<std::string>()] = t["readers"].get<std::vector<std::string>>();
+    const auto& d = readers["/episode/decision"];
+    if (std::count(d.begin(), d.end(), "narrate_mpc") &&
+        std::count(d.begin(), d.end(), "narrate_tracker"))
+      break;
+  }
   EXPECT_THAT(readers["/language/formulation"], ::testing::Contains("narrate_mpc"));
   EXPECT_THAT(readers["/language/formulation"],
               ::testing::Not(::testing::Contains("narrate_tracker")));
