@@ -108,23 +108,28 @@ std::vector<double> rest_heights(const ObjectState& s, const Vec3& at, double ma
 
 }  // namespace
 
-bool SceneTracker::supported(const std::string& name, const ObjectEstimate& e) const {
+std::optional<double> SceneTracker::resting_z(const std::string& name,
+                                              const ObjectEstimate& e) const {
   const auto self = std::find_if(described_.begin(), described_.end(),
                                  [&](const DescribedObject& d) { return d.state.name == name; });
-  if (self == described_.end() || !self->state.geometry.box.described()) return true;
+  if (self == described_.end() || !self->state.geometry.box.described()) return e.position.z();
   const Box& box = self->state.geometry.box;
-  const double underside = e.position.z() + box.centre.z() - box.half_extents.z();
+  const double below = box.centre.z() - box.half_extents.z();  // underside, object frame
+  const double underside = e.position.z() + below;
+  std::optional<double> best;
   auto rests_on = [&](const ObjectState& s) {
-    if (s.name == name || !s.parent.empty()) return false;
+    if (s.name == name || !s.parent.empty()) return;
     for (double h : rest_heights(s, e.position, self->state.size / 2))
-      if (std::abs(underside - h) <= options_.support_tolerance_m) return true;
-    return false;
+      if (std::abs(underside - h) <= options_.support_tolerance_m &&
+          (!best || std::abs(underside - h) < std::abs(underside - *best)))
+        best = h;
   };
   for (const auto& d : described_)
-    if (d.fixed && rests_on(d.state)) return true;
+    if (d.fixed) rests_on(d.state);
   for (const auto& [other, track] : tracks_)
-    if (track.seen && !track.held && rests_on(track.state)) return true;
-  return false;
+    if (track.seen && !track.held) rests_on(track.state);
+  if (!best) return std::nullopt;
+  return *best - below;
 }
 
 bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t,
@@ -135,7 +140,7 @@ bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t,
     track.doubted = 0;
     return true;
   }
-  if (!track.held && track.state.parent.empty() && !supported(track.state.name, e)) {
+  if (!track.held && track.state.parent.empty() && !resting_z(track.state.name, e)) {
     track.doubted = 0;
     return true;
   }
@@ -147,17 +152,21 @@ bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t,
   }
   const bool less_sure = e.cameras.size() < track.state.cameras.size() ||
                          e.confidence < options_.doubt_ratio * track.state.confidence;
+  const bool surer = e.cameras.size() > track.state.cameras.size() ||
+                     options_.doubt_ratio * e.confidence > track.state.confidence;
   const bool touched = std::any_of(arms.begin(), arms.end(), [&](const ArmState& a) {
     return (a.position - track.state.position).norm() < options_.touch_radius_m;
   });
   // Nothing moves an object no hand is near: a less sure view of it is wrong, however often;
-  // a view as sure as the estimate held is taken.
-  if (!touched) {
+  // a surer one is taken.
+  if (!touched && (less_sure || surer)) {
     track.doubted = 0;
     return less_sure;
   }
-  // Near a hand, a jump is taken once it repeats: doubt_frames estimates in a row that agree
-  // with the first of them (a hand passing over the object skews one frame's view of it).
+  // Near a hand, or as sure as the estimate held, a jump is taken once it repeats:
+  // doubt_frames estimates in a row that agree with the first of them (a hand passing over the
+  // object skews one frame's view of it; one marker seen by one camera may be read as another
+  // face frame after frame, as surely as the right one was).
   if (track.doubted == 0 || (e.position - track.pending).norm() > options_.max_jump_m) {
     track.doubted = 0;
     track.pending = e.position;
@@ -179,6 +188,8 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
     }
     ObjectState seen = track.state;
     seen.position = e->position;
+    if (!track.held && track.state.parent.empty())
+      seen.position.z() = *resting_z(name, *e);  // doubt() took only a resting one
     seen.psi = e->yaw;
     seen.orientation = xyzw(e->orientation);
     seen.stamp = e->stamp;

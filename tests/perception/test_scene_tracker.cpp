@@ -207,6 +207,36 @@ TEST(SceneTracker, ALessSureEstimateThatJumpsIsDoubtedUntilItRepeatsNearAHand) {
   EXPECT_NEAR(find(tracker.objects(3.0, {away}), "red_cube")->position.y(), 0.13, 1e-12);
 }
 
+TEST(SceneTracker, WithNoHandNearAJumpAsSureAsTheEstimateIsTakenOnceItRepeats) {
+  SceneTracker tracker = cube_and_table();
+  const Vec3 cube(0.5, 0.1, 0.02);
+  const ArmState away = arm(Vec3(0.3, 0, 0.4), 0.08);
+  ASSERT_GT((away.position - cube).norm(), tracker.options().touch_radius_m);
+  // One marker seen by one camera, then another reading of it 3.6 cm off (Stack seed 16: the
+  // base cube while a cube is carried over it), as sure as the first.
+  ObjectEstimate one = seen("red_cube", cube, 0.0);
+  one.confidence = 0.39;
+  one.cameras = {"front"};
+  tracker.update(estimate_of(0.0, {one}), {away});
+  ObjectEstimate other = one;
+  other.position = cube + Vec3(0.0007, 0.0345, -0.0088);
+  double t = 0.1;
+  for (int k = 1; k < tracker.options().doubt_frames; ++k, t += 0.1) {
+    other.stamp = t;
+    tracker.update(estimate_of(t, {other}), {away});
+    ASSERT_NEAR((find(tracker.objects(t, {away}), "red_cube")->position - cube).norm(), 0.0, 1e-12)
+        << k;
+  }
+  other.stamp = t;
+  tracker.update(estimate_of(t, {other}), {away});
+  EXPECT_NEAR((find(tracker.objects(t, {away}), "red_cube")->position - other.position).norm(), 0.0,
+              1e-12);
+  // A surer view (both cameras) is taken at once.
+  t += 0.1;
+  tracker.update(estimate_of(t, {seen("red_cube", cube, t)}), {away});
+  EXPECT_NEAR((find(tracker.objects(t, {away}), "red_cube")->position - cube).norm(), 0.0, 1e-12);
+}
+
 TEST(SceneTracker, NearAHandAJumpIsTakenOnlyOnceEstimatesInARowAgreeOnIt) {
   SceneTracker tracker = cube_and_table();
   const Vec3 cube(0.5, 0.1, 0.02);
@@ -272,19 +302,20 @@ TEST(SceneTracker, AnEstimateThatLeavesAFreeObjectFloatingOrSunkIsNeverTaken) {
       ASSERT_FALSE(red->stale) << k;  // something is seen there
     }
   }
-  // Resting on what holds it up: the table (a few mm of estimate error), the other cube, the
-  // pan's floor.
+  // Resting on what holds it up, and put on it: the table (6 mm of estimate error), the other
+  // cube, the pan's floor.
   tracker.update(estimate_of(4.0, {seen("blue_cube", Vec3(0.3, 0.1, 0.026), 4.0)}), {near});
   ASSERT_NE(find(tracker.objects(4.0, {near}), "blue_cube"), nullptr);
-  const Vec3 on_blue(0.305, 0.1, 0.066);
-  tracker.update(estimate_of(4.1, {seen("red_cube", on_blue, 4.1)}), {near});
+  EXPECT_NEAR(find(tracker.objects(4.0, {near}), "blue_cube")->position.z(), 0.02, 1e-12);
+  const Vec3 on_blue(0.305, 0.1, 0.06);  // on the blue cube's top, seen 4 mm lower
+  tracker.update(estimate_of(4.1, {seen("red_cube", on_blue - Vec3(0, 0, 0.004), 4.1)}), {near});
   EXPECT_NEAR((find(tracker.objects(4.1, {near}), "red_cube")->position - on_blue).norm(), 0.0,
               1e-12);
   const Vec3 pan(-0.2, 0, 0.0), in_pan(-0.2, 0.02, 0.005 + 0.0175);
   tracker.update(estimate_of(4.2, {seen("pan", pan, 4.2), seen("sponge", in_pan, 4.2)}), {near});
   EXPECT_NEAR((find(tracker.objects(4.2, {near}), "sponge")->position - in_pan).norm(), 0.0, 1e-12);
   // Not over the other cube: floating beside it.
-  tracker.update(estimate_of(4.3, {seen("red_cube", Vec3(0.4, 0.1, 0.066), 4.3)}), {near});
+  tracker.update(estimate_of(4.3, {seen("red_cube", Vec3(0.4, 0.1, 0.06), 4.3)}), {near});
   EXPECT_NEAR((find(tracker.objects(4.3, {near}), "red_cube")->position - on_blue).norm(), 0.0,
               1e-12);
 }

@@ -5,6 +5,7 @@
 // no transport, no clock but the sim times it is given.
 
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,7 +38,9 @@ struct TrackingOptions {
   /// that really moved is seen so again. With no hand near nothing can have moved it: an
   /// estimate less sure than the object's (from fewer cameras, or a confidence below
   /// `doubt_ratio` times the object's) is doubted for as long as it lasts (a static occlusion
-  /// gives the same wrong view frame after frame); one as sure is taken.
+  /// gives the same wrong view frame after frame); a surer one (more cameras, or a confidence
+  /// above the object's divided by `doubt_ratio`) is taken; one as sure is taken once it
+  /// repeats, as near a hand (two one-marker views of a cube 3.6 cm apart, neither surer).
   double max_jump_m = 0.01;
   double doubt_ratio = 0.75;
   int doubt_frames = 5;
@@ -46,6 +49,8 @@ struct TrackingOptions {
   /// this of the table's top, of another object's top (a cube on a cube) or of a container's
   /// floor under it, m. An estimate that leaves it floating or sunk is never taken: one small
   /// marker seen alone may be read as another face of the cube, which puts it 2-3 cm high or low.
+  /// One that is taken puts the object on that support: its height is the support's (one marker
+  /// seen obliquely by one camera is 4 mm low, what it rests on is known better).
   double support_tolerance_m = 0.01;
 };
 
@@ -109,7 +114,7 @@ class SceneTracker {
   void take_offset(Track& track, const ArmState& arm) const;
   bool doubt(Track& track, const ObjectEstimate& e, double t,
              const std::vector<ArmState>& arms) const;
-  bool supported(const std::string& name, const ObjectEstimate& e) const;
+  std::optional<double> resting_z(const std::string& name, const ObjectEstimate& e) const;
   Track* root_of(const std::string& name);
   const ArmState* arm_named(const std::vector<ArmState>& arms, const std::string& name) const;
 
