@@ -176,6 +176,10 @@ TEST(RunCli, WithPerceptionThePlanIsMadeOnTheCamerasEstimate) {
   EXPECT_EQ(p["rejected_frames"], 0);
   EXPECT_GT(p["position_error_samples"].get<long>(), 100);
   EXPECT_LT(p["position_error_mm_median"].get<double>(), 2.0);
+  // The cubes' yaw, modulo 90 deg.
+  EXPECT_GT(p["yaw_error_deg_median"].get<double>(), 0.0);
+  EXPECT_LT(p["yaw_error_deg_median"].get<double>(), 2.0);
+  EXPECT_GE(p["yaw_error_deg_max"].get<double>(), p["yaw_error_deg_median"].get<double>());
   EXPECT_EQ(p["calibration"].size(), 2u);
 }
 

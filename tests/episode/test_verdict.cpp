@@ -20,6 +20,9 @@ TEST(Verdict, ThePerceptionFiguresComeBackAsTheyWent) {
   f.error_mm_max = 3.7;
   f.error_samples = 470;
   f.worst_object = "blue_cube";
+  f.yaw_error_deg_median = 0.25;
+  f.yaw_error_deg_max = 1.5;
+  f.worst_yaw_object = "red_cube";
   f.stale_waits = 2;
   f.planned_on_estimate = false;
   f.calibration = {"front: 1.72 mm, 0.119 deg off the true pose"};
@@ -34,6 +37,9 @@ TEST(Verdict, ThePerceptionFiguresComeBackAsTheyWent) {
   EXPECT_DOUBLE_EQ(back.error_mm_max, 3.7);
   EXPECT_EQ(back.error_samples, 470);
   EXPECT_EQ(back.worst_object, "blue_cube");
+  EXPECT_DOUBLE_EQ(back.yaw_error_deg_median, 0.25);
+  EXPECT_DOUBLE_EQ(back.yaw_error_deg_max, 1.5);
+  EXPECT_EQ(back.worst_yaw_object, "red_cube");
   EXPECT_EQ(back.stale_waits, 2);
   EXPECT_FALSE(back.planned_on_estimate);
   EXPECT_EQ(back.calibration, f.calibration);

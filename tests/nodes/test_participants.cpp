@@ -499,7 +499,8 @@ TEST(Participants, APerceptionRunIsTheInProcessPerceptionRun) {
   EXPECT_GT(sp["position_error_samples"].get<long>(), 100);
   for (const char* key :
        {"frames", "rejected_frames", "position_error_mm_median", "position_error_mm_max",
-        "position_error_samples", "worst_object", "stale_waits", "calibration", "planned_on"})
+        "position_error_samples", "worst_object", "yaw_error_deg_median", "yaw_error_deg_max",
+        "worst_yaw_object", "stale_waits", "calibration", "planned_on"})
     EXPECT_EQ(mp[key], sp[key]) << key;
   EXPECT_GT(mp["latency_ms_median"].get<double>(), 0.0);
 }

@@ -12,9 +12,10 @@ namespace narrate::nodes {
 using dds::TopicKind;
 using namespace topic;
 
-PerceptionJudge::PerceptionJudge(dds::Bus& bus)
+PerceptionJudge::PerceptionJudge(dds::Bus& bus, const sim::SceneSpec& scene)
     : estimated_(bus, kEstimated, TopicKind::Lockstep),
-      status_(bus, kPerceptionStatus, TopicKind::Events) {}
+      status_(bus, kPerceptionStatus, TopicKind::Events),
+      score_(scene) {}
 
 void PerceptionJudge::at_mpc_tick(unsigned long long k, double t, std::vector<ObjectState> truth) {
   truth_[k] = Truth{t, std::move(truth)};

@@ -18,7 +18,8 @@ namespace narrate::nodes {
 /// comment). The simulator calls it from its loop, one thread at a time.
 class PerceptionJudge {
  public:
-  explicit PerceptionJudge(dds::Bus& bus);
+  /// `scene`: the objects scored (their yaw symmetries).
+  PerceptionJudge(dds::Bus& bus, const sim::SceneSpec& scene);
   /// The truth at MPC tick k (sim time t); scores the estimates that arrived meanwhile.
   void at_mpc_tick(unsigned long long k, double t, std::vector<ObjectState> truth);
   /// The figures once the episode is over. `last_tick`: the last MPC tick the language

@@ -262,7 +262,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   // Both of perception's topics are transient local: what it writes from tick 0 on reaches
   // readers made now.
   std::optional<PerceptionJudge> judge;
-  if (participants.count("perception")) port.judge_perception(&judge.emplace(bus));
+  if (participants.count("perception")) port.judge_perception(&judge.emplace(bus, s.scene));
 
   sim.start_clock();  // tick 0 (joining the domain took a while; it is not the episode's time)
   const LanguageReport lang =

@@ -12,6 +12,7 @@
 
 #include "narrate/core/error.hpp"
 #include "narrate/core/statistics.hpp"
+#include "narrate/perception/scene_estimator.hpp"
 #include "narrate/perception/sim_cell.hpp"
 #include "narrate/perception/visibility.hpp"
 #include "narrate/sim/render.hpp"
@@ -64,6 +65,7 @@ std::vector<sim::RobotPosture> postures_of(const sim::SceneSpec& scene,
 constexpr double kSelfFilterTolerance_m = 0.015;
 // An object the planner is told of this far from the truth is traced (--log-level debug), mm.
 constexpr double kTraceError_mm = 6.0;
+constexpr double kTraceYawError_deg = 2.0;  // the cubes' target
 constexpr int kSelfFilterGrow_px = 2;
 
 }  // namespace
@@ -125,7 +127,8 @@ struct ScenePerception::Impl {
         frame_ticks(frame_ticks_of(o, tp)),
         estimator(perception::cell_from_scene(s)),
         tracker(perception::described_objects(s, estimator.cell()),
-                perception::TrackingOptions{.stale_after_s = o.stale_after_s}) {
+                perception::TrackingOptions{.stale_after_s = o.stale_after_s}),
+        score(s) {
     for (const auto& camera : o.cameras) {
       const perception::CameraCalibration c = calibration_of(s, o, camera, seed);
       estimator.add_camera(c);
@@ -200,12 +203,28 @@ struct ScenePerception::Impl {
   }
 };
 
+PerceptionScore::PerceptionScore(const sim::SceneSpec& scene) {
+  const perception::CellDescription cell = perception::cell_from_scene(scene);
+  for (const auto& o : scene.objects)
+    if (!o.fixed()) symmetry_[o.name] = perception::yaw_symmetry(cell, o.name);
+}
+
 void PerceptionScore::add(double t, const std::vector<ObjectState>& planned,
                           const std::vector<ObjectState>& truth) {
   for (const auto& o : planned) {
     if (o.held || !o.parent.empty() || o.stamp != t || o.cameras.empty()) continue;
     for (const auto& g : truth)
       if (g.name == o.name) {
+        const auto sym = symmetry_.find(o.name);
+        const double yaw =
+            perception::yaw_error(o.psi, g.psi, sym == symmetry_.end() ? 1 : sym->second) * 180.0 /
+            std::numbers::pi;
+        yaw_error_deg_.push_back(yaw);
+        if (yaw > kTraceYawError_deg)
+          spdlog::debug(
+              "perception t={:.1f} s: {} yaw off by {:.1f} deg (cameras {}, confidence {:.2f})", t,
+              o.name, yaw, fmt::join(o.cameras, ","), o.confidence);
+        if (yaw >= max_deg_) max_deg_ = yaw, worst_yaw_ = o.name;
         const double e = (o.position - g.position).norm() * 1e3;
         error_mm_.push_back(e);
         if (e > kTraceError_mm)
@@ -225,6 +244,9 @@ void PerceptionScore::fill(PerceptionFigures& f) const {
   f.error_mm_max = max_mm_;
   f.error_samples = static_cast<long>(error_mm_.size());
   f.worst_object = worst_;
+  f.yaw_error_deg_median = percentile(yaw_error_deg_, 0.5);
+  f.yaw_error_deg_max = max_deg_;
+  f.worst_yaw_object = worst_yaw_;
 }
 
 ScenePerception::ScenePerception(const sim::SceneSpec& scene,

@@ -58,6 +58,9 @@ nlohmann::json perception_json(const PerceptionFigures& f) {
           {"position_error_mm_max", f.error_mm_max},
           {"position_error_samples", f.error_samples},
           {"worst_object", f.worst_object},
+          {"yaw_error_deg_median", f.yaw_error_deg_median},
+          {"yaw_error_deg_max", f.yaw_error_deg_max},
+          {"worst_yaw_object", f.worst_yaw_object},
           {"stale_waits", f.stale_waits},
           {"calibration", f.calibration},
           {"planned_on", f.planned_on_estimate ? "estimated" : "ground_truth"}};
@@ -83,6 +86,9 @@ PerceptionFigures perception_from_json(const nlohmann::json& j) {
   take("position_error_mm_max", f.error_mm_max, "number");
   take("position_error_samples", f.error_samples, "number");
   take("worst_object", f.worst_object, "string");
+  take("yaw_error_deg_median", f.yaw_error_deg_median, "number");
+  take("yaw_error_deg_max", f.yaw_error_deg_max, "number");
+  take("worst_yaw_object", f.worst_yaw_object, "string");
   take("stale_waits", f.stale_waits, "number");
   take("calibration", f.calibration, "list of strings");
   std::string planned_on = "estimated";

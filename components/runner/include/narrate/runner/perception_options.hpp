@@ -29,7 +29,10 @@ struct PerceptionFigures {
   /// that instant, over the episode, mm (no sample: 0).
   double error_mm_median = 0.0, error_mm_max = 0.0;
   long error_samples = 0;
-  std::string worst_object;              ///< the object of error_mm_max
+  std::string worst_object;  ///< the object of error_mm_max
+  /// Their yaw error, modulo each shape's symmetry (cubes 90 deg), over the same samples, deg.
+  double yaw_error_deg_median = 0.0, yaw_error_deg_max = 0.0;
+  std::string worst_yaw_object;          ///< the object of yaw_error_deg_max
   long stale_waits = 0;                  ///< times the arms held for a stale estimate
   bool planned_on_estimate = true;       ///< false: measured only, the plan was made on the truth
   std::vector<std::string> calibration;  ///< per camera: "front: 1.2 mm, 0.08 deg off the truth"

@@ -4,7 +4,9 @@
 // one-process run calls it at MPC ticks; the camera and perception participants run the same
 // parts on the same ticks, so both compositions plan on the same estimate.
 
+#include <map>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "narrate/core/scene.hpp"
@@ -38,22 +40,25 @@ class SimCameras {
   std::unique_ptr<Impl> impl_;
 };
 
-/// The judge's score of what the planner was told against the truth: the position error of
-/// every object observed at sim time t (stamped t, by a camera) and not in a hand, frames of
-/// objects left out. The one-process run and the simulator participant (from /scene/estimated)
-/// score alike, so both verdicts give the same figures.
+/// The judge's score of what the planner was told against the truth: the position and yaw
+/// error of every object observed at sim time t (stamped t, by a camera) and not in a hand,
+/// frames of objects left out. The one-process run and the simulator participant (from
+/// /scene/estimated) score alike, so both verdicts give the same figures.
 class PerceptionScore {
  public:
+  /// `scene`: the objects' yaw symmetries (a cube's yaw is compared modulo 90 deg).
+  explicit PerceptionScore(const sim::SceneSpec& scene);
   /// The planner's objects at t (as perception told them) against the truth at t.
   void add(double t, const std::vector<ObjectState>& planned,
            const std::vector<ObjectState>& truth);
-  /// Sets the error fields of `f` (median, max, samples, worst object).
+  /// Sets the error fields of `f` (medians, maxima, samples, worst objects).
   void fill(PerceptionFigures& f) const;
 
  private:
-  std::vector<double> error_mm_;
-  double max_mm_ = 0.0;
-  std::string worst_;
+  std::map<std::string, int> symmetry_;
+  std::vector<double> error_mm_, yaw_error_deg_;
+  double max_mm_ = 0.0, max_deg_ = 0.0;
+  std::string worst_, worst_yaw_;
 };
 
 /// The perception block of an episode (see the file comment).
