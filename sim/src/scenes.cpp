@@ -304,10 +304,10 @@ std::vector<Camera> cameras_for(const Vec3& centre, bool dual) {
 // ==== cameras
 // =====================================================================================
 
-Camera look_at(const std::string& name, const Vec3& eye, const Vec3& target, int width,
-               int height, double fov_y_deg, const Vec3& up) {
-  return Camera::look_at(name, Intrinsics::from_vertical_fov(width, height, fov_y_deg * kPi / 180.0),
-                         eye, target, up);
+Camera look_at(const std::string& name, const Vec3& eye, const Vec3& target, int width, int height,
+               double fov_y_deg, const Vec3& up) {
+  return Camera::look_at(
+      name, Intrinsics::from_vertical_fov(width, height, fov_y_deg * kPi / 180.0), eye, target, up);
 }
 
 // ==== tasks

@@ -131,11 +131,11 @@ SceneState World::scene_state() const {
   }
   for (const auto& o : impl_->objects) {
     const Pose p = Pose::from(impl_->object_world(o));
-    s.objects.push_back(object_state(o.spec.name, p, o.spec.size > 0.0 ? o.spec.size : 0.01,
-                                     o.spec.geometry));
+    s.objects.push_back(
+        object_state(o.spec.name, p, o.spec.size > 0.0 ? o.spec.size : 0.01, o.spec.geometry));
     for (const auto& f : o.spec.frames)
-      s.objects.push_back(object_state(o.spec.name + "_" + f.name, p * f.pose, f.size, f.geometry,
-                                       o.spec.name));
+      s.objects.push_back(
+          object_state(o.spec.name + "_" + f.name, p * f.pose, f.size, f.geometry, o.spec.name));
   }
   return s;
 }

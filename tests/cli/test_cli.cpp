@@ -5,18 +5,18 @@
 
 #include "cli/run_cli.hpp"
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 namespace narrate {
 namespace {
 
-using ::testing::HasSubstr;
 using nlohmann::json;
+using ::testing::HasSubstr;
 
 using testing::CliRun;
 
@@ -55,15 +55,17 @@ TEST(Cli, OdCheckAcceptsAFencedAnswer) {
 TEST(Cli, OdCheckRejectsThePaperTypo) {
   const CliRun r = narrate("od check " + fixture("od_steak_typo.json"));
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("objective: unexpected name `ht` after a complete expression at col 73"));
-  const CliRun s = narrate("od check --scene " + fixture("scene_steak.json") + " " + fixture("od_steak.json"));
+  EXPECT_THAT(r.err,
+              HasSubstr("objective: unexpected name `ht` after a complete expression at col 73"));
+  const CliRun s =
+      narrate("od check --scene " + fixture("scene_steak.json") + " " + fixture("od_steak.json"));
   EXPECT_EQ(s.code, 0) << s.err;
   EXPECT_EQ(narrate("od check /nonexistent.json").code, 2);
 }
 
 TEST(Cli, OdEvalValuesAndGradients) {
   const CliRun r = narrate("od eval --grad --scene " + fixture("scene_cubes.json") + " --od " +
-                        fixture("od_above_blue.json"));
+                           fixture("od_above_blue.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   const json out = json::parse(r.out);
   EXPECT_NEAR(out["objective"]["value"].get<double>(), 0.0587, 1e-12);
@@ -81,14 +83,14 @@ TEST(Cli, OdEvalValuesAndGradients) {
 
 TEST(Cli, OdEvalVectorConstraintsAndTwoArms) {
   const CliRun v = narrate("od eval --grad --scene " + fixture("scene_cubes.json") + " --od " +
-                        fixture("od_vector_constraint.json"));
+                           fixture("od_vector_constraint.json"));
   ASSERT_EQ(v.code, 0) << v.err;
   const json out = json::parse(v.out);
   ASSERT_EQ(out["equality_constraints"][0]["value"].size(), 2u);
   EXPECT_NEAR(out["equality_constraints"][0]["value"][0].get<double>(), 0.33 - 0.4, 1e-12);
   EXPECT_EQ(out["equality_constraints"][0]["grad"][1]["x"][1].get<double>(), 1.0);
   const CliRun d = narrate("od eval --grad --scene " + fixture("scene_steak.json") + " --od " +
-                        fixture("od_steak.json"));
+                           fixture("od_steak.json"));
   ASSERT_EQ(d.code, 0) << d.err;
   const json two = json::parse(d.out);
   EXPECT_TRUE(two["objective"]["grad"].contains("x_left"));
@@ -98,18 +100,18 @@ TEST(Cli, OdEvalVectorConstraintsAndTwoArms) {
 
 TEST(Cli, OdEvalBadInput) {
   const CliRun r = narrate("od eval --scene " + fixture("scene_cubes.json") + " --od " +
-                        fixture("od_steak.json"));
+                           fixture("od_steak.json"));
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("unknown name `x_left`"));
-  const CliRun s = narrate("od eval --scene " + fixture("od_steak.json") + " --od " +
-                        fixture("od_steak.json"));
+  const CliRun s =
+      narrate("od eval --scene " + fixture("od_steak.json") + " --od " + fixture("od_steak.json"));
   EXPECT_EQ(s.code, 2);
   EXPECT_THAT(s.err, HasSubstr("unknown key"));
 }
 
 TEST(Cli, MpcSolveRunsRecedingHorizonSteps) {
-  const CliRun r = narrate("mpc solve --steps 40 --scene " + fixture("scene_cubes.json") + " --od " +
-                        fixture("od_above_blue.json"));
+  const CliRun r = narrate("mpc solve --steps 40 --scene " + fixture("scene_cubes.json") +
+                           " --od " + fixture("od_above_blue.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   const json out = json::parse(r.out);
   ASSERT_EQ(out["steps"].size(), 40u);
@@ -123,7 +125,8 @@ TEST(Cli, MpcSolveRunsRecedingHorizonSteps) {
   EXPECT_TRUE(out["steps"][0]["dJ"].is_null());
   EXPECT_TRUE(out["steps"][1]["dJ"].is_number());
   EXPECT_EQ(narrate("mpc solve --steps 0 --scene " + fixture("scene_cubes.json") + " --od " +
-                    fixture("od_above_blue.json")).code,
+                    fixture("od_above_blue.json"))
+                .code,
             2);
 }
 

@@ -77,7 +77,8 @@ inline double eval_expr(const std::string& expr, const SceneState& scene = cube_
 }
 
 /// Compiles `expr` (scalar or vector) and evaluates each element, as objectives `(expr)[i]`.
-inline std::vector<double> eval_vector(const std::string& expr, const SceneState& scene = cube_scene()) {
+inline std::vector<double> eval_vector(const std::string& expr,
+                                       const SceneState& scene = cube_scene()) {
   std::vector<double> out;
   for (int i = 0; i < 64; ++i) {
     try {
@@ -90,7 +91,8 @@ inline std::vector<double> eval_vector(const std::string& expr, const SceneState
 }
 
 /// The error text compile() gives for an objective, or "" when it compiles.
-inline std::string objective_error(const std::string& expr, const SceneState& scene = cube_scene()) {
+inline std::string objective_error(const std::string& expr,
+                                   const SceneState& scene = cube_scene()) {
   try {
     dialect::compile(objective_only(expr), dialect::Environment::from_scene(scene));
   } catch (const dialect::DialectError& e) {

@@ -58,9 +58,11 @@ TEST(OdAnswer, RejectsWhatIsNotAnAnswer) {
   EXPECT_THAT(error_of(""), HasSubstr("answer: is empty"));
   EXPECT_THAT(error_of(std::string(500, 'a')), HasSubstr("aaa...\""));  // quoted, but not all of it
   EXPECT_THAT(error_of("{\"objective\": "), HasSubstr("no JSON object found"));
-  EXPECT_THAT(error_of("```json\n{\"objective\": \"x\",}\n```"), HasSubstr("no valid JSON object found"));
+  EXPECT_THAT(error_of("```json\n{\"objective\": \"x\",}\n```"),
+              HasSubstr("no valid JSON object found"));
   EXPECT_THAT(error_of(R"J({"goal": "x"})J"), HasSubstr("no \"objective\""));
-  EXPECT_THAT(error_of(R"J({"objective": 3})J"), HasSubstr("objective: expected a string expression"));
+  EXPECT_THAT(error_of(R"J({"objective": 3})J"),
+              HasSubstr("objective: expected a string expression"));
   EXPECT_THAT(error_of(R"J({"objective": "0", "inequality_constraint": []})J"),
               HasSubstr("did you mean \"inequality_constraints\"?"));
   EXPECT_THAT(error_of(R"J({"objective": "0", "equality_constraints": "x[0]"})J"),

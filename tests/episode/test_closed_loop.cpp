@@ -241,8 +241,8 @@ TEST(SimulatedEpisode, TheWallClockStartsAtTickZeroNotWhileSettingUp) {
   const double counted = sim.time() / rtf;  // the wall time the episode counted
   EXPECT_LE(counted, stepping) << "the wall clock counts from start_clock() only";
   // The premise: a clock that counted the set-up too would be past that bound.
-  ASSERT_GT(counted + setup, stepping) << "setting up " << setup << " s, stepping " << stepping
-                                       << " s, counted " << counted << " s";
+  ASSERT_GT(counted + setup, stepping)
+      << "setting up " << setup << " s, stepping " << stepping << " s, counted " << counted << " s";
 }
 
 TEST(ClosedLoop, GraspsLiftsAndPlacesACube) {

@@ -14,9 +14,9 @@
 namespace narrate::language {
 namespace {
 
+using testing::FakeOpenAiServer;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using testing::FakeOpenAiServer;
 using testing::Reply;
 
 constexpr const char* kKeyEnv = "NARRATE_TEST_LLM_KEY";
@@ -112,7 +112,9 @@ TEST_F(Backends, ClearErrorsFor401UnknownModelAndGarbage) {
     OpenAiBackend b(config_for(server));
     EXPECT_EQ(kind_of(b), LlmError::Kind::Unauthorized);
   }
-  server.script({{404, "{\"error\": {\"message\": \"The model `fake-model` does not exist\", \"code\": \"model_not_found\"}}"}});
+  server.script({{404,
+                  "{\"error\": {\"message\": \"The model `fake-model` does not exist\", \"code\": "
+                  "\"model_not_found\"}}"}});
   {
     OpenAiBackend b(config_for(server));
     EXPECT_EQ(kind_of(b), LlmError::Kind::UnknownModel);
@@ -156,7 +158,8 @@ TEST(BackendErrors, RefusedConnection) {
 }
 
 TEST_F(Backends, RecordThenReplayReproducesTheRun) {
-  const std::string path = ::testing::TempDir() + "narrate_cassette_" + std::to_string(getpid()) + ".jsonl";
+  const std::string path =
+      ::testing::TempDir() + "narrate_cassette_" + std::to_string(getpid()) + ".jsonl";
   std::remove(path.c_str());
   server.script({{200, "", "first"}, {200, "", "second"}});
   {

@@ -54,9 +54,11 @@ TEST(Plan, Rejections) {
   EXPECT_THAT(error_of("[\"\"]"), HasSubstr("sub-task 1: is empty"));
   EXPECT_THAT(error_of("[\"move above the cube and close_gripper()\"]"),
               HasSubstr("mixes a gripper action with other text"));
-  EXPECT_THAT(error_of("[\"close_gripper()\"]", {"left", "right"}), HasSubstr("does not say which robot"));
-  EXPECT_THAT(error_of("[\"left robot: close_gripper(). right robot: move up\"]", {"left", "right"}),
-              HasSubstr("make them two sub-tasks"));
+  EXPECT_THAT(error_of("[\"close_gripper()\"]", {"left", "right"}),
+              HasSubstr("does not say which robot"));
+  EXPECT_THAT(
+      error_of("[\"left robot: close_gripper(). right robot: move up\"]", {"left", "right"}),
+      HasSubstr("make them two sub-tasks"));
   EXPECT_THAT(error_of("[\"do nothing\"]"), HasSubstr("no sub-task to do"));
   EXPECT_THAT(error_of("[" + std::string(70000, ' ') + "]"), HasSubstr("64 KiB"));
 }

@@ -37,7 +37,9 @@ TEST(Graph, EvaluatesPythonSemantics) {
   const double in[] = {-3.0};
   EXPECT_DOUBLE_EQ(g.evaluate(g.neg(g.powc(x, 2.0)), in), -9.0);
   EXPECT_DOUBLE_EQ(g.evaluate(g.unary(Op::Abs, x), in), 3.0);
-  EXPECT_DOUBLE_EQ(g.evaluate(g.if_else(g.binary(Op::Lt, x, g.constant(0)), g.constant(1), g.constant(2)), in), 1.0);
+  EXPECT_DOUBLE_EQ(
+      g.evaluate(g.if_else(g.binary(Op::Lt, x, g.constant(0)), g.constant(1), g.constant(2)), in),
+      1.0);
   EXPECT_DOUBLE_EQ(g.evaluate(g.div_safe(x, g.constant(0.0)), in), 0.0);
 }
 

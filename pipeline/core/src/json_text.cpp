@@ -20,13 +20,18 @@ std::vector<std::string_view> json_candidates(std::string_view text, char open) 
     for (std::size_t j = i; j < text.size(); ++j) {
       const char c = text[j];
       if (in_string) {
-        if (escaped) escaped = false;
-        else if (c == '\\') escaped = true;
-        else if (c == '"') in_string = false;
+        if (escaped)
+          escaped = false;
+        else if (c == '\\')
+          escaped = true;
+        else if (c == '"')
+          in_string = false;
         continue;
       }
-      if (c == '"') in_string = true;
-      else if (c == open) ++depth;
+      if (c == '"')
+        in_string = true;
+      else if (c == open)
+        ++depth;
       else if (c == close && --depth == 0) {
         out.push_back(text.substr(i, j - i + 1));
         i = j;

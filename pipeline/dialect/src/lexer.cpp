@@ -8,10 +8,14 @@ namespace narrate::dialect {
 
 std::string describe(const Token& t) {
   switch (t.kind) {
-    case Tok::End: return "the end of the expression";
-    case Tok::Number: return "number `" + std::string(t.text) + "`";
-    case Tok::Name: return "name `" + std::string(t.text) + "`";
-    default: return "`" + std::string(t.text) + "`";
+    case Tok::End:
+      return "the end of the expression";
+    case Tok::Number:
+      return "number `" + std::string(t.text) + "`";
+    case Tok::Name:
+      return "name `" + std::string(t.text) + "`";
+    default:
+      return "`" + std::string(t.text) + "`";
   }
 }
 
@@ -40,9 +44,10 @@ std::vector<Token> tokenize(std::string_view s) {
           i = j;
           while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i;
         } else {
-          throw SyntaxError{col(i), "malformed exponent in number `" +
-                                        std::string(s.substr(start, j - start)) + "`",
-                            "expected digits after `e`, as in 1e-3"};
+          throw SyntaxError{
+              col(i),
+              "malformed exponent in number `" + std::string(s.substr(start, j - start)) + "`",
+              "expected digits after `e`, as in 1e-3"};
         }
       }
       if (i < s.size() && (std::isalpha(static_cast<unsigned char>(s[i])) || s[i] == '_'))
@@ -70,18 +75,38 @@ std::vector<Token> tokenize(std::string_view s) {
       i += len;
     };
     switch (c) {
-      case '(': push(Tok::LParen, 1); continue;
-      case ')': push(Tok::RParen, 1); continue;
-      case '[': push(Tok::LBracket, 1); continue;
-      case ']': push(Tok::RBracket, 1); continue;
-      case ',': push(Tok::Comma, 1); continue;
-      case '.': push(Tok::Dot, 1); continue;
-      case ':': push(Tok::Colon, 1); continue;
-      case '+': push(Tok::Plus, 1); continue;
-      case '-': push(Tok::Minus, 1); continue;
+      case '(':
+        push(Tok::LParen, 1);
+        continue;
+      case ')':
+        push(Tok::RParen, 1);
+        continue;
+      case '[':
+        push(Tok::LBracket, 1);
+        continue;
+      case ']':
+        push(Tok::RBracket, 1);
+        continue;
+      case ',':
+        push(Tok::Comma, 1);
+        continue;
+      case '.':
+        push(Tok::Dot, 1);
+        continue;
+      case ':':
+        push(Tok::Colon, 1);
+        continue;
+      case '+':
+        push(Tok::Plus, 1);
+        continue;
+      case '-':
+        push(Tok::Minus, 1);
+        continue;
       case '*':
-        if (two('*')) push(Tok::StarStar, 2);
-        else push(Tok::Star, 1);
+        if (two('*'))
+          push(Tok::StarStar, 2);
+        else
+          push(Tok::Star, 1);
         continue;
       case '/':
         if (two('/'))
@@ -90,16 +115,22 @@ std::vector<Token> tokenize(std::string_view s) {
         push(Tok::Slash, 1);
         continue;
       case '<':
-        if (two('=')) push(Tok::Le, 2);
-        else push(Tok::Lt, 1);
+        if (two('='))
+          push(Tok::Le, 2);
+        else
+          push(Tok::Lt, 1);
         continue;
       case '>':
-        if (two('=')) push(Tok::Ge, 2);
-        else push(Tok::Gt, 1);
+        if (two('='))
+          push(Tok::Ge, 2);
+        else
+          push(Tok::Gt, 1);
         continue;
       case '=':
-        if (two('=')) push(Tok::EqEq, 2);
-        else push(Tok::Assign, 1);
+        if (two('='))
+          push(Tok::EqEq, 2);
+        else
+          push(Tok::Assign, 1);
         continue;
       case '!':
         if (two('=')) {
@@ -113,20 +144,38 @@ std::vector<Token> tokenize(std::string_view s) {
     std::string hint;
     switch (c) {
       case '\'':
-      case '"': hint = "the dialect has no strings; expected a number, a name or a bracket"; break;
-      case '^': hint = "use `**` for powers"; break;
-      case '@': hint = "matrix products are not part of the dialect; use ca.dot(a, b)"; break;
-      case '%': hint = "the modulo operator is not part of the dialect"; break;
-      case ';': hint = "an answer field holds one expression, not statements"; break;
+      case '"':
+        hint = "the dialect has no strings; expected a number, a name or a bracket";
+        break;
+      case '^':
+        hint = "use `**` for powers";
+        break;
+      case '@':
+        hint = "matrix products are not part of the dialect; use ca.dot(a, b)";
+        break;
+      case '%':
+        hint = "the modulo operator is not part of the dialect";
+        break;
+      case ';':
+        hint = "an answer field holds one expression, not statements";
+        break;
       case '{':
-      case '}': hint = "dictionaries and sets are not part of the dialect"; break;
+      case '}':
+        hint = "dictionaries and sets are not part of the dialect";
+        break;
       case '&':
       case '|':
-      case '~': hint = "logical operators are not part of the dialect; use ca.if_else"; break;
-      case '#': hint = "comments are not allowed inside an expression"; break;
-      default: break;
+      case '~':
+        hint = "logical operators are not part of the dialect; use ca.if_else";
+        break;
+      case '#':
+        hint = "comments are not allowed inside an expression";
+        break;
+      default:
+        break;
     }
-    const bool printable = static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f;
+    const bool printable =
+        static_cast<unsigned char>(c) >= 0x20 && static_cast<unsigned char>(c) < 0x7f;
     throw SyntaxError{col(start),
                       printable ? "unexpected character `" + std::string(1, c) + "`"
                                 : "unexpected byte 0x" +

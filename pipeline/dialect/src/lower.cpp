@@ -13,19 +13,38 @@ using symbolic::NodeId;
 using symbolic::Op;
 
 enum class Fn {
-  Norm2, Norm1, NormInf, SumSqr, Sum1, Dot, Cross, Vertcat, Sqrt, Exp, Log, Sin, Cos, Tan, Abs,
-  Atan2, Max, Min, IfElse, Array, LinalgNorm,
+  Norm2,
+  Norm1,
+  NormInf,
+  SumSqr,
+  Sum1,
+  Dot,
+  Cross,
+  Vertcat,
+  Sqrt,
+  Exp,
+  Log,
+  Sin,
+  Cos,
+  Tan,
+  Abs,
+  Atan2,
+  Max,
+  Min,
+  IfElse,
+  Array,
+  LinalgNorm,
 };
 
 const std::map<std::string, Fn>& functions() {
   static const std::map<std::string, Fn> f = {
-      {"norm_2", Fn::Norm2},  {"norm_1", Fn::Norm1},   {"norm_inf", Fn::NormInf},
-      {"sumsqr", Fn::SumSqr}, {"sum1", Fn::Sum1},      {"dot", Fn::Dot},
-      {"cross", Fn::Cross},   {"vertcat", Fn::Vertcat}, {"sqrt", Fn::Sqrt},
-      {"exp", Fn::Exp},       {"log", Fn::Log},        {"sin", Fn::Sin},
-      {"cos", Fn::Cos},       {"tan", Fn::Tan},        {"fabs", Fn::Abs},
-      {"abs", Fn::Abs},       {"atan2", Fn::Atan2},    {"fmax", Fn::Max},
-      {"fmin", Fn::Min},      {"maximum", Fn::Max},    {"minimum", Fn::Min},
+      {"norm_2", Fn::Norm2},   {"norm_1", Fn::Norm1},    {"norm_inf", Fn::NormInf},
+      {"sumsqr", Fn::SumSqr},  {"sum1", Fn::Sum1},       {"dot", Fn::Dot},
+      {"cross", Fn::Cross},    {"vertcat", Fn::Vertcat}, {"sqrt", Fn::Sqrt},
+      {"exp", Fn::Exp},        {"log", Fn::Log},         {"sin", Fn::Sin},
+      {"cos", Fn::Cos},        {"tan", Fn::Tan},         {"fabs", Fn::Abs},
+      {"abs", Fn::Abs},        {"atan2", Fn::Atan2},     {"fmax", Fn::Max},
+      {"fmin", Fn::Min},       {"maximum", Fn::Max},     {"minimum", Fn::Min},
       {"if_else", Fn::IfElse}, {"array", Fn::Array}};
   return f;
 }
@@ -59,11 +78,16 @@ std::optional<std::vector<std::string>> path_of(const Ast& n) {
 
 const char* role_base(SymbolRole r) {
   switch (r) {
-    case SymbolRole::Position: return "x";
-    case SymbolRole::Yaw: return "psi";
-    case SymbolRole::Velocity: return "dx";
-    case SymbolRole::InitialPosition: return "x0";
-    default: return "";
+    case SymbolRole::Position:
+      return "x";
+    case SymbolRole::Yaw:
+      return "psi";
+    case SymbolRole::Velocity:
+      return "dx";
+    case SymbolRole::InitialPosition:
+      return "x0";
+    default:
+      return "";
   }
 }
 
@@ -85,8 +109,7 @@ Lowerer::Lowerer(symbolic::Graph& graph, InputLayout& layout, const Environment&
 
 void Lowerer::declare_arm(const std::string& arm) {
   for (SymbolRole r : kArmRoles)
-    if (!layout_.find(r, arm))
-      layout_.add(role_base(r) + arm_suffix(arm), r, arm, role_size(r));
+    if (!layout_.find(r, arm)) layout_.add(role_base(r) + arm_suffix(arm), r, arm, role_size(r));
 }
 
 void Lowerer::declare_time() {
@@ -105,7 +128,8 @@ Value Lowerer::symbol(SymbolRole role, const std::string& owner, const std::stri
                       std::uint32_t size) {
   const Symbol* s = layout_.find(role, owner);
   if (!s) {
-    if (role == SymbolRole::Time) declare_time();
+    if (role == SymbolRole::Time)
+      declare_time();
     else if (role == SymbolRole::ObjectPosition || role == SymbolRole::ObjectSize ||
              role == SymbolRole::ObjectYaw)
       declare_object(owner);
@@ -161,8 +185,9 @@ Value Lowerer::lower(const Ast& ast) { return value(ast); }
 
 void Lowerer::check(const Value& v, int col) {
   if (v.size() > limits_.max_vector_size)
-    throw SemanticError{col, "vector of size " + std::to_string(v.size()) + " exceeds the limit of " +
-                                 std::to_string(limits_.max_vector_size),
+    throw SemanticError{col,
+                        "vector of size " + std::to_string(v.size()) + " exceeds the limit of " +
+                            std::to_string(limits_.max_vector_size),
                         ""};
   for (NodeId id : v.e) {
     if (g_.is_constant(id) && !std::isfinite(g_[id].value))
@@ -188,9 +213,12 @@ Value Lowerer::value(const Ast& n) {
       while (head->kind == Ast::Kind::Attribute) head = head->kids[0].get();
       return name_value(*path, head->col, n.col);
     }
-    case Ast::Kind::Call: return call(n);
-    case Ast::Kind::Index: return index(n);
-    case Ast::Kind::List: return list(n);
+    case Ast::Kind::Call:
+      return call(n);
+    case Ast::Kind::Index:
+      return index(n);
+    case Ast::Kind::List:
+      return list(n);
     case Ast::Kind::Unary: {
       Value v = value(*n.kids[0]);
       if (n.op == Tok::Minus)
@@ -198,8 +226,10 @@ Value Lowerer::value(const Ast& n) {
       check(v, n.col);
       return v;
     }
-    case Ast::Kind::Binary: return binary(n);
-    case Ast::Kind::Compare: return compare(n);
+    case Ast::Kind::Binary:
+      return binary(n);
+    case Ast::Kind::Compare:
+      return compare(n);
     case Ast::Kind::Slice:
       throw SemanticError{n.col, "a slice outside of brackets", "slices go inside v[...]"};
     case Ast::Kind::Keyword:
@@ -217,8 +247,8 @@ Value Lowerer::name_value(const std::vector<std::string>& path, int head_col, in
   std::string base, arm;
   const bool arm_name = is_arm_name(head, base, arm);
   const bool arm_exists =
-      arm_name && (env_.infer_objects ||
-                   std::find(env_.arms.begin(), env_.arms.end(), arm) != env_.arms.end());
+      arm_name &&
+      (env_.infer_objects || std::find(env_.arms.begin(), env_.arms.end(), arm) != env_.arms.end());
 
   if (path.size() == 1) {
     if (head == "t") return symbol(SymbolRole::Time, "", "t", 1);
@@ -230,8 +260,10 @@ Value Lowerer::name_value(const std::vector<std::string>& path, int head_col, in
       std::string arms;
       for (const auto& a : env_.arms) arms += (arms.empty() ? "" : ", ") + ("\"" + a + "\"");
       std::string hint = "this scene's arms: " + arms;
-      if (env_.arms.size() == 1 && env_.arms[0].empty()) hint = "this is a single-arm scene: use `" + base + "`";
-      else if (arm.empty()) hint = "this is a two-arm scene: use `" + base + "_left` or `" + base + "_right`";
+      if (env_.arms.size() == 1 && env_.arms[0].empty())
+        hint = "this is a single-arm scene: use `" + base + "`";
+      else if (arm.empty())
+        hint = "this is a two-arm scene: use `" + base + "_left` or `" + base + "_right`";
       throw SemanticError{col, "unknown name `" + head + "`", hint};
     }
     if (is_object(head))
@@ -259,8 +291,7 @@ Value Lowerer::name_value(const std::vector<std::string>& path, int head_col, in
       v.e.push_back(g_.constant(std::numbers::pi));
       return v;
     }
-    if ((path.size() == 2 && functions().count(path[1])) ||
-        full == "np.linalg.norm")
+    if ((path.size() == 2 && functions().count(path[1])) || full == "np.linalg.norm")
       throw SemanticError{col, "`" + full + "` is a function", "call it: " + full + "(...)"};
     std::vector<std::string> names = function_spellings();
     names.push_back("np.pi");
@@ -278,8 +309,7 @@ Value Lowerer::name_value(const std::vector<std::string>& path, int head_col, in
       throw SemanticError{col, "`" + full + "`: objects have no nested attributes",
                           "use " + head + ".position, .size or .psi"};
     const std::string& attr = path[1];
-    if (attr == "position" || attr == "x")
-      return symbol(SymbolRole::ObjectPosition, head, full, 3);
+    if (attr == "position" || attr == "x") return symbol(SymbolRole::ObjectPosition, head, full, 3);
     if (attr == "size") return symbol(SymbolRole::ObjectSize, head, full, 1);
     if (attr == "psi") return symbol(SymbolRole::ObjectYaw, head, full, 1);
     const std::string near = closest_match(attr, {"position", "size", "psi"});
@@ -302,8 +332,9 @@ Value Lowerer::elementwise(const Value& a, const Value& b, int col, const char* 
   out.scalar = a.scalar && b.scalar;
   const std::size_t n = std::max(a.size(), b.size());
   if (a.size() != b.size() && a.size() != 1 && b.size() != 1)
-    throw SemanticError{col, std::string("cannot ") + verb + " vectors of size " +
-                                 std::to_string(a.size()) + " and " + std::to_string(b.size()),
+    throw SemanticError{col,
+                        std::string("cannot ") + verb + " vectors of size " +
+                            std::to_string(a.size()) + " and " + std::to_string(b.size()),
                         "sizes must match, or one side must be a scalar"};
   for (std::size_t i = 0; i < n; ++i) {
     const NodeId x = a.e[a.size() == 1 ? 0 : i];
@@ -318,12 +349,18 @@ Value Lowerer::binary(const Ast& n) {
   const Value a = value(*n.kids[0]);
   const Value b = value(*n.kids[1]);
   switch (n.op) {
-    case Tok::Plus: return elementwise(a, b, n.col, "add", Op::Add);
-    case Tok::Minus: return elementwise(a, b, n.col, "subtract", Op::Sub);
-    case Tok::Star: return elementwise(a, b, n.col, "multiply", Op::Mul);
-    case Tok::Slash: return elementwise(a, b, n.col, "divide", Op::Div);
-    case Tok::StarStar: return elementwise(a, b, n.col, "raise", Op::Pow);
-    default: break;
+    case Tok::Plus:
+      return elementwise(a, b, n.col, "add", Op::Add);
+    case Tok::Minus:
+      return elementwise(a, b, n.col, "subtract", Op::Sub);
+    case Tok::Star:
+      return elementwise(a, b, n.col, "multiply", Op::Mul);
+    case Tok::Slash:
+      return elementwise(a, b, n.col, "divide", Op::Div);
+    case Tok::StarStar:
+      return elementwise(a, b, n.col, "raise", Op::Pow);
+    default:
+      break;
   }
   throw SemanticError{n.col, "unsupported operator", ""};
 }
@@ -333,12 +370,24 @@ Value Lowerer::compare(const Ast& n) {
   const Value b = value(*n.kids[1]);
   Op op = Op::Lt;
   switch (n.op) {
-    case Tok::Lt: op = Op::Lt; break;
-    case Tok::Le: op = Op::Le; break;
-    case Tok::Gt: op = Op::Gt; break;
-    case Tok::Ge: op = Op::Ge; break;
-    case Tok::EqEq: op = Op::Eq; break;
-    default: op = Op::Ne; break;
+    case Tok::Lt:
+      op = Op::Lt;
+      break;
+    case Tok::Le:
+      op = Op::Le;
+      break;
+    case Tok::Gt:
+      op = Op::Gt;
+      break;
+    case Tok::Ge:
+      op = Op::Ge;
+      break;
+    case Tok::EqEq:
+      op = Op::Eq;
+      break;
+    default:
+      op = Op::Ne;
+      break;
   }
   return elementwise(a, b, n.col, "compare", op);
 }
@@ -350,7 +399,8 @@ long Lowerer::constant_integer(const Ast& ast, const char* what) {
                         "indices are fixed numbers such as 0, -1 or 1:3"};
   const double d = g_[v.e[0]].value;
   if (std::floor(d) != d || std::fabs(d) > 1e6)
-    throw SemanticError{ast.col, std::string(what) + " must be an integer, found " + std::to_string(d), ""};
+    throw SemanticError{ast.col,
+                        std::string(what) + " must be an integer, found " + std::to_string(d), ""};
   return static_cast<long>(d);
 }
 
@@ -358,10 +408,12 @@ Value Lowerer::index(const Ast& n) {
   const Value base = value(*n.kids[0]);
   const Ast& sub = *n.kids[1];
   if (base.scalar)
-    throw SemanticError{n.col, "cannot index a scalar", "only vectors (x, positions, lists) take [i]"};
+    throw SemanticError{n.col, "cannot index a scalar",
+                        "only vectors (x, positions, lists) take [i]"};
   const long size = static_cast<long>(base.size());
   auto range_hint = [&]() {
-    std::string h = "valid indices are " + std::to_string(-size) + " .. " + std::to_string(size - 1);
+    std::string h =
+        "valid indices are " + std::to_string(-size) + " .. " + std::to_string(size - 1);
     if (auto p = path_of(*n.kids[0])) {
       std::string b, a;
       if (p->size() == 1 && is_arm_name((*p)[0], b, a) && b == "x")
@@ -374,8 +426,9 @@ Value Lowerer::index(const Ast& n) {
     const long orig = i;
     if (i < 0) i += size;
     if (i < 0 || i >= size)
-      throw SemanticError{sub.col, "index " + std::to_string(orig) + " is out of range for a vector of size " +
-                                       std::to_string(size),
+      throw SemanticError{sub.col,
+                          "index " + std::to_string(orig) +
+                              " is out of range for a vector of size " + std::to_string(size),
                           range_hint()};
     Value v;
     v.e.push_back(base.e[static_cast<std::size_t>(i)]);
@@ -402,7 +455,8 @@ Value Lowerer::index(const Ast& n) {
   for (long i = start; step > 0 ? i < stop : i > stop; i += step)
     v.e.push_back(base.e[static_cast<std::size_t>(i)]);
   if (v.e.empty())
-    throw SemanticError{sub.col, "the slice selects no elements of a vector of size " + std::to_string(size),
+    throw SemanticError{sub.col,
+                        "the slice selects no elements of a vector of size " + std::to_string(size),
                         range_hint()};
   return v;
 }
@@ -410,8 +464,10 @@ Value Lowerer::index(const Ast& n) {
 Value Lowerer::list(const Ast& n) {
   if (n.kids.empty()) throw SemanticError{n.col, "empty list", "vectors need at least one element"};
   if (n.kids.size() > limits_.max_vector_size)
-    throw SemanticError{n.col, "list of " + std::to_string(n.kids.size()) + " elements exceeds the limit of " +
-                                   std::to_string(limits_.max_vector_size),
+    throw SemanticError{n.col,
+                        "list of " + std::to_string(n.kids.size()) +
+                            " elements exceeds the limit of " +
+                            std::to_string(limits_.max_vector_size),
                         ""};
   Value v;
   v.scalar = false;
@@ -440,7 +496,8 @@ Value Lowerer::call(const Ast& n) {
   if (!path) throw SemanticError{n.col, "only functions can be called", "e.g. ca.norm_2(v)"};
   const std::string full = join_path(*path);
   std::optional<Fn> fn;
-  if (path->size() == 1 && (*path)[0] == "abs") fn = Fn::Abs;
+  if (path->size() == 1 && (*path)[0] == "abs")
+    fn = Fn::Abs;
   else if (path->size() == 2 && ((*path)[0] == "ca" || (*path)[0] == "np")) {
     auto it = functions().find((*path)[1]);
     if (it != functions().end()) fn = it->second;
@@ -450,9 +507,12 @@ Value Lowerer::call(const Ast& n) {
   if (!fn) {
     std::string hint;
     const std::string near = closest_match(full, function_spellings());
-    if (!near.empty()) hint = "did you mean `" + near + "`?";
-    else if (path->size() == 1 && functions().count(full)) hint = "call it as ca." + full + "(...)";
-    else if (full == "max" || full == "min") hint = "use ca.f" + full + "(a, b)";
+    if (!near.empty())
+      hint = "did you mean `" + near + "`?";
+    else if (path->size() == 1 && functions().count(full))
+      hint = "call it as ca." + full + "(...)";
+    else if (full == "max" || full == "min")
+      hint = "use ca.f" + full + "(a, b)";
     throw SemanticError{callee.col, "unknown function `" + full + "`", hint};
   }
 
@@ -470,9 +530,8 @@ Value Lowerer::call(const Ast& n) {
     args.push_back(a);
   }
   auto arity_error = [&](const char* expected) {
-    return SemanticError{n.col, "`" + full + "` takes " + expected + ", found " +
-                                    std::to_string(args.size()),
-                         ""};
+    return SemanticError{
+        n.col, "`" + full + "` takes " + expected + ", found " + std::to_string(args.size()), ""};
   };
   auto need = [&](std::size_t k, const char* expected) {
     if (args.size() != k) throw arity_error(expected);
@@ -498,7 +557,8 @@ Value Lowerer::call(const Ast& n) {
       }
       case Fn::NormInf: {
         NodeId m = g_.unary(Op::Abs, v.e[0]);
-        for (std::size_t i = 1; i < v.size(); ++i) m = g_.binary(Op::Max, m, g_.unary(Op::Abs, v.e[i]));
+        for (std::size_t i = 1; i < v.size(); ++i)
+          m = g_.binary(Op::Max, m, g_.unary(Op::Abs, v.e[i]));
         return m;
       }
       case Fn::SumSqr: {
@@ -537,10 +597,13 @@ Value Lowerer::call(const Ast& n) {
           kind = Fn::NormInf;
         } else {
           const long o = constant_integer(*ord, "the norm order");
-          if (o == 1) kind = Fn::Norm1;
-          else if (o == 2) kind = Fn::Norm2;
-          else throw SemanticError{ord->col, "norm order " + std::to_string(o) + " is not supported",
-                                   "use 1, 2 or np.inf"};
+          if (o == 1)
+            kind = Fn::Norm1;
+          else if (o == 2)
+            kind = Fn::Norm2;
+          else
+            throw SemanticError{ord->col, "norm order " + std::to_string(o) + " is not supported",
+                                "use 1, 2 or np.inf"};
         }
       }
       out = scalar_of(norm(kind, value(*args[0])));
@@ -554,8 +617,9 @@ Value Lowerer::call(const Ast& n) {
       need(2, "2 arguments");
       const Value a = value(*args[0]), b = value(*args[1]);
       if (a.size() != b.size())
-        throw SemanticError{n.col, "cannot take the dot product of vectors of size " + std::to_string(a.size()) +
-                                       " and " + std::to_string(b.size()),
+        throw SemanticError{n.col,
+                            "cannot take the dot product of vectors of size " +
+                                std::to_string(a.size()) + " and " + std::to_string(b.size()),
                             "both must have the same size"};
       std::vector<NodeId> p;
       for (std::size_t i = 0; i < a.size(); ++i) p.push_back(g_.mul(a.e[i], b.e[i]));
@@ -566,8 +630,9 @@ Value Lowerer::call(const Ast& n) {
       need(2, "2 arguments");
       const Value a = value(*args[0]), b = value(*args[1]);
       if (a.size() != 3 || b.size() != 3 || a.scalar || b.scalar)
-        throw SemanticError{n.col, "cross product needs two 3-vectors, found sizes " +
-                                       std::to_string(a.size()) + " and " + std::to_string(b.size()),
+        throw SemanticError{n.col,
+                            "cross product needs two 3-vectors, found sizes " +
+                                std::to_string(a.size()) + " and " + std::to_string(b.size()),
                             ""};
       auto c = [&](int i, int j) { return g_.sub(g_.mul(a.e[i], b.e[j]), g_.mul(a.e[j], b.e[i])); };
       out.scalar = false;
@@ -596,10 +661,9 @@ Value Lowerer::call(const Ast& n) {
     case Fn::Tan:
     case Fn::Abs: {
       need(1, "1 argument");
-      static const std::map<Fn, Op> ops = {{Fn::Sqrt, Op::Sqrt}, {Fn::Exp, Op::Exp},
-                                           {Fn::Log, Op::Log},   {Fn::Sin, Op::Sin},
-                                           {Fn::Cos, Op::Cos},   {Fn::Tan, Op::Tan},
-                                           {Fn::Abs, Op::Abs}};
+      static const std::map<Fn, Op> ops = {
+          {Fn::Sqrt, Op::Sqrt}, {Fn::Exp, Op::Exp}, {Fn::Log, Op::Log}, {Fn::Sin, Op::Sin},
+          {Fn::Cos, Op::Cos},   {Fn::Tan, Op::Tan}, {Fn::Abs, Op::Abs}};
       out = value(*args[0]);
       for (auto& e : out.e) e = g_.unary(ops.at(*fn), e);
       break;
@@ -619,8 +683,9 @@ Value Lowerer::call(const Ast& n) {
       std::size_t size = std::max({c.size(), a.size(), b.size()});
       for (const Value* v : {&c, &a, &b})
         if (v->size() != size && v->size() != 1)
-          throw SemanticError{n.col, "if_else arguments have sizes " + std::to_string(c.size()) + ", " +
-                                         std::to_string(a.size()) + " and " + std::to_string(b.size()),
+          throw SemanticError{n.col,
+                              "if_else arguments have sizes " + std::to_string(c.size()) + ", " +
+                                  std::to_string(a.size()) + " and " + std::to_string(b.size()),
                               "sizes must match, or be scalars"};
       out.scalar = c.scalar && a.scalar && b.scalar;
       for (std::size_t i = 0; i < size; ++i)

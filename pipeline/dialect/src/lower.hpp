@@ -27,7 +27,8 @@ struct SemanticError {
 /// Lowers expressions of one answer; remembers which arms/objects were used.
 class Lowerer {
  public:
-  Lowerer(symbolic::Graph& graph, InputLayout& layout, const Environment& env, const Limits& limits);
+  Lowerer(symbolic::Graph& graph, InputLayout& layout, const Environment& env,
+          const Limits& limits);
 
   /// Lowers a parsed expression; throws SemanticError. collision_arms() then tells which arms'
   /// positions entered a distance in it.

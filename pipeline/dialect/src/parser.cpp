@@ -12,11 +12,10 @@ using AstPtr = std::unique_ptr<Ast>;
 
 const std::set<std::string_view>& python_keywords() {
   static const std::set<std::string_view> k = {
-      "and",   "as",     "assert", "async",  "await", "break",   "class", "continue",
-      "def",   "del",    "elif",   "else",   "except", "finally", "for",   "from",
-      "global", "if",    "import", "in",     "is",    "lambda",  "nonlocal", "not",
-      "or",    "pass",   "raise",  "return", "try",   "while",   "with",  "yield",
-      "True",  "False",  "None"};
+      "and",    "as",   "assert", "async",  "await",    "break", "class", "continue", "def",
+      "del",    "elif", "else",   "except", "finally",  "for",   "from",  "global",   "if",
+      "import", "in",   "is",     "lambda", "nonlocal", "not",   "or",    "pass",     "raise",
+      "return", "try",  "while",  "with",   "yield",    "True",  "False", "None"};
   return k;
 }
 
@@ -65,7 +64,8 @@ class Parser {
         (found == Tok::Name || found == Tok::Number || found == Tok::LParen ||
          found == Tok::LBracket)) {
       // Two operands side by side ("x_rig[:3]ht"): the bracket is fine, the juxtaposition is not.
-      throw SyntaxError{peek().col, "unexpected " + describe(peek()) + " after a complete expression",
+      throw SyntaxError{peek().col,
+                        "unexpected " + describe(peek()) + " after a complete expression",
                         "expected an operator or " + std::string(what)};
     }
     if (found != k) {
@@ -236,8 +236,10 @@ class Parser {
       case Tok::Name: {
         if (python_keywords().count(t.text)) {
           std::string hint = "it is a Python keyword, not part of the dialect";
-          if (t.text == "if") hint = "conditional expressions are written ca.if_else(condition, a, b)";
-          if (t.text == "import" || t.text == "lambda") hint = "an answer holds math only; nothing is executed";
+          if (t.text == "if")
+            hint = "conditional expressions are written ca.if_else(condition, a, b)";
+          if (t.text == "import" || t.text == "lambda")
+            hint = "an answer holds math only; nothing is executed";
           throw SyntaxError{t.col, "unexpected `" + std::string(t.text) + "`", hint};
         }
         next();

@@ -56,12 +56,24 @@ std::vector<Token> tokenize(std::string_view text);
 
 /// Syntax tree node.
 struct Ast {
-  enum class Kind { Number, Name, Attribute, Call, Index, Slice, List, Unary, Binary, Compare, Keyword };
+  enum class Kind {
+    Number,
+    Name,
+    Attribute,
+    Call,
+    Index,
+    Slice,
+    List,
+    Unary,
+    Binary,
+    Compare,
+    Keyword
+  };
   Kind kind;
   int col;
   double number = 0.0;
-  std::string name;  // Name, Attribute (the attribute), Keyword (argument name)
-  Tok op = Tok::End; // Unary, Binary, Compare
+  std::string name;   // Name, Attribute (the attribute), Keyword (argument name)
+  Tok op = Tok::End;  // Unary, Binary, Compare
   // Attribute: [base]; Call: [callee, args...]; Index: [base, subscript];
   // Slice: [start, stop, step] (null when omitted); List: elements; Unary: [operand];
   // Binary/Compare: [lhs, rhs]; Keyword: [value]

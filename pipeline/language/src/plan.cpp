@@ -31,7 +31,8 @@ Step classify(const std::string& segment, std::size_t index) {
   const std::string s = lower(trim(segment));
   if (s == "open_gripper()") return Step::Open;
   if (s == "close_gripper()") return Step::Close;
-  if (s == "do nothing" || s == "nothing" || s == "stay" || s == "wait" || s == "hold") return Step::Nothing;
+  if (s == "do nothing" || s == "nothing" || s == "stay" || s == "wait" || s == "hold")
+    return Step::Nothing;
   if (s.find("open_gripper") != std::string::npos || s.find("close_gripper") != std::string::npos)
     throw InputError("sub-task " + std::to_string(index + 1) + ": \"" + segment +
                      "\" mixes a gripper action with other text; a gripper step is only "
@@ -45,7 +46,8 @@ std::string describe(const SubTask& t) {
   if (!t.gripper) return t.text;
   std::string s = "[gripper]";
   for (const auto& [arm, a] : t.actions)
-    s += " " + (arm.empty() ? std::string() : arm + ": ") + (a == GripperAction::Open ? "open" : "close");
+    s += " " + (arm.empty() ? std::string() : arm + ": ") +
+         (a == GripperAction::Open ? "open" : "close");
   return s;
 }
 
@@ -65,15 +67,18 @@ Plan parse_plan(std::string_view text, const std::vector<std::string>& arms) {
     }
   }
   if (list.is_null())
-    throw InputError(parse_error.empty()
-                         ? "plan: no JSON list of sub-tasks found (expected [\"...\", \"open_gripper()\", ...])"
-                         : "plan: the list is not valid JSON: " + parse_error);
-  if (list.size() > 40) throw InputError("plan: " + std::to_string(list.size()) + " sub-tasks; the limit is 40");
+    throw InputError(
+        parse_error.empty()
+            ? "plan: no JSON list of sub-tasks found (expected [\"...\", \"open_gripper()\", ...])"
+            : "plan: the list is not valid JSON: " + parse_error);
+  if (list.size() > 40)
+    throw InputError("plan: " + std::to_string(list.size()) + " sub-tasks; the limit is 40");
   const bool two_arms = arms.size() > 1;
   Plan plan;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string where = "sub-task " + std::to_string(i + 1);
-    if (!list[i].is_string()) throw InputError(where + ": expected a string, found " + list[i].type_name());
+    if (!list[i].is_string())
+      throw InputError(where + ": expected a string, found " + list[i].type_name());
     SubTask t;
     t.text = trim(list[i].get<std::string>());
     if (t.text.empty()) throw InputError(where + ": is empty");
@@ -83,7 +88,8 @@ Plan parse_plan(std::string_view text, const std::vector<std::string>& arms) {
       if (s == Step::Nothing) continue;  // "do nothing" is no step at all
       if (s != Step::Motion) {
         t.gripper = true;
-        t.actions[arms.empty() ? "" : arms[0]] = s == Step::Open ? GripperAction::Open : GripperAction::Close;
+        t.actions[arms.empty() ? "" : arms[0]] =
+            s == Step::Open ? GripperAction::Open : GripperAction::Close;
       }
       plan.tasks.push_back(std::move(t));
       continue;
@@ -105,8 +111,9 @@ Plan parse_plan(std::string_view text, const std::vector<std::string>& arms) {
     if (marks.empty()) {
       const Step s = classify(t.text, i);
       if (s == Step::Open || s == Step::Close)
-        throw InputError(where + ": \"" + t.text + "\" does not say which robot; write \"left robot: " +
-                         t.text + ". right robot: do nothing\"");
+        throw InputError(where + ": \"" + t.text +
+                         "\" does not say which robot; write \"left robot: " + t.text +
+                         ". right robot: do nothing\"");
       any_motion = s == Step::Motion;
     }
     for (std::size_t m = 0; m < marks.size(); ++m) {
@@ -118,7 +125,8 @@ Plan parse_plan(std::string_view text, const std::vector<std::string>& arms) {
       any_motion = any_motion || s == Step::Motion;
     }
     if (any_action && any_motion)
-      throw InputError(where + ": \"" + t.text + "\" mixes a gripper action for one robot with a "
+      throw InputError(where + ": \"" + t.text +
+                       "\" mixes a gripper action for one robot with a "
                        "motion for the other; make them two sub-tasks");
     if (any_action) {
       t.gripper = true;

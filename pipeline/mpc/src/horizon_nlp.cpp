@@ -126,8 +126,8 @@ void HorizonNlp::set_cold_guess() {
   warm_ = false;
 }
 
-void HorizonNlp::set_guess(std::vector<double> z, std::vector<double> z_l,
-                           std::vector<double> z_u, std::vector<double> lambda, bool warm) {
+void HorizonNlp::set_guess(std::vector<double> z, std::vector<double> z_l, std::vector<double> z_u,
+                           std::vector<double> lambda, bool warm) {
   guess_z_ = std::move(z);
   guess_zl_ = std::move(z_l);
   guess_zu_ = std::move(z_u);
@@ -136,8 +136,7 @@ void HorizonNlp::set_guess(std::vector<double> z, std::vector<double> z_l,
 }
 
 double HorizonNlp::previous_value(const double* z, int stage, int arm, int component) const {
-  return stage <= 1 ? measured_[4 * arm + component]
-                    : z[variable_index(stage - 1, arm, component)];
+  return stage <= 1 ? measured_[4 * arm + component] : z[variable_index(stage - 1, arm, component)];
 }
 
 void HorizonNlp::load_state(symbolic::Evaluator& ev, const double* z) {
@@ -209,8 +208,7 @@ bool HorizonNlp::get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h,
   return true;
 }
 
-bool HorizonNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l,
-                                 Number* g_u) {
+bool HorizonNlp::get_bounds_info(Index, Number* x_l, Number* x_u, Index, Number* g_l, Number* g_u) {
   for (int k = 1; k <= horizon_; ++k)
     for (int a = 0; a < arms_; ++a) {
       for (int c = 0; c < 3; ++c) {
@@ -395,8 +393,8 @@ void HorizonNlp::finalize_solution(Ipopt::SolverReturn status, Index n, const Nu
   max_violation_ = finite ? v : std::numeric_limits<double>::infinity();
 }
 
-bool HorizonNlp::intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number,
-                                       Number, Number, Number, Number, Number, Index,
+bool HorizonNlp::intermediate_callback(Ipopt::AlgorithmMode, Index, Number, Number, Number, Number,
+                                       Number, Number, Number, Number, Index,
                                        const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) {
   if (std::chrono::steady_clock::now() > deadline_) {
     timed_out_ = true;

@@ -13,8 +13,10 @@ StageProgram::StageProgram(const dialect::Formulation& f, const std::vector<std:
     : arms_(arms), layout_(f.layout) {
   symbolic::Graph g = *f.graph;  // our own copy: substitution and derivatives extend it
   std::uint32_t next = layout_.size();
-  if (const auto* t = layout_.find(SymbolRole::Time, "")) time_input_ = t->offset;
-  else time_input_ = next++;  // unused slot, so callers can always write t
+  if (const auto* t = layout_.find(SymbolRole::Time, ""))
+    time_input_ = t->offset;
+  else
+    time_input_ = next++;  // unused slot, so callers can always write t
 
   std::vector<NodeId> roots = {f.objective};
   struct Pending {

@@ -65,8 +65,8 @@ std::vector<NodeId> Graph::gradient(NodeId f, std::span<const NodeId> wrt) {
       case Op::PowC: {
         const double e = n.value;
         const bool polynomial = e >= 1.0 || std::floor(e) == e;
-        const NodeId d = polynomial ? mul(constant(e), powc(n.a, e - 1.0))
-                                    : mul(constant(e), div_safe(id, n.a));
+        const NodeId d =
+            polynomial ? mul(constant(e), powc(n.a, e - 1.0)) : mul(constant(e), div_safe(id, n.a));
         acc(n.a, mul(g, d));
         break;
       }
@@ -132,8 +132,8 @@ std::vector<HessianEntry> Graph::hessian_lower(NodeId f, std::span<const NodeId>
   return out;
 }
 
-std::vector<NodeId> Graph::substitute(std::span<const NodeId> roots,
-                                      const std::unordered_map<std::uint32_t, NodeId>& replacement) {
+std::vector<NodeId> Graph::substitute(
+    std::span<const NodeId> roots, const std::unordered_map<std::uint32_t, NodeId>& replacement) {
   const auto mark = reachable(roots);
   std::vector<NodeId> map(mark.size(), kNoNode);
   for (NodeId id = 0; id < mark.size(); ++id) {
@@ -146,8 +146,8 @@ std::vector<NodeId> Graph::substitute(std::span<const NodeId> roots,
       map[id] = id;
     } else {
       const int k = arity(n.op);
-      map[id] = make(n.op, map[n.a], k >= 2 ? map[n.b] : kNoNode, k >= 3 ? map[n.c] : kNoNode,
-                     n.value);
+      map[id] =
+          make(n.op, map[n.a], k >= 2 ? map[n.b] : kNoNode, k >= 3 ? map[n.c] : kNoNode, n.value);
     }
   }
   std::vector<NodeId> out;

@@ -34,77 +34,131 @@ int arity(Op op) {
 
 const char* op_name(Op op) {
   switch (op) {
-    case Op::Const: return "const";
-    case Op::Input: return "input";
-    case Op::Add: return "add";
-    case Op::Sub: return "sub";
-    case Op::Mul: return "mul";
-    case Op::Div: return "div";
-    case Op::DivSafe: return "div_safe";
-    case Op::Neg: return "neg";
-    case Op::PowC: return "powc";
-    case Op::Pow: return "pow";
-    case Op::Sqrt: return "sqrt";
-    case Op::Exp: return "exp";
-    case Op::Log: return "log";
-    case Op::Sin: return "sin";
-    case Op::Cos: return "cos";
-    case Op::Tan: return "tan";
-    case Op::Atan2: return "atan2";
-    case Op::Abs: return "abs";
-    case Op::Sign: return "sign";
-    case Op::Max: return "max";
-    case Op::Min: return "min";
-    case Op::Lt: return "lt";
-    case Op::Le: return "le";
-    case Op::Gt: return "gt";
-    case Op::Ge: return "ge";
-    case Op::Eq: return "eq";
-    case Op::Ne: return "ne";
-    case Op::IfElse: return "if_else";
+    case Op::Const:
+      return "const";
+    case Op::Input:
+      return "input";
+    case Op::Add:
+      return "add";
+    case Op::Sub:
+      return "sub";
+    case Op::Mul:
+      return "mul";
+    case Op::Div:
+      return "div";
+    case Op::DivSafe:
+      return "div_safe";
+    case Op::Neg:
+      return "neg";
+    case Op::PowC:
+      return "powc";
+    case Op::Pow:
+      return "pow";
+    case Op::Sqrt:
+      return "sqrt";
+    case Op::Exp:
+      return "exp";
+    case Op::Log:
+      return "log";
+    case Op::Sin:
+      return "sin";
+    case Op::Cos:
+      return "cos";
+    case Op::Tan:
+      return "tan";
+    case Op::Atan2:
+      return "atan2";
+    case Op::Abs:
+      return "abs";
+    case Op::Sign:
+      return "sign";
+    case Op::Max:
+      return "max";
+    case Op::Min:
+      return "min";
+    case Op::Lt:
+      return "lt";
+    case Op::Le:
+      return "le";
+    case Op::Gt:
+      return "gt";
+    case Op::Ge:
+      return "ge";
+    case Op::Eq:
+      return "eq";
+    case Op::Ne:
+      return "ne";
+    case Op::IfElse:
+      return "if_else";
   }
   return "?";
 }
 
 double apply(Op op, double a, double b, double c, double value) {
   switch (op) {
-    case Op::Const: return value;
-    case Op::Input: return std::numeric_limits<double>::quiet_NaN();
-    case Op::Add: return a + b;
-    case Op::Sub: return a - b;
-    case Op::Mul: return a * b;
-    case Op::Div: return a / b;
-    case Op::DivSafe: return b == 0.0 ? 0.0 : a / b;
-    case Op::Neg: return -a;
-    case Op::PowC: return std::pow(a, value);
-    case Op::Pow: return std::pow(a, b);
-    case Op::Sqrt: return std::sqrt(a);
-    case Op::Exp: return std::exp(a);
-    case Op::Log: return std::log(a);
-    case Op::Sin: return std::sin(a);
-    case Op::Cos: return std::cos(a);
-    case Op::Tan: return std::tan(a);
-    case Op::Atan2: return std::atan2(a, b);
-    case Op::Abs: return std::fabs(a);
-    case Op::Sign: return static_cast<double>((a > 0.0) - (a < 0.0));
-    case Op::Max: return a >= b ? a : b;
-    case Op::Min: return a <= b ? a : b;
-    case Op::Lt: return a < b ? 1.0 : 0.0;
-    case Op::Le: return a <= b ? 1.0 : 0.0;
-    case Op::Gt: return a > b ? 1.0 : 0.0;
-    case Op::Ge: return a >= b ? 1.0 : 0.0;
-    case Op::Eq: return a == b ? 1.0 : 0.0;
-    case Op::Ne: return a != b ? 1.0 : 0.0;
-    case Op::IfElse: return a != 0.0 ? b : c;
+    case Op::Const:
+      return value;
+    case Op::Input:
+      return std::numeric_limits<double>::quiet_NaN();
+    case Op::Add:
+      return a + b;
+    case Op::Sub:
+      return a - b;
+    case Op::Mul:
+      return a * b;
+    case Op::Div:
+      return a / b;
+    case Op::DivSafe:
+      return b == 0.0 ? 0.0 : a / b;
+    case Op::Neg:
+      return -a;
+    case Op::PowC:
+      return std::pow(a, value);
+    case Op::Pow:
+      return std::pow(a, b);
+    case Op::Sqrt:
+      return std::sqrt(a);
+    case Op::Exp:
+      return std::exp(a);
+    case Op::Log:
+      return std::log(a);
+    case Op::Sin:
+      return std::sin(a);
+    case Op::Cos:
+      return std::cos(a);
+    case Op::Tan:
+      return std::tan(a);
+    case Op::Atan2:
+      return std::atan2(a, b);
+    case Op::Abs:
+      return std::fabs(a);
+    case Op::Sign:
+      return static_cast<double>((a > 0.0) - (a < 0.0));
+    case Op::Max:
+      return a >= b ? a : b;
+    case Op::Min:
+      return a <= b ? a : b;
+    case Op::Lt:
+      return a < b ? 1.0 : 0.0;
+    case Op::Le:
+      return a <= b ? 1.0 : 0.0;
+    case Op::Gt:
+      return a > b ? 1.0 : 0.0;
+    case Op::Ge:
+      return a >= b ? 1.0 : 0.0;
+    case Op::Eq:
+      return a == b ? 1.0 : 0.0;
+    case Op::Ne:
+      return a != b ? 1.0 : 0.0;
+    case Op::IfElse:
+      return a != 0.0 ? b : c;
   }
   return std::numeric_limits<double>::quiet_NaN();
 }
 
 std::size_t Graph::KeyHash::operator()(const Key& k) const noexcept {
   std::uint64_t h = static_cast<std::uint64_t>(k.op) * 0x9E3779B97F4A7C15ull;
-  auto mix = [&h](std::uint64_t v) {
-    h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
-  };
+  auto mix = [&h](std::uint64_t v) { h ^= v + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2); };
   mix(k.a);
   mix(k.b);
   mix(k.c);
@@ -112,9 +166,7 @@ std::size_t Graph::KeyHash::operator()(const Key& k) const noexcept {
   return static_cast<std::size_t>(h);
 }
 
-Graph::Graph(std::size_t max_nodes) : max_nodes_(max_nodes) {
-  nodes_.reserve(256);
-}
+Graph::Graph(std::size_t max_nodes) : max_nodes_(max_nodes) { nodes_.reserve(256); }
 
 NodeId Graph::constant(double v) {
   if (v == 0.0) v = 0.0;  // one zero: -0.0 and 0.0 share a node
@@ -203,8 +255,8 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, NodeId c, double value, bool& 
       if (is_constant(b) && !is_constant(a)) return mul(b, a);
       if (is(a, -1.0)) return neg(b);
       if (a == b && opof(a) == Op::Sqrt && nodes_[nodes_[a].a].nonneg) return nodes_[a].a;
-      const bool nested = opof(a) == Op::Mul || opof(b) == Op::Mul || opof(a) == Op::Neg ||
-                          opof(b) == Op::Neg;
+      const bool nested =
+          opof(a) == Op::Mul || opof(b) == Op::Mul || opof(a) == Op::Neg || opof(b) == Op::Neg;
       if (nested) {
         // Canonical product: constant coefficient times a left-deep chain of the other factors
         // sorted by id, latest first. Equal products then share one node, and the factors
@@ -217,10 +269,16 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, NodeId c, double value, bool& 
           const NodeId f = stack.back();
           stack.pop_back();
           const Node& nf = nodes_[f];
-          if (nf.op == Op::Const) coeff *= nf.value;
-          else if (nf.op == Op::Neg) { coeff = -coeff; stack.push_back(nf.a); }
-          else if (nf.op == Op::Mul) { stack.push_back(nf.a); stack.push_back(nf.b); }
-          else factors.push_back(f);
+          if (nf.op == Op::Const)
+            coeff *= nf.value;
+          else if (nf.op == Op::Neg) {
+            coeff = -coeff;
+            stack.push_back(nf.a);
+          } else if (nf.op == Op::Mul) {
+            stack.push_back(nf.a);
+            stack.push_back(nf.b);
+          } else
+            factors.push_back(f);
           flat = factors.size() + stack.size() <= 16;
         }
         if (flat) {
@@ -233,7 +291,8 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, NodeId c, double value, bool& 
               if (factors[i] == factors[i + 1] && opof(factors[i]) == Op::Sqrt &&
                   nodes_[nodes_[factors[i]].a].nonneg) {
                 const NodeId inner = nodes_[factors[i]].a;
-                factors.erase(factors.begin() + static_cast<long>(i), factors.begin() + static_cast<long>(i) + 2);
+                factors.erase(factors.begin() + static_cast<long>(i),
+                              factors.begin() + static_cast<long>(i) + 2);
                 if (opof(inner) == Op::Mul) {
                   factors.push_back(inner);  // keep it as one factor; fine for canonical form
                 } else if (opof(inner) == Op::Const) {
@@ -249,7 +308,8 @@ NodeId Graph::simplify(Op op, NodeId a, NodeId b, NodeId c, double value, bool& 
           if (factors.empty()) return constant(coeff);
           NodeId chain = factors[0];
           for (std::size_t i = 1; i < factors.size(); ++i)
-            chain = intern(Op::Mul, std::min(chain, factors[i]), std::max(chain, factors[i]), kNoNode, 0.0);
+            chain = intern(Op::Mul, std::min(chain, factors[i]), std::max(chain, factors[i]),
+                           kNoNode, 0.0);
           if (coeff == 1.0) return chain;
           if (coeff == -1.0) return intern(Op::Neg, chain, kNoNode, kNoNode, 0.0);
           return intern(Op::Mul, constant(coeff), chain, kNoNode, 0.0);
@@ -320,13 +380,21 @@ NodeId Graph::intern(Op op, NodeId a, NodeId b, NodeId c, double value) {
   Node node{op, a, b, c, value, false};
   auto nn = [this](NodeId id) { return nodes_[id].nonneg; };
   switch (op) {
-    case Op::Const: node.nonneg = value >= 0.0; break;
-    case Op::Mul: node.nonneg = (a == b) || (nn(a) && nn(b)); break;
+    case Op::Const:
+      node.nonneg = value >= 0.0;
+      break;
+    case Op::Mul:
+      node.nonneg = (a == b) || (nn(a) && nn(b));
+      break;
     case Op::Add:
     case Op::Div:
     case Op::DivSafe:
-    case Op::Min: node.nonneg = nn(a) && nn(b); break;
-    case Op::Max: node.nonneg = nn(a) || nn(b); break;
+    case Op::Min:
+      node.nonneg = nn(a) && nn(b);
+      break;
+    case Op::Max:
+      node.nonneg = nn(a) || nn(b);
+      break;
     case Op::Sqrt:
     case Op::Exp:
     case Op::Abs:
@@ -335,12 +403,17 @@ NodeId Graph::intern(Op op, NodeId a, NodeId b, NodeId c, double value) {
     case Op::Gt:
     case Op::Ge:
     case Op::Eq:
-    case Op::Ne: node.nonneg = true; break;
+    case Op::Ne:
+      node.nonneg = true;
+      break;
     case Op::PowC:
       node.nonneg = nn(a) || (std::fmod(value, 2.0) == 0.0);
       break;
-    case Op::IfElse: node.nonneg = nn(b) && nn(c); break;
-    default: break;
+    case Op::IfElse:
+      node.nonneg = nn(b) && nn(c);
+      break;
+    default:
+      break;
   }
   const auto id = static_cast<NodeId>(nodes_.size());
   nodes_.push_back(node);
@@ -372,7 +445,8 @@ std::vector<std::uint32_t> Graph::inputs_of(NodeId id) const {
   const auto mark = reachable(roots);
   std::vector<std::uint32_t> out;
   for (NodeId i = 0; i < mark.size(); ++i)
-    if (mark[i] && nodes_[i].op == Op::Input) out.push_back(static_cast<std::uint32_t>(nodes_[i].value));
+    if (mark[i] && nodes_[i].op == Op::Input)
+      out.push_back(static_cast<std::uint32_t>(nodes_[i].value));
   std::sort(out.begin(), out.end());
   return out;
 }
@@ -390,8 +464,8 @@ double Graph::evaluate(NodeId id, std::span<const double> inputs) const {
       continue;
     }
     const int k = arity(n.op);
-    v[i] = apply(n.op, k >= 1 ? v[n.a] : 0.0, k >= 2 ? v[n.b] : 0.0, k >= 3 ? v[n.c] : 0.0,
-                 n.value);
+    v[i] =
+        apply(n.op, k >= 1 ? v[n.a] : 0.0, k >= 2 ? v[n.b] : 0.0, k >= 3 ? v[n.c] : 0.0, n.value);
   }
   return v[id];
 }
@@ -402,15 +476,27 @@ std::string Graph::to_string(NodeId id) const {
     const Node& n = nodes_[i];
     std::ostringstream s;
     switch (n.op) {
-      case Op::Const: s << n.value; return s.str();
-      case Op::Input: s << "in" << static_cast<std::uint32_t>(n.value); return s.str();
-      case Op::Add: return "(" + rec(n.a, depth + 1) + " + " + rec(n.b, depth + 1) + ")";
-      case Op::Sub: return "(" + rec(n.a, depth + 1) + " - " + rec(n.b, depth + 1) + ")";
-      case Op::Mul: return "(" + rec(n.a, depth + 1) + " * " + rec(n.b, depth + 1) + ")";
-      case Op::Div: return "(" + rec(n.a, depth + 1) + " / " + rec(n.b, depth + 1) + ")";
-      case Op::Neg: return "-" + rec(n.a, depth + 1);
-      case Op::PowC: s << "(" << rec(n.a, depth + 1) << " ** " << n.value << ")"; return s.str();
-      default: break;
+      case Op::Const:
+        s << n.value;
+        return s.str();
+      case Op::Input:
+        s << "in" << static_cast<std::uint32_t>(n.value);
+        return s.str();
+      case Op::Add:
+        return "(" + rec(n.a, depth + 1) + " + " + rec(n.b, depth + 1) + ")";
+      case Op::Sub:
+        return "(" + rec(n.a, depth + 1) + " - " + rec(n.b, depth + 1) + ")";
+      case Op::Mul:
+        return "(" + rec(n.a, depth + 1) + " * " + rec(n.b, depth + 1) + ")";
+      case Op::Div:
+        return "(" + rec(n.a, depth + 1) + " / " + rec(n.b, depth + 1) + ")";
+      case Op::Neg:
+        return "-" + rec(n.a, depth + 1);
+      case Op::PowC:
+        s << "(" << rec(n.a, depth + 1) << " ** " << n.value << ")";
+        return s.str();
+      default:
+        break;
     }
     std::string out = std::string(op_name(n.op)) + "(";
     const int k = arity(n.op);

@@ -8,7 +8,7 @@ namespace narrate::symbolic {
 
 // o[i] = expr for every lane, in blocks of four lanes.
 // (Results never alias operands: see the slot allocation above.)
-#define NARRATE_LANES(expr)              \
+#define NARRATE_LANES(expr) \
   _Pragma("GCC ivdep") for (std::size_t i = 0; i < lanes; ++i) o[i] = (expr)
 
 Tape::Tape(const Graph& graph, std::span<const NodeId> outputs, std::uint32_t num_inputs)
@@ -65,8 +65,12 @@ Tape::Tape(const Graph& graph, std::span<const NodeId> outputs, std::uint32_t nu
     }
     slot[id] = out;
     const int k = arity(node.op);
-    Instruction ins{node.op, out, k >= 1 ? slot[node.a] : 0, k >= 2 ? slot[node.b] : 0,
-                    k >= 3 ? slot[node.c] : 0, node.value};
+    Instruction ins{node.op,
+                    out,
+                    k >= 1 ? slot[node.a] : 0,
+                    k >= 2 ? slot[node.b] : 0,
+                    k >= 3 ? slot[node.c] : 0,
+                    node.value};
     code_.push_back(ins);
     // Free operands after allocating the result, so a result never aliases its operands.
     const NodeId operands[3] = {k >= 1 ? node.a : kNoNode, k >= 2 ? node.b : kNoNode,
@@ -183,7 +187,8 @@ Evaluator::Evaluator(std::shared_ptr<const Tape> tape, std::size_t lanes)
     : tape_(std::move(tape)), lanes_(lanes), stride_((lanes + 3) / 4 * 4) {
   work_.assign(static_cast<std::size_t>(tape_->num_slots()) * stride_, 0.0);
   for (const auto& [slot, value] : tape_->constants())
-    for (std::size_t l = 0; l < stride_; ++l) work_[static_cast<std::size_t>(slot) * stride_ + l] = value;
+    for (std::size_t l = 0; l < stride_; ++l)
+      work_[static_cast<std::size_t>(slot) * stride_ + l] = value;
 }
 
 }  // namespace narrate::symbolic

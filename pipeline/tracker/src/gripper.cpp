@@ -6,9 +6,12 @@ namespace narrate::tracker {
 
 const char* to_string(GraspState s) {
   switch (s) {
-    case GraspState::Unknown: return "unknown";
-    case GraspState::Empty: return "empty";
-    case GraspState::Holding: return "holding";
+    case GraspState::Unknown:
+      return "unknown";
+    case GraspState::Empty:
+      return "empty";
+    case GraspState::Holding:
+      return "holding";
   }
   return "unknown";
 }
@@ -25,9 +28,8 @@ GripperCommand GripperMonitor::command(GripperAction action) {
 
 GraspState GripperMonitor::update(double t, double width) {
   if (!std::isfinite(width) || !std::isfinite(t)) return state_ = GraspState::Unknown;
-  const double speed = last_width_ < 0.0 || t <= last_t_
-                           ? 0.0
-                           : std::fabs(width - last_width_) / (t - last_t_);
+  const double speed =
+      last_width_ < 0.0 || t <= last_t_ ? 0.0 : std::fabs(width - last_width_) / (t - last_t_);
   last_t_ = t;
   last_width_ = width;
   if (speed > config_.settle_speed) {

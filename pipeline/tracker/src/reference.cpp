@@ -7,7 +7,8 @@ namespace narrate::tracker {
 std::string ReferencePlan::validate() const {
   if (!(std::isfinite(t0))) return "t0 is not finite";
   if (!(std::isfinite(dt) && dt > 0.0)) return "dt must be > 0";
-  if (positions.size() < 2) return "a plan needs at least 2 points, found " + std::to_string(positions.size());
+  if (positions.size() < 2)
+    return "a plan needs at least 2 points, found " + std::to_string(positions.size());
   if (yaws.size() != positions.size())
     return "yaws has " + std::to_string(yaws.size()) + " values for " +
            std::to_string(positions.size()) + " positions";

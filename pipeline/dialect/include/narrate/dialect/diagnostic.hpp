@@ -14,7 +14,7 @@ struct Diagnostic {
   std::string field;  ///< "objective", "equality_constraints[0]", "answer", ...
   int column = 0;     ///< 1-based column in the field's expression; 0 when not about a column
   std::string message;
-  std::string hint;   ///< e.g. "did you mean `x_right`?"; may be empty
+  std::string hint;  ///< e.g. "did you mean `x_right`?"; may be empty
 
   /// "inequality_constraints[0]: unknown name `x_rig` at col 12 — did you mean `x_right`?"
   std::string to_string() const;

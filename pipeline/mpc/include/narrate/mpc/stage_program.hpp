@@ -35,8 +35,8 @@ struct LocalVariable {
 
 /// Where a scalar stage constraint comes from.
 struct ConstraintOrigin {
-  std::string field;   ///< "inequality_constraints[1]"
-  int element = 0;     ///< element of a vector-valued constraint
+  std::string field;       ///< "inequality_constraints[1]"
+  int element = 0;         ///< element of a vector-valued constraint
   int gripper_point = -1;  ///< index into gripper_points (-1: not expanded)
 };
 

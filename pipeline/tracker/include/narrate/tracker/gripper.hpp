@@ -12,7 +12,7 @@ using narrate::GripperAction;
 /// A command for the hardware/simulator: move the fingers to `width`, squeezing with at most
 /// `max_force` once blocked.
 struct GripperCommand {
-  double width = 0.08;  ///< m, 0 .. 0.08 for the Panda hand
+  double width = 0.08;     ///< m, 0 .. 0.08 for the Panda hand
   double max_force = 0.0;  ///< N
 };
 
@@ -23,10 +23,10 @@ const char* to_string(GraspState s);
 /// Settings of grasp detection.
 struct GripperConfig {
   double open_width = 0.08;
-  double grasp_force = 40.0;        ///< N
-  double closed_width = 0.004;      ///< fully closed (nothing between the fingers) below this
-  double settle_speed = 0.005;      ///< m/s: fingers counted as stopped below this
-  double settle_time = 0.05;        ///< s stopped before a verdict
+  double grasp_force = 40.0;    ///< N
+  double closed_width = 0.004;  ///< fully closed (nothing between the fingers) below this
+  double settle_speed = 0.005;  ///< m/s: fingers counted as stopped below this
+  double settle_time = 0.05;    ///< s stopped before a verdict
 };
 
 /// Turns actions into commands and the measured finger width into a grasp state.
