@@ -47,8 +47,20 @@ void check_same_optics(const std::string& camera, const PinholeIntrinsics& frame
 
 // A cube's rotation with its yaw brought into (-45, 45] degrees by quarter turns about its own
 // z (an upright cube with the same marker on every side looks the same after one).
-Eigen::Matrix3d canonical_cube_rotation(const Eigen::Matrix3d& r, int symmetry) {
-  if (symmetry <= 1) return r;
+// The same body with its axis nearest the vertical as z (a cyclic relabelling of the axes).
+Eigen::Matrix3d upright_axes(const Eigen::Matrix3d& r) {
+  int k = 2;
+  for (int j = 0; j < 2; ++j)
+    if (std::abs(r(2, j)) > std::abs(r(2, k))) k = j;
+  if (k == 2) return r;
+  Eigen::Matrix3d relabel = Eigen::Matrix3d::Zero();  // columns: the new axes in the old ones
+  for (int c = 0; c < 3; ++c) relabel((k + 1 + c) % 3, c) = 1.0;
+  return r * relabel;
+}
+
+Eigen::Matrix3d canonical_cube_rotation(const Eigen::Matrix3d& full, int symmetry) {
+  if (symmetry <= 1) return full;
+  const Eigen::Matrix3d r = upright_axes(full);
   const double step = 2 * kPi / symmetry;
   Eigen::Matrix3d best = r;
   double best_abs = 1e9;
@@ -87,6 +99,11 @@ double wrap_yaw(double yaw, int symmetry) {
 }
 
 double yaw_error(double a, double b, int symmetry) { return std::abs(wrap_yaw(a - b, symmetry)); }
+
+double cube_yaw(const Eigen::Matrix3d& world_from_body) {
+  const Eigen::Matrix3d r = upright_axes(world_from_body);
+  return wrap_yaw(std::atan2(r(1, 0), r(0, 0)), 4);
+}
 
 const ObjectEstimate* SceneEstimate::find(const std::string& name) const {
   for (const auto& o : objects)

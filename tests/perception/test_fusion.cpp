@@ -187,5 +187,22 @@ TEST(Yaw, WrapsToTheSymmetryAndComparesModuloIt) {
   EXPECT_NEAR(yaw_error(0.01, kPi - 0.01, 1), kPi - 0.02, 1e-12);
 }
 
+TEST(Yaw, ACubeLyingOnASideFaceHasTheYawOfItsAxisNearestTheVertical) {
+  const double yaw = 10.0 * kPi / 180;
+  const Eigen::Matrix3d about_z = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).matrix();
+  EXPECT_NEAR(cube_yaw(about_z), yaw, 1e-12);
+  // Rolled onto a side face, about its x or its y axis: its own z is horizontal.
+  const std::vector<Eigen::Vector3d> axes = {Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
+  for (const Eigen::Vector3d& axis : axes) {
+    const Eigen::Matrix3d rolled = about_z * Eigen::AngleAxisd(kPi / 2, axis).matrix();
+    ASSERT_LT(std::abs(rolled(2, 2)), 1e-12);  // the premise: its z lies flat
+    EXPECT_NEAR(yaw_error(cube_yaw(rolled), yaw, 4), 0.0, 1e-12) << axis.transpose();
+  }
+  // Upside down: the same yaw, modulo the quarter turn.
+  const Eigen::Matrix3d flipped =
+      about_z * Eigen::AngleAxisd(kPi, Eigen::Vector3d::UnitX()).matrix();
+  EXPECT_NEAR(yaw_error(cube_yaw(flipped), yaw, 4), 0.0, 1e-12);
+}
+
 }  // namespace
 }  // namespace narrate::perception

@@ -203,6 +203,18 @@ struct ScenePerception::Impl {
   }
 };
 
+namespace {
+
+// The yaw an estimate is compared with: a cube's about its axis nearest the vertical (one that
+// came to lie on a side face has its own z horizontal).
+double truth_yaw(const ObjectState& truth, int symmetry) {
+  if (symmetry != 4) return truth.psi;
+  const Eigen::Vector4d& q = truth.orientation;  // x, y, z, w
+  return perception::cube_yaw(Eigen::Quaterniond(q[3], q[0], q[1], q[2]).toRotationMatrix());
+}
+
+}  // namespace
+
 PerceptionScore::PerceptionScore(const sim::SceneSpec& scene) {
   const perception::CellDescription cell = perception::cell_from_scene(scene);
   for (const auto& o : scene.objects)
@@ -216,9 +228,9 @@ void PerceptionScore::add(double t, const std::vector<ObjectState>& planned,
     for (const auto& g : truth)
       if (g.name == o.name) {
         const auto sym = symmetry_.find(o.name);
-        const double yaw =
-            perception::yaw_error(o.psi, g.psi, sym == symmetry_.end() ? 1 : sym->second) * 180.0 /
-            std::numbers::pi;
+        const int symmetry = sym == symmetry_.end() ? 1 : sym->second;
+        const double yaw = perception::yaw_error(o.psi, truth_yaw(g, symmetry), symmetry) * 180.0 /
+                           std::numbers::pi;
         yaw_error_deg_.push_back(yaw);
         if (yaw > kTraceYawError_deg)
           spdlog::debug(

@@ -221,6 +221,11 @@ class SceneEstimator {
 double yaw_error(double a, double b, int symmetry);
 /// Yaw wrapped into (-pi / symmetry, pi / symmetry].
 double wrap_yaw(double yaw, int symmetry);
+/// The yaw about world z of a body that looks the same from every face (a cube whose six faces
+/// carry the same marker), rad: of its x axis once the body axis nearest the vertical is taken
+/// as z. A cube lying on a side face is as upright as one on its bottom; about its own z its yaw
+/// would mean nothing.
+double cube_yaw(const Eigen::Matrix3d& world_from_body);
 
 /// An rgb8 picture of a frame with what perception saw drawn over it: marker outlines and ids,
 /// depth clusters (tinted by class), the estimated object frames (x red, y green, z blue).
