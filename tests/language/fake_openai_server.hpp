@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <condition_variable>
 #include <deque>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -19,18 +20,18 @@ namespace narrate::testing {
 /// One scripted reply.
 struct Reply {
   Reply() = default;
-  Reply(int status_code, std::string raw_body, std::string text = "", double delay = 0.0,
-        std::string retry = "")
+  Reply(int status_code, std::string raw_body, std::string text = "", std::string retry = "")
       : status(status_code),
         body(std::move(raw_body)),
         content(std::move(text)),
-        delay_s(delay),
         retry_after(std::move(retry)) {}
   int status = 200;
   std::string body;  ///< raw body; empty = a chat completion carrying `content`
   std::string content;
-  double delay_s = 0.0;
   std::string retry_after;  ///< Retry-After header, if any
+  /// Held back until the server is destroyed: an answer that comes later than any client
+  /// timeout, whatever the machine's load (no sleep to outlast).
+  bool held = false;
 };
 
 /// What the server saw.
@@ -46,7 +47,7 @@ class FakeOpenAiServer {
         "/v1/chat/completions", [this](const httplib::Request& req, httplib::Response& res) {
           Reply r;
           {
-            std::lock_guard lock(mutex_);
+            std::unique_lock lock(mutex_);
             Received rec;
             rec.authorization = req.get_header_value("Authorization");
             try {
@@ -60,9 +61,8 @@ class FakeOpenAiServer {
             } else {
               r.content = "no reply scripted";
             }
+            released_.wait(lock, [&] { return !r.held || closing_; });
           }
-          if (r.delay_s > 0.0)
-            std::this_thread::sleep_for(std::chrono::duration<double>(r.delay_s));
           res.status = r.status;
           if (!r.retry_after.empty()) res.set_header("Retry-After", r.retry_after);
           std::string body = r.body;
@@ -83,6 +83,11 @@ class FakeOpenAiServer {
     while (!server_.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   ~FakeOpenAiServer() {
+    {
+      std::lock_guard lock(mutex_);
+      closing_ = true;  // held replies go out, so the server's workers can end
+    }
+    released_.notify_all();
     server_.stop();
     thread_.join();
   }
@@ -103,6 +108,8 @@ class FakeOpenAiServer {
   int port_ = 0;
   std::thread thread_;
   std::mutex mutex_;
+  std::condition_variable released_;
+  bool closing_ = false;
   std::deque<Reply> replies_;
   bool repeat_last_ = false;
   std::vector<Received> received_;

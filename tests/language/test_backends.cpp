@@ -81,7 +81,7 @@ TEST_F(Backends, NoKeyMeansNoAuthorizationHeader) {
 }
 
 TEST_F(Backends, RetriesRateLimitsAndServerErrorsWithBackoff) {
-  server.script({{429, "{\"error\": {\"message\": \"slow down\"}}", "", 0.0, "0"},
+  server.script({{429, "{\"error\": {\"message\": \"slow down\"}}", "", "0"},
                  {500, "{\"error\": \"oops\"}"},
                  {503, "busy"},
                  {200, "", "finally"}});
@@ -132,7 +132,9 @@ TEST_F(Backends, ClearErrorsFor401UnknownModelAndGarbage) {
 }
 
 TEST_F(Backends, SlowAnswersTimeOut) {
-  server.script({{200, "", "late", 1.0}}, true);
+  Reply late(200, "", "late");
+  late.held = true;  // answered only once the test is over
+  server.script({late}, true);
   OpenAiConfig c = config_for(server);
   c.timeout_s = 0.2;
   c.max_attempts = 2;
