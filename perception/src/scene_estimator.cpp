@@ -45,8 +45,6 @@ void check_same_optics(const std::string& camera, const PinholeIntrinsics& frame
   differ("k[5] (cy)", frame.cy, calibrated.cy);
 }
 
-// A cube's rotation with its yaw brought into (-45, 45] degrees by quarter turns about its own
-// z (an upright cube with the same marker on every side looks the same after one).
 // The same body with its axis nearest the vertical as z (a cyclic relabelling of the axes).
 Eigen::Matrix3d upright_axes(const Eigen::Matrix3d& r) {
   int k = 2;
@@ -58,6 +56,9 @@ Eigen::Matrix3d upright_axes(const Eigen::Matrix3d& r) {
   return r * relabel;
 }
 
+// A cube's rotation with its axis nearest the vertical as z and its yaw brought into (-45, 45]
+// degrees by quarter turns about that z (a cube with the same marker on every side looks the
+// same after one).
 Eigen::Matrix3d canonical_cube_rotation(const Eigen::Matrix3d& full, int symmetry) {
   if (symmetry <= 1) return full;
   const Eigen::Matrix3d r = upright_axes(full);

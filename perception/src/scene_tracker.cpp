@@ -42,18 +42,20 @@ SceneTracker::Track* SceneTracker::root_of(const std::string& name) {
   return p == tracks_.end() ? &it->second : &p->second;
 }
 
-void SceneTracker::take_offset(Track& track, const ArmState& arm) const {
+SceneTracker::InHand SceneTracker::in_hand_of(const ObjectState& object, const ArmState& arm) {
   const Eigen::Quaterniond hand_yaw = about_z(arm.psi);
-  track.offset = hand_yaw.inverse() * (track.state.position - arm.position);
-  track.yaw_offset = std::remainder(track.state.psi - arm.psi, 2.0 * M_PI);
-  track.hand_tilt = xyzw(hand_yaw.inverse() * quaternion(track.state.orientation));
+  InHand h;
+  h.offset = hand_yaw.inverse() * (object.position - arm.position);
+  h.yaw = std::remainder(object.psi - arm.psi, 2.0 * M_PI);
+  h.tilt = xyzw(hand_yaw.inverse() * quaternion(object.orientation));
+  return h;
 }
 
 void SceneTracker::carry(Track& track, const ArmState& arm) const {
   const Eigen::Quaterniond hand_yaw = about_z(arm.psi);
-  track.state.position = arm.position + hand_yaw * track.offset;
-  track.state.psi = std::remainder(arm.psi + track.yaw_offset, 2.0 * M_PI);
-  track.state.orientation = xyzw(hand_yaw * quaternion(track.hand_tilt));
+  track.state.position = arm.position + hand_yaw * track.in_hand.offset;
+  track.state.psi = std::remainder(arm.psi + track.in_hand.yaw, 2.0 * M_PI);
+  track.state.orientation = xyzw(hand_yaw * quaternion(track.in_hand.tilt));
 }
 
 void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
@@ -81,8 +83,8 @@ void SceneTracker::grasp_or_release(const std::vector<ArmState>& arms) {
         if (name != object && track.state.parent != object) continue;
         track.held = true;
         track.held_by = arm.name;
-        take_offset(track, arm);
-        track.grasp_offset = track.offset;
+        track.in_hand = in_hand_of(track.state, arm);
+        track.grasp_offset = track.in_hand.offset;
         track.grasp_at = arm.position;
       }
     }
@@ -132,7 +134,7 @@ std::optional<double> SceneTracker::resting_z(const std::string& name,
   return *best - below;
 }
 
-bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t,
+bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, bool resting, double t,
                          const std::vector<ArmState>& arms) const {
   // A partial view (a hand over the object) says less than the estimate held: it neither moves
   // a free object nor corrects where a held one sits in the hand.
@@ -140,7 +142,7 @@ bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, double t,
     track.doubted = 0;
     return true;
   }
-  if (!track.held && track.state.parent.empty() && !resting_z(track.state.name, e)) {
+  if (!resting) {
     track.doubted = 0;
     return true;
   }
@@ -181,15 +183,17 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
   for (auto& [name, track] : tracks_) {
     const ObjectEstimate* e = estimate.find(name);
     if (!e) continue;
-    if (doubt(track, *e, estimate.stamp, arms)) {
+    // A free object rests on something (nullopt: the estimate leaves it floating or sunk).
+    const bool free = !track.held && track.state.parent.empty();
+    const std::optional<double> rest = free ? resting_z(name, *e) : e->position.z();
+    if (doubt(track, *e, rest.has_value(), estimate.stamp, arms)) {
       ++doubted_total_;
       track.accounted = std::max(track.accounted, e->stamp);  // something is seen there
       continue;
     }
     ObjectState seen = track.state;
     seen.position = e->position;
-    if (!track.held && track.state.parent.empty())
-      seen.position.z() = *resting_z(name, *e);  // doubt() took only a resting one
+    seen.position.z() = *rest;
     seen.psi = e->yaw;
     seen.orientation = xyzw(e->orientation);
     seen.stamp = e->stamp;
@@ -201,14 +205,9 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
       // close), what is seen corrects the offset, by at most max_slip_m; once it has moved
       // away, the object stays where the grasp put it in the hand (see the class comment).
       if ((hand->position - track.grasp_at).norm() <= options_.grasp_settle_m) {
-        Track observed = track;
-        observed.state = seen;
-        take_offset(observed, *hand);
-        if ((observed.offset - track.grasp_offset).norm() <= options_.max_slip_m) {
-          track.offset = observed.offset;
-          track.yaw_offset = observed.yaw_offset;
-          track.hand_tilt = observed.hand_tilt;
-        }
+        const InHand observed = in_hand_of(seen, *hand);
+        if ((observed.offset - track.grasp_offset).norm() <= options_.max_slip_m)
+          track.in_hand = observed;
       }
       track.state.confidence = seen.confidence;
       track.state.cameras = seen.cameras;

@@ -13,6 +13,7 @@ Lacking& Lacking::need(const std::string& what, bool there) {
 }
 
 Lacking& Lacking::need(const std::string& topic, int have, int want, const char* what) {
+  if (have >= want) return *this;  // checked every 5 ms: no text for what is there
   return need(topic + ": " + std::to_string(have) + " of " + std::to_string(want) + " " + what,
               have >= want);
 }

@@ -128,7 +128,7 @@ struct ScenePerception::Impl {
         estimator(perception::cell_from_scene(s)),
         tracker(perception::described_objects(s, estimator.cell()),
                 perception::TrackingOptions{.stale_after_s = o.stale_after_s}),
-        score(s) {
+        score(s, estimator.cell()) {
     for (const auto& camera : o.cameras) {
       const perception::CameraCalibration c = calibration_of(s, o, camera, seed);
       estimator.add_camera(c);
@@ -215,11 +215,14 @@ double truth_yaw(const ObjectState& truth, int symmetry) {
 
 }  // namespace
 
-PerceptionScore::PerceptionScore(const sim::SceneSpec& scene) {
-  const perception::CellDescription cell = perception::cell_from_scene(scene);
+PerceptionScore::PerceptionScore(const sim::SceneSpec& scene,
+                                 const perception::CellDescription& cell) {
   for (const auto& o : scene.objects)
     if (!o.fixed()) symmetry_[o.name] = perception::yaw_symmetry(cell, o.name);
 }
+
+PerceptionScore::PerceptionScore(const sim::SceneSpec& scene)
+    : PerceptionScore(scene, perception::cell_from_scene(scene)) {}
 
 void PerceptionScore::add(double t, const std::vector<ObjectState>& planned,
                           const std::vector<ObjectState>& truth) {

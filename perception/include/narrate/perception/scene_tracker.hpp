@@ -95,6 +95,12 @@ class SceneTracker {
   const TrackingOptions& options() const { return options_; }
 
  private:
+  // Where a held object sits in the hand.
+  struct InHand {
+    Vec3 offset = Vec3::Zero();        // in the hand's yaw frame, m
+    double yaw = 0.0;                  // object yaw - hand yaw, rad
+    Eigen::Vector4d tilt{0, 0, 0, 1};  // the orientation with the hand's yaw taken out
+  };
   struct Track {
     ObjectState state;  // the newest estimate, or where the hand carried it
     bool seen = false;
@@ -102,17 +108,15 @@ class SceneTracker {
     int doubted = 0;              // estimates in a row doubted (see TrackingOptions::max_jump_m)
     Vec3 pending = Vec3::Zero();  // where the first of them put it
     bool held = false;
-    std::string held_by;                    // the arm's name ("" is the single arm's)
-    Vec3 offset = Vec3::Zero();             // in the hand's yaw frame, m
-    Vec3 grasp_offset = Vec3::Zero();       // the offset taken at the grasp
-    Vec3 grasp_at = Vec3::Zero();           // where the hand was then, world, m
-    double yaw_offset = 0.0;                // object yaw - hand yaw, rad
-    Eigen::Vector4d hand_tilt{0, 0, 0, 1};  // the orientation with the hand's yaw taken out
+    std::string held_by;               // the arm's name ("" is the single arm's)
+    InHand in_hand;                    // where it sits in the hand
+    Vec3 grasp_offset = Vec3::Zero();  // in_hand.offset as the grasp took it
+    Vec3 grasp_at = Vec3::Zero();      // where the hand was then, world, m
   };
   void grasp_or_release(const std::vector<ArmState>& arms);
   void carry(Track& track, const ArmState& arm) const;
-  void take_offset(Track& track, const ArmState& arm) const;
-  bool doubt(Track& track, const ObjectEstimate& e, double t,
+  static InHand in_hand_of(const ObjectState& object, const ArmState& arm);
+  bool doubt(Track& track, const ObjectEstimate& e, bool resting, double t,
              const std::vector<ArmState>& arms) const;
   std::optional<double> resting_z(const std::string& name, const ObjectEstimate& e) const;
   Track* root_of(const std::string& name);

@@ -16,8 +16,9 @@
 #include "narrate/sim/scenes.hpp"
 
 namespace narrate::perception {
+struct CellDescription;
 struct FrameObservations;
-}
+}  // namespace narrate::perception
 
 namespace narrate::runner {
 
@@ -46,7 +47,10 @@ class SimCameras {
 /// /scene/estimated) score alike, so both verdicts give the same figures.
 class PerceptionScore {
  public:
-  /// `scene`: the objects' yaw symmetries (a cube's yaw is compared modulo 90 deg).
+  /// `scene`'s objects with their yaw symmetries from `cell` (a cube's yaw is compared modulo
+  /// 90 deg).
+  PerceptionScore(const sim::SceneSpec& scene, const perception::CellDescription& cell);
+  /// The same, with the cell `scene` describes (perception::cell_from_scene).
   explicit PerceptionScore(const sim::SceneSpec& scene);
   /// The planner's objects at t (as perception told them) against the truth at t.
   void add(double t, const std::vector<ObjectState>& planned,
