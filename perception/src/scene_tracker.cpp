@@ -134,36 +134,56 @@ std::optional<double> SceneTracker::resting_z(const std::string& name,
   return *best - below;
 }
 
-bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, bool resting, double t,
-                         const std::vector<ArmState>& arms) const {
+namespace {
+
+// Fewer cameras than, or a confidence below `ratio` times, those of the estimate held.
+bool less_sure_than(const ObjectEstimate& e, std::size_t cameras, double confidence,
+                    double ratio) {
+  return e.cameras.size() < cameras || e.confidence < ratio * confidence;
+}
+
+}  // namespace
+
+SceneTracker::Taken SceneTracker::weigh(Track& track, const ObjectEstimate& e, bool resting,
+                                        double t, const std::vector<ArmState>& arms) const {
   // A partial view (a hand over the object) says less than the estimate held: it neither moves
   // a free object nor corrects where a held one sits in the hand.
   if (e.partial && track.seen) {
     track.doubted = 0;
-    return true;
+    return Taken::Nothing;
   }
   if (!resting) {
     track.doubted = 0;
-    return true;
+    return Taken::Nothing;
   }
   const bool fresh = track.seen && t - track.accounted <= options_.stale_after_s;
-  const bool jumped = (e.position - track.state.position).norm() > options_.max_jump_m;
-  if (track.held || !fresh || !jumped) {
+  if (track.held || !fresh) {
     track.doubted = 0;
-    return false;
+    return Taken::Moved;
   }
-  const bool less_sure = e.cameras.size() < track.state.cameras.size() ||
-                         e.confidence < options_.doubt_ratio * track.state.confidence;
+  const bool jumped = (e.position - track.state.position).norm() > options_.max_jump_m;
+  const double ratio = options_.doubt_ratio;
+  const bool less_sure =
+      less_sure_than(e, track.state.cameras.size(), track.state.confidence, ratio);
   const bool surer = e.cameras.size() > track.state.cameras.size() ||
-                     options_.doubt_ratio * e.confidence > track.state.confidence;
+                     ratio * e.confidence > track.state.confidence;
   const bool touched = std::any_of(arms.begin(), arms.end(), [&](const ArmState& a) {
     return (a.position - track.state.position).norm() < options_.touch_radius_m;
   });
-  // Nothing moves an object no hand is near: a less sure view of it is wrong, however often;
-  // a surer one is taken.
+  // Nothing moves an object no hand is near: a less sure view of it says nothing new, however
+  // often, near the pose held or not; a surer one is taken.
   if (!touched && (less_sure || surer)) {
     track.doubted = 0;
-    return less_sure;
+    return less_sure ? Taken::Nothing : Taken::Pose;
+  }
+  if (!jumped) {
+    // Near a hand the object may have been nudged: where it is seen is taken, its yaw only
+    // from a view as sure as the surest the yaw came from since the object last moved (one side
+    // marker of a cube under another gives its yaw 5-8 deg off; a chain of views each a little
+    // less sure than the last would let it in).
+    track.doubted = 0;
+    return less_sure_than(e, track.yaw_cameras, track.yaw_confidence, ratio) ? Taken::Position
+                                                                              : Taken::Pose;
   }
   // Near a hand, or as sure as the estimate held, a jump is taken once it repeats:
   // doubt_frames estimates in a row that agree with the first of them (a hand passing over the
@@ -173,9 +193,9 @@ bool SceneTracker::doubt(Track& track, const ObjectEstimate& e, bool resting, do
     track.doubted = 0;
     track.pending = e.position;
   }
-  if (++track.doubted < options_.doubt_frames) return true;
+  if (++track.doubted < options_.doubt_frames) return Taken::Nothing;
   track.doubted = 0;
-  return false;
+  return Taken::Moved;
 }
 
 void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmState>& arms) {
@@ -186,7 +206,8 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
     // A free object rests on something (nullopt: the estimate leaves it floating or sunk).
     const bool free = !track.held && track.state.parent.empty();
     const std::optional<double> rest = free ? resting_z(name, *e) : e->position.z();
-    if (doubt(track, *e, rest.has_value(), estimate.stamp, arms)) {
+    const Taken taken = weigh(track, *e, rest.has_value(), estimate.stamp, arms);
+    if (taken == Taken::Nothing) {
       ++doubted_total_;
       track.accounted = std::max(track.accounted, e->stamp);  // something is seen there
       continue;
@@ -194,8 +215,10 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
     ObjectState seen = track.state;
     seen.position = e->position;
     seen.position.z() = *rest;
-    seen.psi = e->yaw;
-    seen.orientation = xyzw(e->orientation);
+    if (taken != Taken::Position) {
+      seen.psi = e->yaw;
+      seen.orientation = xyzw(e->orientation);
+    }
     seen.stamp = e->stamp;
     seen.confidence = e->confidence;
     seen.cameras = e->cameras;
@@ -203,15 +226,27 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
     if (hand) {
       // Held: while the hand is still where it grasped (the fingers centring the object as they
       // close), what is seen corrects the offset, by at most max_slip_m; once it has moved
-      // away, the object stays where the grasp put it in the hand (see the class comment).
+      // away, the object stays where the grasp put it in the hand (see the class comment), and
+      // its yaw is as sure as the view that put it there.
       if ((hand->position - track.grasp_at).norm() <= options_.grasp_settle_m) {
         const InHand observed = in_hand_of(seen, *hand);
-        if ((observed.offset - track.grasp_offset).norm() <= options_.max_slip_m)
+        if ((observed.offset - track.grasp_offset).norm() <= options_.max_slip_m) {
           track.in_hand = observed;
+          track.yaw_confidence = e->confidence;
+          track.yaw_cameras = e->cameras.size();
+        }
       }
       track.state.confidence = seen.confidence;
       track.state.cameras = seen.cameras;
     } else {
+      if (taken == Taken::Moved) {
+        track.yaw_confidence = 0.0;
+        track.yaw_cameras = 0;
+      }
+      if (taken != Taken::Position) {
+        track.yaw_confidence = std::max(track.yaw_confidence, e->confidence);
+        track.yaw_cameras = std::max(track.yaw_cameras, e->cameras.size());
+      }
       track.state = seen;
     }
     track.seen = true;

@@ -126,6 +126,34 @@ TEST(SceneTracker, AHeldObjectFollowsTheHandWhileItsMarkersAreHidden) {
   EXPECT_TRUE(find(tracker.objects(3.0, {open}), "red_cube")->stale);
 }
 
+TEST(SceneTracker, APlacedObjectsYawIsAsSureAsTheViewThatPutItInTheHand) {
+  // Pyramid seed 6: grasped as two cameras saw it, carried with one camera glimpsing it between
+  // the fingers, put down; one camera's view of one side marker is no better after the release
+  // than during the carry, and the yaw the hand brought stays.
+  SceneTracker tracker = cube_and_table();
+  const Vec3 cube(0.5, 0.1, 0.02);
+  const ArmState at_cube = arm(cube + Vec3(0, 0, 0.005), 0.04);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {arm(at_cube.position, 0.08)});
+  tracker.objects(0.1, {at_cube});
+  ASSERT_EQ(tracker.holding().at(""), "red_cube");
+  const Vec3 place(0.5, -0.1, 0.02);
+  const ArmState carrying = arm(place + Vec3(0, 0, 0.005), 0.04);
+  ObjectEstimate glimpse = seen("red_cube", place, 1.0, 0.08);
+  glimpse.confidence = 0.39;
+  glimpse.cameras = {"side"};
+  tracker.update(estimate_of(1.0, {glimpse}), {carrying});
+  ASSERT_TRUE(find(tracker.objects(1.0, {carrying}), "red_cube")->held);  // carried there
+  const ArmState released = arm(carrying.position, 0.08);
+  tracker.objects(1.05, {released});
+  ASSERT_TRUE(tracker.holding().empty());
+  glimpse.stamp = 1.1;
+  tracker.update(estimate_of(1.1, {glimpse}), {released});
+  const ObjectState* red = find(tracker.objects(1.1, {released}), "red_cube");
+  ASSERT_LT((released.position - red->position).norm(), tracker.options().touch_radius_m);
+  EXPECT_NEAR(red->psi, 0.0, 1e-12);
+  EXPECT_NEAR((red->position - place).norm(), 0.0, 1e-12);  // where it is seen: taken
+}
+
 TEST(SceneTracker, WhileTheHandIsStillAtTheGraspAnObservationCorrectsThePlaceInIt) {
   SceneTracker tracker = cube_and_table();
   const Vec3 cube(0.5, 0.1, 0.02);
@@ -205,6 +233,63 @@ TEST(SceneTracker, ALessSureEstimateThatJumpsIsDoubtedUntilItRepeatsNearAHand) {
   both.confidence = 0.39;
   tracker.update(estimate_of(3.0, {both}), {away});
   EXPECT_NEAR(find(tracker.objects(3.0, {away}), "red_cube")->position.y(), 0.13, 1e-12);
+}
+
+TEST(SceneTracker, ALessSureEstimateMovesNoObjectNoHandIsNearNorTurnsOneAHandIsNear) {
+  SceneTracker tracker = cube_and_table();
+  const Vec3 cube(0.5, 0.1, 0.02);
+  const ArmState away = arm(Vec3(0.3, 0, 0.4), 0.08), near = arm(cube + Vec3(0, 0, 0.08), 0.08);
+  ASSERT_GT((away.position - cube).norm(), tracker.options().touch_radius_m);
+  ASSERT_LT((near.position - cube).norm(), tracker.options().touch_radius_m);
+  tracker.update(estimate_of(0.0, {seen("red_cube", cube, 0.0)}), {away});  // two cameras, 0.9
+  // One side marker of a cube covered by another (Stack seed 1, the base cube): 3 mm and 6 deg
+  // off, well within a jump, frame after frame.
+  const double yaw = 6.0 * M_PI / 180.0;
+  ObjectEstimate side = seen("red_cube", cube + Vec3(0.003, 0, 0), 0.1, yaw);
+  side.confidence = 0.39;
+  side.cameras = {"side"};
+  ASSERT_LT((side.position - cube).norm(), tracker.options().max_jump_m);
+  for (int k = 1; k <= 3 * tracker.options().doubt_frames; ++k) {
+    side.stamp = 0.1 * k;
+    tracker.update(estimate_of(side.stamp, {side}), {away});
+    const ObjectState* red = find(tracker.objects(side.stamp, {away}), "red_cube");
+    ASSERT_NEAR((red->position - cube).norm(), 0.0, 1e-12) << k;
+    ASSERT_NEAR(red->psi, 0.0, 1e-12) << k;
+    ASSERT_FALSE(red->stale) << k;  // something is seen there
+  }
+  // A hand near it may have nudged it: where it is seen is taken at once (no jump to doubt),
+  // its yaw only from a view as sure as the one the yaw came from.
+  side.stamp = 2.0;
+  tracker.update(estimate_of(2.0, {side}), {near});
+  const ObjectState* red = find(tracker.objects(2.0, {near}), "red_cube");
+  EXPECT_NEAR(red->position.x(), 0.503, 1e-12);
+  EXPECT_NEAR(red->psi, 0.0, 1e-12);
+  side.stamp = 2.1;
+  tracker.update(estimate_of(2.1, {side}), {near});  // as sure as the position now, not the yaw
+  EXPECT_NEAR(find(tracker.objects(2.1, {near}), "red_cube")->psi, 0.0, 1e-12);
+  const ObjectEstimate both = seen("red_cube", cube + Vec3(0.004, 0, 0), 2.2, yaw);
+  tracker.update(estimate_of(2.2, {both}), {near});
+  red = find(tracker.objects(2.2, {near}), "red_cube");
+  EXPECT_NEAR(red->psi, yaw, 1e-12);
+  EXPECT_NEAR(red->position.x(), 0.504, 1e-12);
+  // Views each a little less sure than the last (a cube being covered): the bar stays at the
+  // surest view's, so those below it do not turn it, however near the last one taken.
+  const double ratio = tracker.options().doubt_ratio;
+  double confidence = both.confidence, t = 2.3, turned_to = yaw;
+  int refused = 0;
+  for (int k = 1; k <= 4; ++k, t += 0.1) {
+    confidence *= (1.0 + ratio) / 2.0;  // each above ratio times the last
+    ObjectEstimate covered = seen("red_cube", both.position, t, yaw + 0.01 * k);
+    covered.confidence = confidence;
+    tracker.update(estimate_of(t, {covered}), {near});
+    if (confidence >= ratio * both.confidence)
+      turned_to = covered.yaw;
+    else
+      ++refused;
+    EXPECT_NEAR(find(tracker.objects(t, {near}), "red_cube")->psi, turned_to, 1e-12) << k;
+  }
+  EXPECT_GE(refused, 2);               // the premise: the chain ends below the bar ...
+  EXPECT_GT(turned_to, yaw);           // ... and starts above it
 }
 
 TEST(SceneTracker, WithNoHandNearAJumpAsSureAsTheEstimateIsTakenOnceItRepeats) {

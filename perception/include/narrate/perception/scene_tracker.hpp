@@ -37,10 +37,14 @@ struct TrackingOptions {
   /// off), the part of a sponge the hand leaves in view is fitted 2 cm off for a frame; an object
   /// that really moved is seen so again. With no hand near nothing can have moved it: an
   /// estimate less sure than the object's (from fewer cameras, or a confidence below
-  /// `doubt_ratio` times the object's) is doubted for as long as it lasts (a static occlusion
-  /// gives the same wrong view frame after frame); a surer one (more cameras, or a confidence
+  /// `doubt_ratio` times the object's) is not taken for as long as it lasts, however near the
+  /// pose held (a static occlusion gives the same wrong view frame after frame; one side marker
+  /// of a cube under another gives its yaw a few degrees off); a surer one (more cameras, or a confidence
   /// above the object's divided by `doubt_ratio`) is taken; one as sure is taken once it
-  /// repeats, as near a hand (two one-marker views of a cube 3.6 cm apart, neither surer).
+  /// repeats, as near a hand (two one-marker views of a cube 3.6 cm apart, neither surer). Near
+  /// a hand, an estimate within `max_jump_m` gives the object's position, and its yaw only when
+  /// it is not less sure than the surest estimate the yaw came from since the object last moved
+  /// (was held, unobserved, or seen to jump).
   double max_jump_m = 0.01;
   double doubt_ratio = 0.75;
   int doubt_frames = 5;
@@ -107,6 +111,10 @@ class SceneTracker {
     double accounted = -1.0;      // newest time it was observed, carried or known to be hidden, s
     int doubted = 0;              // estimates in a row doubted (see TrackingOptions::max_jump_m)
     Vec3 pending = Vec3::Zero();  // where the first of them put it
+    // The surest estimate the yaw came from since the object last moved: its confidence and
+    // number of cameras.
+    double yaw_confidence = 0.0;
+    std::size_t yaw_cameras = 0;
     bool held = false;
     std::string held_by;               // the arm's name ("" is the single arm's)
     InHand in_hand;                    // where it sits in the hand
@@ -116,8 +124,11 @@ class SceneTracker {
   void grasp_or_release(const std::vector<ArmState>& arms);
   void carry(Track& track, const ArmState& arm) const;
   static InHand in_hand_of(const ObjectState& object, const ArmState& arm);
-  bool doubt(Track& track, const ObjectEstimate& e, bool resting, double t,
-             const std::vector<ArmState>& arms) const;
+  // What of an estimate is taken (see TrackingOptions::max_jump_m): nothing, its position, its
+  // pose as a view of an object that has not moved, or its pose as where the object went.
+  enum class Taken { Nothing, Position, Pose, Moved };
+  Taken weigh(Track& track, const ObjectEstimate& e, bool resting, double t,
+              const std::vector<ArmState>& arms) const;
   std::optional<double> resting_z(const std::string& name, const ObjectEstimate& e) const;
   Track* root_of(const std::string& name);
   const ArmState* arm_named(const std::vector<ArmState>& arms, const std::string& name) const;
