@@ -158,7 +158,8 @@ target_link_libraries(test_bus PRIVATE narrate_dds)
 # DDS participants: multi-process = in-process to 1e-9, partitions keep runs apart, a vanished
 # participant is noticed and named.
 narrate_test(test_participants nodes/test_participants.cpp)
-target_link_libraries(test_participants PRIVATE narrate_dds nlohmann_json::nlohmann_json)
+target_link_libraries(test_participants PRIVATE narrate_dds nlohmann_json::nlohmann_json
+                                                PkgConfig::CPP_HTTPLIB)
 target_compile_definitions(test_participants PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_participants narrate)

@@ -106,6 +106,7 @@ struct LanguageFlags {
   std::string plan, llm = "offline", model, base_url, key_env, cassette, record;
   int attempts = 2;
   std::vector<std::string> feedback;
+  bool vision = false;
   void add(ArgParser& p);
   /// Checks --attempts and --feedback into `o`, then loads the plan file into `o`, or makes the
   /// backend and points `o.llm` at it (the backend must outlive the run).

@@ -50,8 +50,8 @@ struct PerceptionNodeFlags {
              "dir:PATH (camera_info.json, NNNNNN_color.png + NNNNNN_depth.png)",
              &camera.source);
     p.option("--rate", "HZ",
-             "camera, perception: frames per second (default 10; sim: 1 / rate a multiple of "
-             "the MPC period 0.05 s)",
+             "camera, perception, language (--vision): frames per second (default 10; sim: "
+             "1 / rate a multiple of the MPC period 0.05 s)",
              &camera.rate_hz);
     p.option("--camera-info", "CI.json", "camera: the v4l2 camera's CameraInfo (required there)",
              &camera.camera_info);

@@ -87,10 +87,6 @@ int run(const std::vector<std::string>& args) {
          "read feedback from the terminal while the episode runs at real time (\"tp: ...\" or "
          "\"od: ...\")",
          &interactive);
-  p.flag("--vision",
-         "the Task Planner's requests also show the front camera's current image (PNG, as an "
-         "image content part)",
-         &o.vision);
   p.option("--video", "FILE.mp4", "record the viewer camera", &o.video_path);
   p.option("--time-limit", "S", "sim seconds (default: the task's)", &time_limit);
   p.flag("--objective-only", "drop the OD constraints (NARRATE† ablation)", &objective_only);
@@ -107,8 +103,6 @@ int run(const std::vector<std::string>& args) {
   if (!quiet) o.progress = [](const std::string& l) { std::cout << l << "\n" << std::flush; };
 
   const std::unique_ptr<language::LlmBackend> backend = lang.apply(o);
-  if (o.vision && !backend)
-    throw UsageError{"--vision shows the image to the Task Planner: it needs --llm, not --plan"};
   spdlog::info("run: task {} seed {} {}", o.task, o.seed,
                backend ? "language backend " + backend->describe() : "plan " + lang.plan);
   std::unique_ptr<TerminalFeedback> terminal;
@@ -173,13 +167,20 @@ void LanguageFlags::add(ArgParser& p) {
   p.repeated("--feedback", "AT:tp|od:TEXT",
              "a person's message at sim time AT to the Task Planner or the Optimization Designer",
              &feedback);
+  p.flag("--vision",
+         "the Task Planner's requests also show the front camera's newest image (PNG, as an "
+         "image content part)",
+         &vision);
 }
 
 std::unique_ptr<language::LlmBackend> LanguageFlags::apply(runner::RunOptions& o) const {
   if (attempts < 1 || attempts > 10) throw UsageError{"--attempts must be 1 .. 10"};
   o.design_attempts = attempts;
   for (const auto& f : feedback) o.feedback.push_back(runner::parse_feedback(f));
+  o.vision = vision;
   if (!plan.empty()) {
+    if (vision)
+      throw UsageError{"--vision shows the image to the Task Planner: it needs --llm, not --plan"};
     o.plan = episode::parse_plan_file(read_text_file(plan), runner::task_arms(o.task), plan);
     return nullptr;
   }

@@ -29,6 +29,7 @@ extern "C" {  // glibc 2.36's <sys/pidfd.h> lacks its own extern "C"
 #include <narrate_msgs/FormulationPubSubTypes.h>
 
 #include "cli/run_cli.hpp"
+#include "language/fake_openai_server.hpp"
 #include "narrate/dds/bus.hpp"
 
 extern char** environ;
@@ -505,6 +506,69 @@ TEST(Participants, APerceptionRunIsTheInProcessPerceptionRun) {
   EXPECT_GT(mp["latency_ms_median"].get<double>(), 0.0);
 }
 
+// The data URL of the image the Task Planner's first request showed ("" when none).
+std::string task_planner_image(const std::vector<testing::Received>& seen) {
+  if (seen.empty()) return "";
+  const json& messages = seen[0].body["messages"];
+  for (const json& m : messages)
+    if (m["content"].is_array())
+      for (const json& part : m["content"])
+        if (part["type"] == "image_url") return part["image_url"]["url"];
+  return "";
+}
+
+// A fake OpenAI server's script for a short Stack: one motion, then its formulation.
+void script_one_motion(testing::FakeOpenAiServer& server) {
+  std::ifstream f(std::string(NARRATE_SOURCE_DIR) + "/tests/fixtures/od_above_blue.json");
+  const std::string od((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  server.script(
+      {{200, "", R"(["move the gripper 10 cm above the blue cube avoiding the other cubes"])"},
+       {200, "", od}},
+      /*repeat_last=*/true);
+}
+
+TEST(Participants, WithVisionTheLanguageParticipantShowsTheFrontCamerasFrame) {
+  // --vision over DDS: the language participant reads the front camera participant's colour
+  // image and shows the Task Planner the frame of tick 0, the image the one-process run shows.
+  testing::FakeOpenAiServer multi_server, single_server;
+  script_one_motion(multi_server);
+  script_one_motion(single_server);
+  const std::string llm = " --vision --llm openai --model fake-model --api-key-env "
+                          "NARRATE_TEST_NO_KEY --base-url ";
+  const std::string file =
+      ::testing::TempDir() + "vision_" + std::to_string(getpid()) + ".yaml";
+  {
+    std::ofstream f(file);
+    f << "nodes:\n"
+         "  - {name: sim, node: sim, episode: true, args: [--task, stack, --time-limit, '1']}\n"
+         "  - {name: front, node: camera, args: [--task, stack, --name, front]}\n"
+         "  - {name: side, node: camera, args: [--task, stack, --name, side]}\n"
+         "  - {name: perception, node: perception, args: [--task, stack]}\n"
+         "  - {name: language, node: language, args: [--task, stack, --scene, estimated, "
+         "--vision, --llm, openai, --model, fake-model, --api-key-env, NARRATE_TEST_NO_KEY, "
+         "--base-url, '"
+      << multi_server.base_url()
+      << "']}\n"
+         "  - {name: mpc, node: mpc, args: [--task, stack, --scene, estimated]}\n"
+         "  - {name: tracker, node: tracker, args: [--task, stack]}\n";
+  }
+  const CliRun m = testing::run_narrate("launch " + file + " --seed 2 --json --partition " +
+                                        unique_partition("vision"));
+  std::remove(file.c_str());
+  const CliRun s = testing::run_narrate("run --task stack --perception --seed 2 --time-limit 1 "
+                                        "--json --quiet" +
+                                        llm + single_server.base_url());
+  ASSERT_EQ(s.code, 1) << s.err;  // one motion is no stack
+  ASSERT_EQ(m.code, 1) << m.err;
+  const std::string multi = task_planner_image(multi_server.received());
+  const std::string single = task_planner_image(single_server.received());
+  ASSERT_EQ(single.rfind("data:image/png;base64,", 0), 0u) << single.substr(0, 40);
+  EXPECT_GT(single.size(), 100000u) << "a noisy camera image";
+  EXPECT_TRUE(multi == single) << "the multi-process Task Planner saw another image ("
+                               << multi.size() << " vs " << single.size() << " characters)";
+  EXPECT_TRUE(same_episode(verdict_of(m.out), verdict_of(s.out)));
+}
+
 TEST(Participants, ACameraThatStopsMakesTheEstimatesStaleAndTheArmsHold) {
   // One camera, and it dies without a word once the episode is under way: perception leaves it
   // out, the estimates age past --stale-after and the executive holds, saying why.
@@ -609,6 +673,10 @@ TEST(Participants, BadNodeFlagsAreExitTwo) {
   r = testing::run_narrate("node camera --task stack");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--name"));
+  r = testing::run_narrate("node language --task stack --vision --plan " +
+                           std::string(NARRATE_SOURCE_DIR) + "/prompts/plans/stack.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--vision"));
   r = testing::run_command("NARRATE_DDS_TRANSPORT=tcp " + std::string(NARRATE_BIN) +
                            " node mpc --task stack --join-timeout 1");
   EXPECT_EQ(r.code, 2);

@@ -5,6 +5,7 @@
 #include <narrate_msgs/SensorPubSubTypes.h>
 
 #include <cmath>
+#include <functional>
 
 #include "sensor_convert.hpp"
 #include "setup.hpp"
@@ -25,6 +26,16 @@ using MarkersWriter = dds::Writer<msg::MarkerDetections, msg::MarkerDetectionsPu
 template <class T>
 unsigned long long tick_of_stamp(const T& m, double tick_s) {
   return static_cast<unsigned long long>(std::llround(from_time(m.header().stamp()) / tick_s));
+}
+
+/// For Reader::wait_for on a camera topic: the sample of physics tick k, and the older ones.
+template <class T>
+std::function<bool(const T&)> stamped_at(unsigned long long k, double tick_s) {
+  return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) == k; };
+}
+template <class T>
+std::function<bool(const T&)> stamped_before(unsigned long long k, double tick_s) {
+  return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) < k; };
 }
 
 }  // namespace narrate::nodes

@@ -3,11 +3,13 @@
 
 #include <spdlog/spdlog.h>
 
+#include "camera_io.hpp"
 #include "convert.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
 #include "narrate/runner/episode_parts.hpp"
+#include "narrate/runner/scene_perception.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
 #include "waits.hpp"
@@ -32,8 +34,9 @@ struct LanguageTopics {
   dds::Writer<msg::Plan, msg::PlanPubSubType> plans;
   dds::Writer<msg::UserMessage, msg::UserMessagePubSubType> instructions;
   ReadyWriter ready;
+  std::optional<ImageReader> front;  // the front camera's colour image (--vision)
   // `scene`: /scene/ground_truth, or /scene/estimated (perception's).
-  LanguageTopics(dds::Bus& bus, const char* scene)
+  LanguageTopics(dds::Bus& bus, const char* scene, bool vision)
       : states(bus, kStatesMpc, TopicKind::Lockstep),
         scenes(bus, scene, TopicKind::Lockstep),
         trajectories(bus, kTrajectory, TopicKind::Lockstep),
@@ -44,16 +47,53 @@ struct LanguageTopics {
         status(bus, kStatus, TopicKind::Events),
         plans(bus, kPlan, TopicKind::Latched),
         instructions(bus, kInstruction, TopicKind::Latched),
-        ready(bus, kReady, TopicKind::Events) {}
+        ready(bus, kReady, TopicKind::Events) {
+    if (vision) front.emplace(bus, camera_topics("front").color, TopicKind::Frames);
+  }
   Lacking lacking() const {
-    return Lacking()
-        .readers_of(decisions, 2)
+    Lacking l;
+    l.readers_of(decisions, 2)
         .readers_of(formulations, 1)
         .writers_of(trajectories, 1)
         .writers_of(states, 1)
         .writers_of(scenes, 1)
         .readers_of(status, 1);
+    if (front) l.writers_of(*front, 1);
+    return l;
   }
+};
+
+// The Task Planner's image with --vision: the front camera participant's newest frame taken
+// before the request's tick (at the start, tick 0's), as the one-process run shows it.
+class FrontView {
+ public:
+  FrontView(ImageReader& reader, const Setup& s, int frame_ticks, double timeout_s,
+            KeepWaiting& go)
+      : reader_(reader), tick_s_(s.tick), frame_ticks_(frame_ticks), timeout_(timeout_s), go_(go) {}
+
+  language::ChatImage at(unsigned long long tick) {
+    const auto every = static_cast<unsigned long long>(frame_ticks_);
+    const unsigned long long frame = tick == 0 ? 0 : (tick - 1) / every * every;
+    if (!image_ || frame_ != frame) {
+      using sensor_msgs::msg::Image;
+      const auto m = reader_.wait_for(stamped_at<Image>(frame, tick_s_),
+                                      stamped_before<Image>(frame, tick_s_), "camera front",
+                                      timeout_, go_);
+      if (!m) throw InputError("vision: stopped while waiting for the front camera's image");
+      image_ = runner::chat_image_of(color_from_msg(*m, reader_.topic()));
+      frame_ = frame;
+    }
+    return *image_;
+  }
+
+ private:
+  ImageReader& reader_;
+  double tick_s_;
+  int frame_ticks_;
+  double timeout_;
+  KeepWaiting& go_;
+  std::optional<language::ChatImage> image_;  // of frame_'s tick
+  unsigned long long frame_ = 0;
 };
 
 // The executive's side of the lockstep: one decide() per MPC tick, in tick order.
@@ -69,7 +109,13 @@ class LanguageLoop {
         plan_(options_, s.names, episode::CompiledBy::PlanningStage),
         query_(options.query.empty() ? s.scene.query : options.query),
         go_(io.verdicts),
-        scene_writer_(std::move(scene_writer)) {}
+        scene_writer_(std::move(scene_writer)) {
+    if (io.front) {
+      front_.emplace(*io.front, s, runner::frame_ticks_of(options.perception, s.tick), timeout_s,
+                     go_);
+      plan_.set_view([this] { return front_->at(view_tick_); });
+    }
+  }
 
   // Runs until the simulator ends the episode; kNodeBadInput when no plan could be made.
   int run() {
@@ -144,9 +190,12 @@ class LanguageLoop {
   void decide(unsigned long long k, double t, const std::vector<episode::ArmInput>& inputs,
               std::vector<ObjectState> objects) {
     // Scripted feedback due since the last MPC tick, at the tick it is due (as in one process).
-    for (long long j = prev_ + 1; j <= static_cast<long long>(k); ++j)
+    for (long long j = prev_ + 1; j <= static_cast<long long>(k); ++j) {
+      view_tick_ = static_cast<unsigned long long>(j);
       plan_.deliver_due(static_cast<double>(j) * s_.tick, j % s_.every == 0, decision_.scene(),
                         ex());
+    }
+    view_tick_ = k;
     while (auto m = io_.feedback.poll())
       plan_.deliver(t, runner::Feedback{t, m->to_task_planner(), m->text()}, decision_.scene(),
                     ex());
@@ -231,6 +280,8 @@ class LanguageLoop {
   std::size_t solves_sent_ = 0, plan_sent_ = 0;
   uint32_t stale_waits_ = 0;  // the arms held for a stale estimate, so far
   std::string mpc_fault_;     // the MPC vanished: every decision from then on holds
+  std::optional<FrontView> front_;  // --vision
+  unsigned long long view_tick_ = 0;  // the tick of the Task Planner's request being made
 };
 
 }  // namespace
@@ -240,11 +291,12 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
   const Setup s = setup_of(options);
   dds::Bus bus(bus_options(node, "language"));
   const bool estimated = node.scene_estimated;
-  LanguageTopics io(bus, estimated ? kEstimated : kScene);
+  LanguageTopics io(bus, estimated ? kEstimated : kScene, options.vision);
   try {
-    wait_for_peers([&] { return io.lacking(); }, node.join_timeout_s,
-                   estimated ? "simulator, perception, MPC and tracker participants"
-                             : "simulator, MPC and tracker participants");
+    std::string peers = estimated ? "simulator, perception, MPC and tracker participants"
+                                  : "simulator, MPC and tracker participants";
+    if (io.front) peers += " and the front camera";
+    wait_for_peers([&] { return io.lacking(); }, node.join_timeout_s, peers);
     announce_ready(io.ready, "language",
                    estimated ? std::vector<std::string>{"perception"} : std::vector<std::string>{});
     return LanguageLoop(options, s, io, node.wait_timeout_s,

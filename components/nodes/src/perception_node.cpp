@@ -89,16 +89,6 @@ struct PerceptionTopics {
   std::set<std::string> announced_;
 };
 
-// For Reader::wait_for on a camera topic: the sample of physics tick k, and the older ones.
-template <class T>
-std::function<bool(const T&)> stamped_at(unsigned long long k, double tick_s) {
-  return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) == k; };
-}
-template <class T>
-std::function<bool(const T&)> stamped_before(unsigned long long k, double tick_s) {
-  return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) < k; };
-}
-
 class PerceptionLoop {
  public:
   PerceptionLoop(const Setup& s, runner::ScenePerception& perception, PerceptionTopics& io,

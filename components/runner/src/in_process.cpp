@@ -55,6 +55,7 @@ RunResult run_episode(const RunOptions& options) {
   EpisodePlan plan(options, names);
   std::optional<ScenePerception> perception;
   std::optional<SimCameras> cameras;
+  std::optional<perception::ColorImage> front;  // the front camera's newest image (--vision)
   if (options.perception.enabled) {
     perception.emplace(sim.scene(), episode_arms(sim.scene()), options.perception, options.seed,
                        sim.tick_period());
@@ -68,13 +69,27 @@ RunResult run_episode(const RunOptions& options) {
     if (!perception) return truth;
     const double t = sim.time();
     const auto arms = sim.inputs();
-    if (perception->frame_due(t))
-      perception->take_frames(t, arms, cameras->capture(t, arms, truth), &truth);
+    if (perception->frame_due(t)) {
+      const std::vector<perception::CameraFrame> frames = cameras->capture(t, arms, truth);
+      if (options.vision)
+        for (const auto& f : frames)
+          if (f.camera == "front") front = f.color;
+      perception->take_frames(t, arms, frames, &truth);
+    }
     std::vector<ObjectState> estimate = perception->objects(t, arms);
     return options.perception.plan_on_estimate ? estimate : truth;
   };
   long stale_waits = 0;
-  plan.set_view([&sim] { return sim.front_view(); });
+  // The Task Planner's image (--vision): the front camera's newest frame when the cameras run
+  // (what the language participant reads from the camera participant), else a view rendered at
+  // the request.
+  if (perception)
+    plan.set_view([&front] {
+      if (!front) throw InputError("vision: the front camera has delivered no frame");
+      return chat_image_of(*front);
+    });
+  else
+    plan.set_view([&sim] { return sim.front_view(); });
   sim.start_clock();  // tick 0: the plan is made at it, as in the multi-process run
   const bool planned =
       plan.start(sim.query(), ep.observe(sim.time(), sim.inputs(), objects()), ep.executive());

@@ -18,7 +18,6 @@
 #include "narrate/sim/render.hpp"
 
 namespace narrate::runner {
-namespace {
 
 int frame_ticks_of(const PerceptionOptions& o, double tick_period) {
   if (!(o.frame_period_s > 0.0) || !std::isfinite(o.frame_period_s))
@@ -27,6 +26,32 @@ int frame_ticks_of(const PerceptionOptions& o, double tick_period) {
   if (o.cameras.empty()) throw InputError("perception: no cameras");
   return std::max(1, static_cast<int>(std::lround(o.frame_period_s / tick_period)));
 }
+
+language::ChatImage chat_image_of(const perception::ColorImage& image) {
+  const bool bgr = image.encoding == "bgr8";
+  if (!bgr && image.encoding != "rgb8")
+    throw InputError("vision: the front camera's image is " + image.encoding +
+                     ", not rgb8 or bgr8");
+  const std::size_t row = 3 * static_cast<std::size_t>(image.width);
+  const std::size_t step = image.step > 0 ? static_cast<std::size_t>(image.step) : row;
+  if (image.width <= 0 || image.height <= 0 || step < row ||
+      image.data.size() < step * static_cast<std::size_t>(image.height - 1) + row)
+    throw InputError("vision: the front camera's image holds fewer bytes than its size says");
+  sim::RgbImage rgb;
+  rgb.width = image.width;
+  rgb.height = image.height;
+  rgb.pixels.resize(row * static_cast<std::size_t>(image.height));
+  for (int v = 0; v < image.height; ++v) {
+    const std::uint8_t* in = image.data.data() + step * static_cast<std::size_t>(v);
+    std::uint8_t* out = rgb.pixels.data() + row * static_cast<std::size_t>(v);
+    std::copy_n(in, row, out);
+    if (bgr)
+      for (std::size_t k = 0; k < row; k += 3) std::swap(out[k], out[k + 2]);
+  }
+  return {"image/png", sim::encode_png(rgb)};
+}
+
+namespace {
 
 perception::CameraCalibration calibration_of(const sim::SceneSpec& scene,
                                              const PerceptionOptions& o, const std::string& camera,

@@ -11,6 +11,7 @@
 
 #include "narrate/core/scene.hpp"
 #include "narrate/episode/stages.hpp"
+#include "narrate/language/llm.hpp"
 #include "narrate/perception/camera_frame.hpp"
 #include "narrate/runner/perception_options.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -21,6 +22,14 @@ struct FrameObservations;
 }  // namespace narrate::perception
 
 namespace narrate::runner {
+
+/// Physics ticks of `tick_period` s between camera frames; throws InputError for a period that
+/// is not > 0 or no cameras. Frames are taken at the ticks that are multiples of it.
+int frame_ticks_of(const PerceptionOptions& o, double tick_period);
+
+/// A camera's colour image (rgb8 or bgr8) as the Task Planner is shown it with --vision: a PNG.
+/// Throws InputError for another encoding or too few bytes.
+language::ChatImage chat_image_of(const perception::ColorImage& image);
 
 /// The simulated cameras of a scene: each one's noisy frame of the scene posed from the
 /// simulator's published state (sim::posed_visuals), seeded by (seed, camera, frame index).
