@@ -44,25 +44,25 @@ long remove_known_surface(CameraFrame& frame, const std::vector<float>& surface_
     throw InputError("camera '" + frame.camera + "': the robot's depth is " +
                      std::to_string(surface_m.size()) + " pixels, the frame's " +
                      std::to_string(frame.depth.data.size()));
-  // The nearest known surface within grow_px of each pixel: rows, then columns.
+  // The nearest known surface within grow_px of each pixel: rows, then columns, each known
+  // pixel spread over its neighbours (the robot covers a small part of the image).
   const float none = std::numeric_limits<float>::infinity();
   std::vector<float> rows(surface_m.size(), none), nearest(surface_m.size(), none);
   const auto at = [w](int x, int y) { return static_cast<std::size_t>(y) * w + x; };
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int dx = -grow_px; dx <= grow_px; ++dx) {
-        const int xx = x + dx;
-        if (xx < 0 || xx >= w) continue;
-        const float s = surface_m[at(xx, y)];
-        if (s > 0.0f) rows[at(x, y)] = std::min(rows[at(x, y)], s);
-      }
+    for (int x = 0; x < w; ++x) {
+      const float s = surface_m[at(x, y)];
+      if (!(s > 0.0f)) continue;
+      for (int xx = std::max(0, x - grow_px); xx <= std::min(w - 1, x + grow_px); ++xx)
+        rows[at(xx, y)] = std::min(rows[at(xx, y)], s);
+    }
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      for (int dy = -grow_px; dy <= grow_px; ++dy) {
-        const int yy = y + dy;
-        if (yy < 0 || yy >= h) continue;
-        nearest[at(x, y)] = std::min(nearest[at(x, y)], rows[at(x, yy)]);
-      }
+    for (int x = 0; x < w; ++x) {
+      const float s = rows[at(x, y)];
+      if (s == none) continue;
+      for (int yy = std::max(0, y - grow_px); yy <= std::min(h - 1, y + grow_px); ++yy)
+        nearest[at(x, yy)] = std::min(nearest[at(x, yy)], s);
+    }
   long removed = 0;
   for (std::size_t i = 0; i < frame.depth.data.size(); ++i) {
     std::uint16_t& mm = frame.depth.data[i];

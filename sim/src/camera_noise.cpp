@@ -5,6 +5,7 @@
 #include "narrate/sim/camera_noise.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "narrate/core/error.hpp"
@@ -27,8 +28,10 @@ class FrameRandom {
  public:
   FrameRandom(std::uint64_t seed, const std::string& camera, std::uint64_t frame)
       : key_(splitmix(seed ^ splitmix(frame ^ splitmix(fnv1a64(camera))))) {}
+  // SplitMix64's output at position `index` of the stream's own sequence (streams 2^40 apart,
+  // far more than a frame's pixels): one mixing per number.
   std::uint64_t bits(std::uint64_t stream, std::uint64_t index) const {
-    return splitmix(key_ ^ splitmix(stream * 0xd1b54a32d192ed03ull + index));
+    return splitmix(key_ + ((stream << 40) + index) * 0x9e3779b97f4a7c15ull);
   }
   /// Uniform in [0, 1).
   double uniform(std::uint64_t stream, std::uint64_t index) const {
@@ -47,6 +50,16 @@ class FrameRandom {
   std::uint64_t key_;
 };
 
+// The sum of three 7-bit uniforms in 21 random bits: 0 .. 381.
+unsigned sum21(std::uint64_t bits) {
+  return static_cast<unsigned>((bits & 0x7fu) + ((bits >> 7) & 0x7fu) + ((bits >> 14) & 0x7fu));
+}
+constexpr unsigned kSums21 = 382;
+
+// The zero-mean, unit-variance normal that sum21() stands for: three uniforms, each at the middle
+// of its step (Irwin-Hall, within +-3; variance 1/4 of 1 - 2^-14, taken as exact).
+double normal_of_sum21(unsigned s) { return ((static_cast<double>(s) + 1.5) / 128.0 - 1.5) * 2.0; }
+
 // The unit normals at the nodes of the smooth field's grid (drawn once per frame, not four
 // times per pixel), row-major, nodes_x a row.
 std::vector<double> field_nodes(const FrameRandom& rnd, int nodes_x, int nodes_y) {
@@ -55,31 +68,35 @@ std::vector<double> field_nodes(const FrameRandom& rnd, int nodes_x, int nodes_y
   return nodes;
 }
 
-// Where pixels fall between the smooth field's nodes along one image axis: node index and
-// fraction of the way to the next, per pixel (computed once per frame, not per pixel).
+// Where pixels fall between the smooth field's nodes along one image axis: node index, fraction
+// of the way to the next, and the axis's factor of the rescaling to unit variance, per pixel
+// (computed once per frame, not per pixel).
 struct FieldAxis {
   std::vector<int> node;
   std::vector<double> frac;
-  FieldAxis(int pixels, int spacing) : node(pixels), frac(pixels) {
+  std::vector<double> gain;
+  FieldAxis(int pixels, int spacing) : node(pixels), frac(pixels), gain(pixels) {
     for (int u = 0; u < pixels; ++u) {
       const double f = static_cast<double>(u) / spacing;
       node[u] = static_cast<int>(f);
       frac[u] = f - node[u];
+      gain[u] = 1.0 / std::sqrt((1 - frac[u]) * (1 - frac[u]) + frac[u] * frac[u]);
     }
   }
 };
 
 // The smooth part of the depth noise at pixel (u, v): bilinear between unit normals on a grid
-// of nodes, rescaled to unit variance everywhere (interpolation alone would lower it mid-cell).
+// of nodes, rescaled to unit variance everywhere (interpolation alone would lower it mid-cell;
+// the bilinear weights' squares sum to a product of one factor per axis).
 double field(const std::vector<double>& nodes, const FieldAxis& cols, const FieldAxis& rows, int u,
              int v, int nodes_x) {
   const int iu = cols.node[u], iv = rows.node[v];
   const double a = cols.frac[u], b = rows.frac[v];
-  auto node = [&](int x, int y) { return nodes[static_cast<std::size_t>(y) * nodes_x + x]; };
-  const double w00 = (1 - a) * (1 - b), w10 = a * (1 - b), w01 = (1 - a) * b, w11 = a * b;
-  const double n = w00 * node(iu, iv) + w10 * node(iu + 1, iv) + w01 * node(iu, iv + 1) +
-                   w11 * node(iu + 1, iv + 1);
-  return n / std::sqrt(w00 * w00 + w10 * w10 + w01 * w01 + w11 * w11);
+  const double* top = &nodes[static_cast<std::size_t>(iv) * nodes_x + iu];
+  const double* bottom = top + nodes_x;
+  const double n = (1 - b) * ((1 - a) * top[0] + a * top[1]) +
+                   b * ((1 - a) * bottom[0] + a * bottom[1]);
+  return n * cols.gain[u] * rows.gain[v];
 }
 
 // True when a neighbour of (u, v) has no return or jumps in depth: a stereo matcher finds no
@@ -153,10 +170,19 @@ SensorImages apply_sensor_noise(const RgbdFrame& ideal, const SensorModel& model
   out.width = w;
   out.height = h;
   out.color = ideal.color;
-  const double cs = model.color.sigma;
-  for (std::size_t i = 0; i < out.color.pixels.size(); ++i) {
-    const double c = out.color.pixels[i] + cs * rnd.normal(kColour, i);
-    out.color.pixels[i] = static_cast<std::uint8_t>(std::clamp(round_half_up(c), 0L, 255L));
+  // One random number per pixel: 21 bits for each of its three channels. A digital number plus
+  // noise rounds as the noise does (the number is whole), so the rounded noise of each of the 382
+  // sums is looked up.
+  std::array<int, kSums21> offset{};
+  for (unsigned k = 0; k < kSums21; ++k)
+    offset[k] = static_cast<int>(std::lround(model.color.sigma * normal_of_sum21(k)));
+  std::uint8_t* rgb = out.color.pixels.data();
+  for (std::size_t p = 0; p < out.color.pixels.size() / 3; ++p) {
+    const std::uint64_t b = rnd.bits(kColour, p);
+    for (int k = 0; k < 3; ++k) {
+      std::uint8_t& v = rgb[3 * p + k];
+      v = static_cast<std::uint8_t>(std::clamp(v + offset[sum21(b >> (21 * k))], 0, 255));
+    }
   }
 
   const DepthNoise& m = model.depth;

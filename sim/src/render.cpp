@@ -309,11 +309,21 @@ struct GBuffer {
   std::vector<Col> colour;     // base colour
   std::vector<float> ambient;  // light that shadows do not take away
   std::vector<float> diffuse;  // key light
+  // When not empty, the pixels drawn and resolved (1): reset() puts the others at depth 0, in
+  // front of everything, so the rasterizer passes over them as over a nearer surface
+  // (supersampling only where a pixel's neighbourhood is not flat). Its owner sets it; reset()
+  // keeps it.
+  std::vector<std::uint8_t> only;
   void reset(int w, int h) {
     width = w;
     height = h;
     const std::size_t n = static_cast<std::size_t>(w) * h;
-    depth.assign(n, std::numeric_limits<float>::infinity());
+    depth.resize(n);
+    const float empty = std::numeric_limits<float>::infinity();
+    if (only.size() == n)
+      for (std::size_t i = 0; i < n; ++i) depth[i] = only[i] ? empty : 0.0f;
+    else
+      std::fill(depth.begin(), depth.end(), empty);
     colour.resize(n);
     ambient.resize(n);
     diffuse.resize(n);
@@ -356,10 +366,13 @@ struct ShadowMap {
 
 }  // namespace
 
-// What one camera's drawing writes: its G-buffer and its resolved colours.
+// What one camera's drawing writes: its G-buffer and its resolved colours at its resolution, and
+// the same `supersample` times finer where the image has edges.
 struct View {
   GBuffer g;
   std::vector<Col> out;
+  GBuffer fine;
+  std::vector<Col> fine_out;
 };
 
 struct Renderer::Impl {
@@ -494,10 +507,10 @@ struct Renderer::Impl {
     return markers[s.marker][row * 6 + col] ? s.tint : Vec3(0.04, 0.04, 0.04);
   }
 
-  // Draws the prepared triangles into `view`'s G-buffer; `depth_only` writes depth alone.
-  // Reads only what prepare() left, so several views may be drawn at once.
-  void draw(const Camera& cam, View& view, bool depth_only) const {
-    GBuffer& g = view.g;
+  // Draws the prepared triangles into the G-buffer `g` (reset to the camera's size first; only
+  // at g.only's pixels when it is set); `depth_only` writes depth alone. Reads only what
+  // prepare() left, so several views may be drawn at once.
+  void draw(const Camera& cam, GBuffer& g, bool depth_only) const {
     const Intrinsics& k = cam.intrinsics;
     g.reset(k.width, k.height);
     const Eigen::Matrix3d Rt = cam.world_from_camera.linear().transpose();
@@ -576,10 +589,10 @@ struct Renderer::Impl {
               });
   }
 
-  // Final colours (linear floats) from the G-buffer, with shadows and the background.
-  void resolve(const Camera& cam, bool shadows, View& view) const {
-    const GBuffer& g = view.g;
-    std::vector<Col>& out = view.out;
+  // Final colours (linear floats) from the G-buffer `g`, with shadows and the background, into
+  // `out` (only at g.only's pixels when it is set).
+  void resolve(const Camera& cam, bool shadows, const GBuffer& g, std::vector<Col>& out) const {
+    const std::uint8_t* only = g.only.empty() ? nullptr : g.only.data();
     const Intrinsics& k = cam.intrinsics;
     const Eigen::Matrix3d R = cam.world_from_camera.linear();
     // Light-space position of pixel (x, y) at depth z: z * (M * ((x - cx) / fx, (y - cy) / fy, 1))
@@ -600,6 +613,7 @@ struct Renderer::Impl {
       const Vec3 step = M.col(0) / k.fx;
       for (int x = 0; x < g.width; ++x) {
         const std::size_t i = static_cast<std::size_t>(y) * g.width + x;
+        if (only && !only[i]) continue;
         const float z = g.depth[i];
         if (!std::isfinite(z)) {
           out[i] = sky;
@@ -638,8 +652,8 @@ struct Renderer::Impl {
 
   // Colours (linear) of a prepared scene from `cam` into `view`.
   const std::vector<Col>& shade(const Camera& cam, View& view) const {
-    draw(cam, view, false);
-    resolve(cam, options.shadows, view);
+    draw(cam, view.g, false);
+    resolve(cam, options.shadows, view.g, view.out);
     return view.out;
   }
 
@@ -703,21 +717,63 @@ RgbImage to_image(const std::vector<Col>& c, int w, int h) {
   return img;
 }
 
-// A (w s) x (h s) image of linear colours averaged down to w x h, as rgb8.
-RgbImage average(const std::vector<Col>& c, int w, int h, int s) {
+// Neighbouring pixels whose colours differ by more than this (of 1, in any channel) straddle an
+// edge (a silhouette, a marker's cell, a shadow's border): a sixth of the sensor's colour noise
+// (2 of 255), far below what an edge gives, above what shading changes from pixel to pixel.
+constexpr float kEdgeContrast = 1.5f / 255.0f;
+
+bool contrast(const Col& a, const Col& b) { return (a - b).cwiseAbs().maxCoeff() > kEdgeContrast; }
+
+// The pixels of a w x h image of linear colours that differ from one of their eight neighbours,
+// as a (w s) x (h s) mask: 1 at each of their s x s finer pixels.
+void mark_edges(const std::vector<Col>& c, int w, int h, int s, std::vector<std::uint8_t>& fine) {
+  std::vector<std::uint8_t> edge(c.size(), 0);
+  const auto at = [w](int x, int y) { return static_cast<std::size_t>(y) * w + x; };
+  // Each pair once: right, below-left, below, below-right.
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const std::size_t i = at(x, y);
+      const auto pair = [&](int nx, int ny) {
+        if (nx < 0 || nx >= w || ny >= h) return;
+        const std::size_t j = at(nx, ny);
+        if (contrast(c[i], c[j])) edge[i] = edge[j] = 1;
+      };
+      pair(x + 1, y);
+      pair(x - 1, y + 1);
+      pair(x, y + 1);
+      pair(x + 1, y + 1);
+    }
+  const std::size_t fw = static_cast<std::size_t>(w) * s;
+  fine.assign(fw * static_cast<std::size_t>(h) * s, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      if (!edge[at(x, y)]) continue;
+      for (int dy = 0; dy < s; ++dy)
+        std::fill_n(fine.begin() + static_cast<std::ptrdiff_t>((y * s + dy) * fw + x * s), s, 1);
+    }
+}
+
+// A w x h image, as rgb8: at the pixels `fine` marks the average of their s x s finer pixels
+// (`fine_c`, (w s) x (h s)), elsewhere the pixel's own colour (`coarse`).
+RgbImage blend(const std::vector<Col>& coarse, const std::vector<Col>& fine_c,
+               const std::vector<std::uint8_t>& fine, int w, int h, int s) {
   RgbImage img;
   img.width = w;
   img.height = h;
   img.pixels.resize(3 * static_cast<std::size_t>(w) * h);
+  const std::size_t fw = static_cast<std::size_t>(w) * s;
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      Col sum = Col::Zero();
-      for (int dy = 0; dy < s; ++dy)
-        for (int dx = 0; dx < s; ++dx)
-          sum += c[static_cast<std::size_t>(y * s + dy) * (w * s) + (x * s + dx)];
-      sum /= static_cast<float>(s * s);
-      for (int k = 0; k < 3; ++k)
-        img.pixels[3 * (static_cast<std::size_t>(y) * w + x) + k] = to_byte(sum[k]);
+      const std::size_t i = static_cast<std::size_t>(y) * w + x;
+      const std::size_t top_left = static_cast<std::size_t>(y) * s * fw + x * s;
+      Col sum = coarse[i];
+      if (fine[top_left]) {
+        sum = Col::Zero();
+        for (int dy = 0; dy < s; ++dy)
+          for (int dx = 0; dx < s; ++dx) sum += fine_c[top_left + dy * fw + dx];
+        sum /= static_cast<float>(s * s);
+      }
+      for (int k = 0; k < 3; ++k) img.pixels[3 * i + k] = to_byte(sum[k]);
     }
   return img;
 }
@@ -727,14 +783,19 @@ RgbImage average(const std::vector<Col>& c, int w, int h, int s) {
 void Renderer::Impl::render_view(const Camera& cam, int s, View& v, RgbdFrame& f) const {
   const int w = cam.intrinsics.width, h = cam.intrinsics.height;
   f.camera = cam;
+  const std::vector<Col>& coarse = shade(cam, v);
+  take_depth(v.g, f.depth);
   if (s == 1) {
-    f.color = to_image(shade(cam, v), w, h);
-    take_depth(v.g, f.depth);
+    f.color = to_image(coarse, w, h);
     return;
   }
-  draw(cam, v, true);
-  take_depth(v.g, f.depth);
-  f.color = average(shade(cam.resized(w * s, h * s), v), w, h, s);
+  // Supersampled where it changes something: a pixel whose neighbourhood is flat averages to
+  // its centre's colour, so only the others are drawn s times finer.
+  mark_edges(coarse, w, h, s, v.fine.only);
+  const Camera fine = cam.resized(w * s, h * s);
+  draw(fine, v.fine, false);
+  resolve(fine, options.shadows, v.fine, v.fine_out);
+  f.color = blend(coarse, v.fine_out, v.fine.only, w, h, s);
 }
 
 RgbdFrame Renderer::render(const std::vector<VisualShape>& shapes, const Camera& camera) const {
@@ -749,9 +810,11 @@ RgbdFrame Renderer::render(const std::vector<VisualShape>& shapes, const Camera&
 RgbImage Renderer::render_color(const std::vector<VisualShape>& shapes, const Camera& camera,
                                 int supersample) const {
   check_camera(camera);
-  const int s = std::clamp(supersample, 1, 4);
-  const int w = camera.intrinsics.width, h = camera.intrinsics.height;
-  return average(impl_->render_linear(shapes, camera.resized(w * s, h * s), nullptr), w, h, s);
+  Impl& m = *impl_;
+  m.prepare(shapes, m.options.shadows);
+  RgbdFrame f;
+  m.render_view(camera, std::clamp(supersample, 1, 4), m.view, f);
+  return std::move(f.color);
 }
 
 std::vector<DepthImage> Renderer::render_depths(const std::vector<VisualShape>& shapes,
@@ -763,7 +826,7 @@ std::vector<DepthImage> Renderer::render_depths(const std::vector<VisualShape>& 
   std::vector<DepthImage> depths(cameras.size());
   const auto one = [&](std::size_t i) {
     View& v = i == 0 ? m.view : m.extra[i - 1];
-    m.draw(cameras[i], v, true);
+    m.draw(cameras[i], v.g, true);
     Impl::take_depth(v.g, depths[i]);
   };
   for_each_on_threads(cameras.size(), one);

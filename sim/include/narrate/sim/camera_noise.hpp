@@ -29,9 +29,10 @@ struct DepthNoise {
 };
 
 /// Colour formation and errors. A real sensor integrates the light over each pixel (and its
-/// optics blur), so the colour is rendered `supersample` times larger and averaged: point-sampled
-/// edges would bias sub-pixel marker corners systematically (a board calibration from 1x renders
-/// was off by 0.3 deg, from 2x by 0.1 deg). Then independent noise per channel and pixel.
+/// optics blur), so the colour is averaged over `supersample` x `supersample` samples of each
+/// pixel (Renderer::render_color): point-sampled edges would bias sub-pixel marker corners
+/// systematically (a board calibration from 1x renders was off by 0.3 deg, from 2x by 0.1 deg).
+/// Then independent noise per channel and pixel.
 struct ColorNoise {
   int supersample = 2;  ///< 1..4
   double sigma = 2.0;   ///< standard deviation, 8-bit digital numbers

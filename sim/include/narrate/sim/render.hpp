@@ -72,7 +72,9 @@ class Renderer {
   /// Every camera's depth of the shapes alone (no colour, no shadows), one thread per camera.
   std::vector<DepthImage> render_depths(const std::vector<VisualShape>& shapes,
                                         const std::vector<Camera>& cameras) const;
-  /// RGB only, anti-aliased by rendering `supersample` times larger and averaging (for people).
+  /// RGB only, anti-aliased: a pixel that differs from one of its eight neighbours (an edge: a
+  /// silhouette, a marker's cell, a shadow's border) is the average of `supersample` x
+  /// `supersample` samples; elsewhere its neighbourhood is flat and its centre is that average.
   RgbImage render_color(const std::vector<VisualShape>& shapes, const Camera& camera,
                         int supersample = 2) const;
 
