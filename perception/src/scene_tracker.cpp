@@ -22,8 +22,12 @@ Eigen::Quaterniond about_z(double yaw) {
 
 SceneTracker::SceneTracker(std::vector<DescribedObject> described, TrackingOptions options)
     : options_(options), described_(std::move(described)) {
-  for (const auto& d : described_)
-    if (!d.fixed) tracks_[d.state.name].state = d.state;
+  for (const auto& d : described_) {
+    if (d.fixed) continue;
+    Track& track = tracks_[d.state.name];
+    track.state = d.state;
+    track.symmetry = std::max(1, d.symmetry);
+  }
 }
 
 const ArmState* SceneTracker::arm_named(const std::vector<ArmState>& arms,
@@ -232,26 +236,37 @@ void SceneTracker::update(const SceneEstimate& estimate, const std::vector<ArmSt
         const InHand observed = in_hand_of(seen, *hand);
         if ((observed.offset - track.grasp_offset).norm() <= options_.max_slip_m) {
           track.in_hand = observed;
-          track.yaw_confidence = e->confidence;
+          track.yaw_confidence = track.yaw_weight = e->confidence;
           track.yaw_cameras = e->cameras.size();
         }
       }
       track.state.confidence = seen.confidence;
       track.state.cameras = seen.cameras;
     } else {
-      if (taken == Taken::Moved) {
-        track.yaw_confidence = 0.0;
-        track.yaw_cameras = 0;
-      }
-      if (taken != Taken::Position) {
-        track.yaw_confidence = std::max(track.yaw_confidence, e->confidence);
-        track.yaw_cameras = std::max(track.yaw_cameras, e->cameras.size());
-      }
+      if (taken != Taken::Position) take_yaw(track, *e, taken == Taken::Moved, seen);
       track.state = seen;
     }
     track.seen = true;
     track.accounted = std::max(track.accounted, e->stamp);
   }
+}
+
+void SceneTracker::take_yaw(Track& track, const ObjectEstimate& e, bool moved,
+                            ObjectState& seen) const {
+  if (moved) {
+    track.yaw_confidence = track.yaw_weight = 0.0;
+    track.yaw_cameras = 0;
+  }
+  track.yaw_confidence = std::max(track.yaw_confidence, e.confidence);
+  track.yaw_cameras = std::max(track.yaw_cameras, e.cameras.size());
+  const double older = std::min(track.yaw_weight, options_.yaw_memory * e.confidence);
+  const double w = older + e.confidence > 0.0 ? e.confidence / (older + e.confidence) : 1.0;
+  track.yaw_weight = older + e.confidence;
+  // Turned from what this view says to the mean, the same way the shape's symmetry allows.
+  const double off = std::remainder(e.yaw - track.state.psi, 2.0 * M_PI / track.symmetry);
+  const double correction = -(1.0 - w) * off;
+  seen.psi = wrap_yaw(e.yaw + correction, track.symmetry);
+  seen.orientation = xyzw(about_z(correction) * e.orientation);
 }
 
 void SceneTracker::hidden(const std::string& name, double t) {

@@ -60,9 +60,17 @@ const ObjectState* find(const std::vector<ObjectState>& v, const std::string& na
   return nullptr;
 }
 
-SceneTracker cube_and_table() {
+SceneTracker cube_and_table(TrackingOptions options = {}) {
   return SceneTracker(
-      {fixture("table", Vec3(0, 0, -0.02)), movable("red_cube", 0.04), movable("blue_cube", 0.04)});
+      {fixture("table", Vec3(0, 0, -0.02)), movable("red_cube", 0.04), movable("blue_cube", 0.04)},
+      options);
+}
+
+// Every yaw taken replaces the one held (no mean over views): for the rules of what is taken.
+TrackingOptions yaw_replaced() {
+  TrackingOptions o;
+  o.yaw_memory = 0.0;
+  return o;
 }
 
 TEST(SceneTracker, ListsSeenObjectsInDescribedOrderWithTheirProvenance) {
@@ -236,7 +244,7 @@ TEST(SceneTracker, ALessSureEstimateThatJumpsIsDoubtedUntilItRepeatsNearAHand) {
 }
 
 TEST(SceneTracker, ALessSureEstimateMovesNoObjectNoHandIsNearNorTurnsOneAHandIsNear) {
-  SceneTracker tracker = cube_and_table();
+  SceneTracker tracker = cube_and_table(yaw_replaced());
   const Vec3 cube(0.5, 0.1, 0.02);
   const ArmState away = arm(Vec3(0.3, 0, 0.4), 0.08), near = arm(cube + Vec3(0, 0, 0.08), 0.08);
   ASSERT_GT((away.position - cube).norm(), tracker.options().touch_radius_m);
@@ -288,8 +296,41 @@ TEST(SceneTracker, ALessSureEstimateMovesNoObjectNoHandIsNearNorTurnsOneAHandIsN
       ++refused;
     EXPECT_NEAR(find(tracker.objects(t, {near}), "red_cube")->psi, turned_to, 1e-12) << k;
   }
-  EXPECT_GE(refused, 2);               // the premise: the chain ends below the bar ...
-  EXPECT_GT(turned_to, yaw);           // ... and starts above it
+  EXPECT_GE(refused, 2);      // the premise: the chain ends below the bar ...
+  EXPECT_GT(turned_to, yaw);  // ... and starts above it
+}
+
+TEST(SceneTracker, AnUnmovedObjectsYawIsTheMeanOfItsViewsAndStartsOverWhenItMoves) {
+  SceneTracker tracker = cube_and_table();
+  const Vec3 cube(0.5, 0.1, 0.02);
+  const ArmState near = arm(cube + Vec3(0, 0, 0.08), 0.08);
+  ASSERT_LT((near.position - cube).norm(), tracker.options().touch_radius_m);
+  // Views as sure as each other, 3 deg either side of the truth (0), in turn.
+  const double off = 3.0 * M_PI / 180.0;
+  double t = 0.0, worst = 0.0;
+  for (int k = 0; k < 20; ++k, t += 0.1) {
+    const double yaw = k % 2 == 0 ? off : -off;
+    tracker.update(estimate_of(t, {seen("red_cube", cube, t, yaw)}), {near});
+    const ObjectState* red = find(tracker.objects(t, {near}), "red_cube");
+    if (k >= 4) worst = std::max(worst, std::abs(red->psi));
+    // The orientation turns with the yaw.
+    const Eigen::Quaterniond q(red->orientation[3], red->orientation[0], red->orientation[1],
+                               red->orientation[2]);
+    EXPECT_NEAR(std::atan2(q.toRotationMatrix()(1, 0), q.toRotationMatrix()(0, 0)), red->psi,
+                1e-9);
+  }
+  EXPECT_LT(worst, 0.5 * off) << "the mean, not the newest view";
+  EXPECT_GT(worst, 0.0) << "the newest view counts";
+  // A cube turned by 10 deg is followed, to within 2 % in two seconds.
+  const double turned = 10.0 * M_PI / 180.0;
+  for (int k = 0; k < 20; ++k, t += 0.1)
+    tracker.update(estimate_of(t, {seen("red_cube", cube, t, turned)}), {near});
+  EXPECT_NEAR(find(tracker.objects(t - 0.1, {near}), "red_cube")->psi, turned, 0.02 * turned);
+  // Unobserved for longer than the stale limit, it may have moved: the next view is taken as
+  // it is.
+  t += tracker.options().stale_after_s + 0.1;
+  tracker.update(estimate_of(t, {seen("red_cube", cube, t, -off)}), {near});
+  EXPECT_NEAR(find(tracker.objects(t, {near}), "red_cube")->psi, -off, 1e-12);
 }
 
 TEST(SceneTracker, WithNoHandNearAJumpAsSureAsTheEstimateIsTakenOnceItRepeats) {

@@ -56,6 +56,11 @@ struct TrackingOptions {
   /// One that is taken puts the object on that support: its height is the support's (one marker
   /// seen obliquely by one camera is 4 mm low, what it rests on is known better).
   double support_tolerance_m = 0.01;
+  /// The yaw of an object that has not moved is the confidence-weighted mean of its views, the
+  /// older ones weighing at most `yaw_memory` times the newest: one view of a cube's side marker
+  /// is a few degrees off, a dozen of them much less; a cube that is turned is followed (a fifth
+  /// of the way a frame at 4: 98 % in 2 s), one that moves starts over.
+  double yaw_memory = 4.0;
 };
 
 /// An object of the cell as its description gives it: name, size, shape and parent, and for a
@@ -115,6 +120,8 @@ class SceneTracker {
     // number of cameras.
     double yaw_confidence = 0.0;
     std::size_t yaw_cameras = 0;
+    double yaw_weight = 0.0;  // the weight of the views the yaw is the mean of
+    int symmetry = 1;         // its yaw is a yaw modulo 2 pi / symmetry
     bool held = false;
     std::string held_by;               // the arm's name ("" is the single arm's)
     InHand in_hand;                    // where it sits in the hand
@@ -129,6 +136,7 @@ class SceneTracker {
   enum class Taken { Nothing, Position, Pose, Moved };
   Taken weigh(Track& track, const ObjectEstimate& e, bool resting, double t,
               const std::vector<ArmState>& arms) const;
+  void take_yaw(Track& track, const ObjectEstimate& e, bool moved, ObjectState& seen) const;
   std::optional<double> resting_z(const std::string& name, const ObjectEstimate& e) const;
   Track* root_of(const std::string& name);
   const ArmState* arm_named(const std::vector<ArmState>& arms, const std::string& name) const;
