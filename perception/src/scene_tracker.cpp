@@ -141,8 +141,7 @@ std::optional<double> SceneTracker::resting_z(const std::string& name,
 namespace {
 
 // Fewer cameras than, or a confidence below `ratio` times, those of the estimate held.
-bool less_sure_than(const ObjectEstimate& e, std::size_t cameras, double confidence,
-                    double ratio) {
+bool less_sure_than(const ObjectEstimate& e, std::size_t cameras, double confidence, double ratio) {
   return e.cameras.size() < cameras || e.confidence < ratio * confidence;
 }
 
@@ -187,7 +186,7 @@ SceneTracker::Taken SceneTracker::weigh(Track& track, const ObjectEstimate& e, b
     // less sure than the last would let it in).
     track.doubted = 0;
     return less_sure_than(e, track.yaw_cameras, track.yaw_confidence, ratio) ? Taken::Position
-                                                                              : Taken::Pose;
+                                                                             : Taken::Pose;
   }
   // Near a hand, or as sure as the estimate held, a jump is taken once it repeats:
   // doubt_frames estimates in a row that agree with the first of them (a hand passing over the

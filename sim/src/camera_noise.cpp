@@ -94,8 +94,8 @@ double field(const std::vector<double>& nodes, const FieldAxis& cols, const Fiel
   const double a = cols.frac[u], b = rows.frac[v];
   const double* top = &nodes[static_cast<std::size_t>(iv) * nodes_x + iu];
   const double* bottom = top + nodes_x;
-  const double n = (1 - b) * ((1 - a) * top[0] + a * top[1]) +
-                   b * ((1 - a) * bottom[0] + a * bottom[1]);
+  const double n =
+      (1 - b) * ((1 - a) * top[0] + a * top[1]) + b * ((1 - a) * bottom[0] + a * bottom[1]);
   return n * cols.gain[u] * rows.gain[v];
 }
 

@@ -533,10 +533,10 @@ TEST(Participants, WithVisionTheLanguageParticipantShowsTheFrontCamerasFrame) {
   testing::FakeOpenAiServer multi_server, single_server;
   script_one_motion(multi_server);
   script_one_motion(single_server);
-  const std::string llm = " --vision --llm openai --model fake-model --api-key-env "
-                          "NARRATE_TEST_NO_KEY --base-url ";
-  const std::string file =
-      ::testing::TempDir() + "vision_" + std::to_string(getpid()) + ".yaml";
+  const std::string llm =
+      " --vision --llm openai --model fake-model --api-key-env "
+      "NARRATE_TEST_NO_KEY --base-url ";
+  const std::string file = ::testing::TempDir() + "vision_" + std::to_string(getpid()) + ".yaml";
   {
     std::ofstream f(file);
     f << "nodes:\n"
@@ -555,9 +555,10 @@ TEST(Participants, WithVisionTheLanguageParticipantShowsTheFrontCamerasFrame) {
   const CliRun m = testing::run_narrate("launch " + file + " --seed 2 --json --partition " +
                                         unique_partition("vision"));
   std::remove(file.c_str());
-  const CliRun s = testing::run_narrate("run --task stack --perception --seed 2 --time-limit 1 "
-                                        "--json --quiet" +
-                                        llm + single_server.base_url());
+  const CliRun s = testing::run_narrate(
+      "run --task stack --perception --seed 2 --time-limit 1 "
+      "--json --quiet" +
+      llm + single_server.base_url());
   ASSERT_EQ(s.code, 1) << s.err;  // one motion is no stack
   ASSERT_EQ(m.code, 1) << m.err;
   const std::string multi = task_planner_image(multi_server.received());

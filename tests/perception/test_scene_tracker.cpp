@@ -316,8 +316,7 @@ TEST(SceneTracker, AnUnmovedObjectsYawIsTheMeanOfItsViewsAndStartsOverWhenItMove
     // The orientation turns with the yaw.
     const Eigen::Quaterniond q(red->orientation[3], red->orientation[0], red->orientation[1],
                                red->orientation[2]);
-    EXPECT_NEAR(std::atan2(q.toRotationMatrix()(1, 0), q.toRotationMatrix()(0, 0)), red->psi,
-                1e-9);
+    EXPECT_NEAR(std::atan2(q.toRotationMatrix()(1, 0), q.toRotationMatrix()(0, 0)), red->psi, 1e-9);
   }
   EXPECT_LT(worst, 0.5 * off) << "the mean, not the newest view";
   EXPECT_GT(worst, 0.0) << "the newest view counts";

@@ -67,8 +67,7 @@ struct LanguageTopics {
 // before the request's tick (at the start, tick 0's), as the one-process run shows it.
 class FrontView {
  public:
-  FrontView(ImageReader& reader, const Setup& s, int frame_ticks, double timeout_s,
-            KeepWaiting& go)
+  FrontView(ImageReader& reader, const Setup& s, int frame_ticks, double timeout_s, KeepWaiting& go)
       : reader_(reader), tick_s_(s.tick), frame_ticks_(frame_ticks), timeout_(timeout_s), go_(go) {}
 
   language::ChatImage at(unsigned long long tick) {
@@ -76,9 +75,9 @@ class FrontView {
     const unsigned long long frame = tick == 0 ? 0 : (tick - 1) / every * every;
     if (!image_ || frame_ != frame) {
       using sensor_msgs::msg::Image;
-      const auto m = reader_.wait_for(stamped_at<Image>(frame, tick_s_),
-                                      stamped_before<Image>(frame, tick_s_), "camera front",
-                                      timeout_, go_);
+      const auto m =
+          reader_.wait_for(stamped_at<Image>(frame, tick_s_), stamped_before<Image>(frame, tick_s_),
+                           "camera front", timeout_, go_);
       if (!m) throw InputError("vision: stopped while waiting for the front camera's image");
       image_ = runner::chat_image_of(color_from_msg(*m, reader_.topic()));
       frame_ = frame;
@@ -278,9 +277,9 @@ class LanguageLoop {
   bool expect_ = false;  // the MPC solves at the last decision's tick
   long long prev_ = -1;  // the last decision's tick
   std::size_t solves_sent_ = 0, plan_sent_ = 0;
-  uint32_t stale_waits_ = 0;  // the arms held for a stale estimate, so far
-  std::string mpc_fault_;     // the MPC vanished: every decision from then on holds
-  std::optional<FrontView> front_;  // --vision
+  uint32_t stale_waits_ = 0;          // the arms held for a stale estimate, so far
+  std::string mpc_fault_;             // the MPC vanished: every decision from then on holds
+  std::optional<FrontView> front_;    // --vision
   unsigned long long view_tick_ = 0;  // the tick of the Task Planner's request being made
 };
 

@@ -39,8 +39,8 @@ struct TrackingOptions {
   /// estimate less sure than the object's (from fewer cameras, or a confidence below
   /// `doubt_ratio` times the object's) is not taken for as long as it lasts, however near the
   /// pose held (a static occlusion gives the same wrong view frame after frame; one side marker
-  /// of a cube under another gives its yaw a few degrees off); a surer one (more cameras, or a confidence
-  /// above the object's divided by `doubt_ratio`) is taken; one as sure is taken once it
+  /// of a cube under another gives its yaw a few degrees off); a surer one (more cameras, or a
+  /// confidence above the object's divided by `doubt_ratio`) is taken; one as sure is taken once it
   /// repeats, as near a hand (two one-marker views of a cube 3.6 cm apart, neither surer). Near
   /// a hand, an estimate within `max_jump_m` gives the object's position, and its yaw only when
   /// it is not less sure than the surest estimate the yaw came from since the object last moved
