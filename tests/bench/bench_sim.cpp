@@ -127,7 +127,7 @@ void render_figures(int frames) {
   for (const auto& c : cams)
     supersample.push_back(narrate::sim::sensor_model_for(c.name).color.supersample);
   std::printf("  both perception cameras (front, side), medians of %d frames:\n", frames);
-  print_times("render_views (colour at 2x, depth):",
+  print_times("render_views (colour 2x at edges, depth):",
               median_ms(frames, [&] { renderer.render_views(shapes, cams, supersample); }));
   print_times("render_depths (depth alone):",
               median_ms(frames, [&] { renderer.render_depths(shapes, cams); }));
