@@ -2,6 +2,7 @@
 // for again; a Subscription hands samples over as they arrive and notices its writers leaving.
 // Readiness is the handshake of both sides' matches (the Bus's waits), never a sleep.
 
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <narrate_msgs/EpisodePubSubTypes.h>
@@ -68,6 +69,26 @@ struct Ticks {
     return seen;
   }
 };
+
+TEST(Bus, ParticipantsOfOneProcessLeaveTheirOwnTrafficToTheTransport) {
+  // Fast DDS 2.9 deadlocks when two participants of one process hand each other their
+  // liveliness announcements directly (eProsima/Fast-DDS#3115): only user data may go so, and
+  // two participants of this process still talk.
+  Bus a(options("narrate_test_a", "intraprocess")), b(options("narrate_test_b", "intraprocess"));
+  EXPECT_EQ(
+      eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings().intraprocess_delivery,
+      eprosima::fastrtps::INTRAPROCESS_USER_DATA_ONLY);
+  Writer<States, StatesPubSub> writer(a, "/robot/state", TopicKind::Lockstep);
+  Reader<States, StatesPubSub> reader(b, "/robot/state", TopicKind::Lockstep);
+  ASSERT_TRUE(matched(writer, reader));
+  States s;
+  s.tick(7);
+  writer.write(s);
+  const auto got =
+      reader.wait_for([](const States& m) { return m.tick() == 7; }, {}, "a", kMatchTimeout);
+  ASSERT_TRUE(got);
+  EXPECT_EQ(got->tick(), 7u);
+}
 
 TEST(Bus, AStreamSampleThatIsLostIsAskedForAgain) {
   // The tracker's side drops its first answer (as a lost sample would be): the simulator's

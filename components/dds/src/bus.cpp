@@ -2,6 +2,7 @@
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <cstdlib>
@@ -49,12 +50,28 @@ void configure_transport(DomainParticipantQos& pq, int domain) {
   peers.push_back(local);
 }
 
+// Participants of one process (tests; a recorder beside a player) hand each other their samples
+// directly. Fast DDS 2.9 does so for its own liveliness announcements too, and two participants
+// announcing to each other at once take their discovery locks in opposite orders: both hang
+// (eProsima/Fast-DDS#3115; seen once in Bag.RecordsInfoAndPlaysBackTheSamplesAsTheyCame). Its
+// own traffic goes by the transport, user data still directly. Before the first participant.
+void configure_library() {
+  static const bool configured = [] {
+    eprosima::fastrtps::LibrarySettingsAttributes s;
+    s.intraprocess_delivery = eprosima::fastrtps::INTRAPROCESS_USER_DATA_ONLY;
+    eprosima::fastrtps::xmlparser::XMLProfileManager::library_settings(s);
+    return true;
+  }();
+  (void)configured;
+}
+
 }  // namespace
 
 Bus::Bus(BusOptions options) : options_(std::move(options)) {
   if (options_.domain < 0 || options_.domain > 232)
     throw std::invalid_argument("DDS: domain id " + std::to_string(options_.domain) +
                                 " is outside 0..232");
+  configure_library();
   DomainParticipantQos pq = PARTICIPANT_QOS_DEFAULT;
   pq.name(options_.name);
   // A participant that dies without saying goodbye is dropped after this lease (the topic
