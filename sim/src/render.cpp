@@ -373,6 +373,7 @@ struct View {
   std::vector<Col> out;
   GBuffer fine;
   std::vector<Col> fine_out;
+  std::vector<std::uint8_t> edges;  // per pixel at the camera's resolution: at an edge
 };
 
 struct Renderer::Impl {
@@ -724,10 +725,11 @@ constexpr float kEdgeContrast = 1.5f / 255.0f;
 
 bool contrast(const Col& a, const Col& b) { return (a - b).cwiseAbs().maxCoeff() > kEdgeContrast; }
 
-// The pixels of a w x h image of linear colours that differ from one of their eight neighbours,
-// as a (w s) x (h s) mask: 1 at each of their s x s finer pixels.
-void mark_edges(const std::vector<Col>& c, int w, int h, int s, std::vector<std::uint8_t>& fine) {
-  std::vector<std::uint8_t> edge(c.size(), 0);
+// The pixels of a w x h image of linear colours that differ from one of their eight neighbours
+// (`edge`, w x h), as a (w s) x (h s) mask: 1 at each of their s x s finer pixels.
+void mark_edges(const std::vector<Col>& c, int w, int h, int s, std::vector<std::uint8_t>& edge,
+                std::vector<std::uint8_t>& fine) {
+  edge.assign(c.size(), 0);
   const auto at = [w](int x, int y) { return static_cast<std::size_t>(y) * w + x; };
   // Each pair once: right, below-left, below, below-right.
   for (int y = 0; y < h; ++y)
@@ -791,7 +793,7 @@ void Renderer::Impl::render_view(const Camera& cam, int s, View& v, RgbdFrame& f
   }
   // Supersampled where it changes something: a pixel whose neighbourhood is flat averages to
   // its centre's colour, so only the others are drawn s times finer.
-  mark_edges(coarse, w, h, s, v.fine.only);
+  mark_edges(coarse, w, h, s, v.edges, v.fine.only);
   const Camera fine = cam.resized(w * s, h * s);
   draw(fine, v.fine, false);
   resolve(fine, options.shadows, v.fine, v.fine_out);

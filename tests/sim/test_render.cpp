@@ -116,6 +116,46 @@ TEST(Render, ASurfaceDrawnBehindANearerOneShowsOnlyWhereTheNearerDoesNot) {
   EXPECT_NEAR(after.depth.at(10, 10), 1.0 - 0.01, 1e-4);    // the plate around it
 }
 
+TEST(Render, ColourIsSupersampledWhereTheImageHasEdgesAndNowhereElse) {
+  // A red box on a blue plate seen from above: away from the box's outline the 2x image is the
+  // 1x one to the byte (a flat neighbourhood averages to its centre); along the outline it has
+  // colours between the two that point sampling cannot give.
+  const Camera cam = look_at("down", Vec3(0, 0, 1.0), Vec3::Zero(), 320, 240, 50.0, Vec3::UnitX());
+  const std::vector<VisualShape> shapes{
+      shape(Shape::box(Vec3(0.2, 0.2, 0.1)), Vec3(0.013, 0.007, 0.05), {1, 0, 0, 1}),
+      shape(Shape::box(Vec3(1.5, 1.5, 0.02)), Vec3(0, 0, -0.01), {0, 0, 1, 1})};
+  RenderOptions o;
+  o.shadows = false;  // two flat colours: every pixel is the box's or the plate's
+  const Renderer r(o);
+  const RgbImage point = r.render_color(shapes, cam, 1);
+  const RgbImage smooth = r.render_color(shapes, cam, 2);
+  ASSERT_EQ(point.pixels.size(), smooth.pixels.size());
+  const auto differs = [&](const RgbImage& img, int x, int y) {
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int k = 0; k < 3; ++k)
+          if (img.at(x + dx, y + dy)[k] != img.at(x, y)[k]) return true;
+    return false;
+  };
+  int flat = 0, edge = 0, between = 0;
+  for (int y = 1; y + 1 < point.height; ++y)
+    for (int x = 1; x + 1 < point.width; ++x) {
+      const std::uint8_t* p = point.at(x, y);
+      const std::uint8_t* q = smooth.at(x, y);
+      if (!differs(point, x, y)) {
+        ++flat;
+        ASSERT_TRUE(std::equal(p, p + 3, q)) << x << "," << y;
+        continue;
+      }
+      ++edge;
+      // Mixed red and blue: both channels partly lit.
+      between += q[0] > 10 && q[2] > 10;
+    }
+  EXPECT_GT(flat, 10 * edge);  // the premise: mostly flat, an outline
+  EXPECT_GT(edge, 100);
+  EXPECT_GT(between, edge / 4) << "the outline is anti-aliased";
+}
+
 TEST(Render, EachCamerasFrameIsHandedOnAsSoonAsItIsDrawn) {
   const SceneSpec scene = make_scene(Task::Stack, 3);
   const auto shapes = build_world(scene).visuals();
