@@ -15,8 +15,10 @@
 #include "narrate/language/offline_backend.hpp"
 #include "narrate/language/openai_backend.hpp"
 #include "narrate/runner/in_process.hpp"
+#include "narrate/runner/scene_perception.hpp"
 
 // After the Eigen-using headers: httplib.h pulls in <resolv.h>, whose `_res` macro breaks Eigen.
+#include "common/png_header.hpp"
 #include "language/fake_openai_server.hpp"
 
 namespace narrate::runner {
@@ -238,6 +240,43 @@ TEST(LanguageLoop, AVisionRunShowsTheTaskPlannerTheCameraAndReplays) {
   o.llm = &blind;
   o.vision = false;
   EXPECT_THROW(run_episode(o), language::LlmError);
+}
+
+TEST(LanguageLoop, TheFrontCamerasImageIsShownAsAPngOrRefusedNamingWhy) {
+  // A camera's image as the wire carries it: rgb8 or bgr8, rows possibly padded.
+  perception::ColorImage rgb;
+  rgb.width = 4;
+  rgb.height = 3;
+  rgb.step = 16;  // 12 bytes of pixels and 4 of padding a row
+  rgb.data.assign(static_cast<std::size_t>(rgb.step) * rgb.height, 0);
+  for (int v = 0; v < rgb.height; ++v)
+    for (int u = 0; u < rgb.width; ++u) {
+      std::uint8_t* p = &rgb.data[static_cast<std::size_t>(v) * rgb.step + 3 * u];
+      p[0] = static_cast<std::uint8_t>(60 * u), p[1] = static_cast<std::uint8_t>(80 * v), p[2] = 7;
+    }
+  const language::ChatImage png = runner::chat_image_of(rgb);
+  EXPECT_EQ(png.mime_type, "image/png");
+  const auto size = testing::png_size(png.bytes);
+  ASSERT_TRUE(size);
+  EXPECT_EQ(size->width, 4u);
+  EXPECT_EQ(size->height, 3u);
+  // The same picture sent blue first is the same PNG.
+  perception::ColorImage bgr = rgb;
+  bgr.encoding = "bgr8";
+  for (int v = 0; v < bgr.height; ++v)
+    for (int u = 0; u < bgr.width; ++u)
+      std::swap(bgr.data[static_cast<std::size_t>(v) * bgr.step + 3 * u],
+                bgr.data[static_cast<std::size_t>(v) * bgr.step + 3 * u + 2]);
+  EXPECT_EQ(runner::chat_image_of(bgr).bytes, png.bytes);
+  // Another encoding, or fewer bytes than the size says: refused, saying which.
+  perception::ColorImage mono = rgb;
+  mono.encoding = "mono8";
+  EXPECT_THAT([&] { runner::chat_image_of(mono); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("mono8")));
+  perception::ColorImage cut = rgb;
+  cut.data.resize(cut.data.size() - 8);
+  EXPECT_THAT([&] { runner::chat_image_of(cut); },
+              ::testing::ThrowsMessage<InputError>(::testing::HasSubstr("fewer bytes")));
 }
 
 TEST(LanguageLoop, FeedbackSpecificationsAreChecked) {
