@@ -719,8 +719,8 @@ RgbImage to_image(const std::vector<Col>& c, int w, int h) {
 }
 
 // Neighbouring pixels whose colours differ by more than this (of 1, in any channel) straddle an
-// edge (a silhouette, a marker's cell, a shadow's border): a sixth of the sensor's colour noise
-// (2 of 255), far below what an edge gives, above what shading changes from pixel to pixel.
+// edge (a silhouette, a marker's cell, a shadow's border): below the sensor's colour noise (2 of
+// 255), far below what an edge gives, above what shading changes from pixel to pixel.
 constexpr float kEdgeContrast = 1.5f / 255.0f;
 
 bool contrast(const Col& a, const Col& b) { return (a - b).cwiseAbs().maxCoeff() > kEdgeContrast; }
