@@ -57,7 +57,7 @@ unsigned sum21(std::uint64_t bits) {
 constexpr unsigned kSums21 = 382;
 
 // The zero-mean, unit-variance normal that sum21() stands for: three uniforms, each at the middle
-// of its step (Irwin-Hall, within +-3; variance 1/4 of 1 - 2^-14, taken as exact).
+// of its step (Irwin-Hall, within +-3; variance 1 - 2^-14, taken as 1).
 double normal_of_sum21(unsigned s) { return ((static_cast<double>(s) + 1.5) / 128.0 - 1.5) * 2.0; }
 
 // The unit normals at the nodes of the smooth field's grid (drawn once per frame, not four
