@@ -1,5 +1,7 @@
-// narrate sim snapshot | sim check | sim thresholds: look at a task scene, judge a cube state.
+// narrate sim snapshot | sim check | sim thresholds | sim robots: look at a task scene, judge a
+// cube state, list the robot models.
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <iterator>
@@ -10,6 +12,7 @@
 #include "narrate/core/error.hpp"
 #include "narrate/sim/checkers.hpp"
 #include "narrate/sim/render.hpp"
+#include "narrate/sim/robot_description.hpp"
 #include "narrate/sim/scenes.hpp"
 
 namespace narrate::cli {
@@ -207,9 +210,97 @@ int sim_thresholds(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+const char* joint_type(sim::JointType t) {
+  switch (t) {
+    case sim::JointType::Revolute:
+      return "revolute";
+    case sim::JointType::Continuous:
+      return "continuous";
+    case sim::JointType::Prismatic:
+      return "prismatic";
+    case sim::JointType::Fixed:
+      break;
+  }
+  return "fixed";
+}
+
+// One robot model as `sim robots` shows it: its file, joints, gripper, tool and mass.
+json robot_json(const std::string& name, const sim::RobotSpec& spec) {
+  const sim::RobotDescription& d = spec.description;
+  json arm = json::array();
+  for (int j : d.movable_joints()) {
+    const sim::Joint& joint = d.joints[j];
+    if (std::find(spec.finger_joints.begin(), spec.finger_joints.end(), joint.name) !=
+        spec.finger_joints.end())
+      continue;
+    json one{{"name", joint.name},
+             {"type", joint_type(joint.type)},
+             {"velocity", joint.limits.velocity},
+             {"effort", joint.limits.effort}};
+    if (joint.limits.bounded) {
+      one["lower"] = joint.limits.lower;
+      one["upper"] = joint.limits.upper;
+    }
+    arm.push_back(one);
+  }
+  double mass = 0.0;
+  for (const auto& link : d.links)
+    if (link.inertial) mass += link.inertial->mass;
+  return {{"name", name},
+          {"file", d.source},
+          {"urdf_robot", d.name},
+          {"arm_joints", arm},
+          {"finger_joints", spec.finger_joints},
+          {"tool_link", spec.tcp_link},
+          {"home", spec.home},
+          {"mass_kg", mass},
+          {"max_grasp_force_n", spec.finger_joints.empty() ? 0.0 : spec.max_grasp_force},
+          {"finger_speed_m_s", spec.finger_joints.empty() ? 0.0 : spec.finger_speed}};
+}
+
+void print_robot(const json& r) {
+  std::cout << r["name"].get<std::string>() << " (" << r["file"].get<std::string>()
+            << "): " << r["arm_joints"].size() << " arm joints, ";
+  if (r["finger_joints"].empty()) {
+    std::cout << "no gripper";
+  } else {
+    std::cout << "a gripper of " << r["finger_joints"].size() << " fingers ("
+              << r["max_grasp_force_n"].get<double>() << " N each)";
+  }
+  std::cout << ", tool link " << r["tool_link"].get<std::string>() << ", "
+            << r["mass_kg"].get<double>() << " kg\n";
+  for (const auto& j : r["arm_joints"]) {
+    std::cout << "  " << j["name"].get<std::string>() << "  " << j["type"].get<std::string>();
+    if (j.contains("lower"))
+      std::cout << "  [" << j["lower"].get<double>() << ", " << j["upper"].get<double>() << "]";
+    std::cout << "  velocity " << j["velocity"].get<double>() << ", effort "
+              << j["effort"].get<double>() << "\n";
+  }
+}
+
+int sim_robots(const std::vector<std::string>& args) {
+  bool as_json = false;
+  ArgParser p("sim robots",
+              "Lists the robot models shipped in " + sim::robots_dir() +
+                  ": each one's file, arm joints with their URDF limits (rad or m, rad/s or "
+                  "m/s, N m or N), gripper, tool link and mass.");
+  p.flag("--json", "print one JSON object {\"robots\": [...]}", &as_json);
+  if (!p.parse(args)) return kExitOk;
+  json robots = json::array();
+  for (const auto& name : sim::robot_names())
+    robots.push_back(robot_json(name, sim::robot_spec(name)));
+  if (as_json) {
+    std::cout << json{{"robots", robots}}.dump() << "\n";
+  } else {
+    for (const auto& r : robots) print_robot(r);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void register_sim_commands(Registry& registry) {
+  registry.add({{"sim", "robots"}, "list the robot models (URDF) and their joints", sim_robots});
   registry.add({{"sim", "snapshot"}, "write a picture of a task scene (PNG)", sim_snapshot});
   registry.add({{"sim", "check"}, "judge a static cube state; print JSON", sim_check});
   registry.add({{"sim", "thresholds"}, "print the success and failure thresholds", sim_thresholds});

@@ -6,6 +6,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <set>
@@ -232,6 +233,27 @@ RobotSpec panda_spec() {
   spec.max_grasp_force = 70.0;  // Franka Hand: 70 N continuous (140 N peak)
   spec.finger_speed = 0.05;
   return spec;
+}
+
+std::vector<std::string> robot_names() {
+  std::vector<std::string> names;
+  for (const auto& entry : std::filesystem::directory_iterator(robots_dir()))
+    if (entry.is_regular_file() && entry.path().extension() == ".urdf")
+      names.push_back(entry.path().stem().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+RobotSpec robot_spec(const std::string& name) {
+  const std::vector<std::string> known = robot_names();
+  if (std::find(known.begin(), known.end(), name) == known.end()) {
+    std::string list;
+    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw InputError("robot \"" + name + "\": no such model in " + robots_dir() + " (" + list +
+                     ")");
+  }
+  if (name == "panda") return panda_spec();
+  return generic_spec(load_urdf(robots_dir() + "/" + name + ".urdf"));
 }
 
 RobotSpec generic_spec(RobotDescription description) {

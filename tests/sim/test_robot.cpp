@@ -77,6 +77,19 @@ TEST(PandaUrdf, LoadsWithPublishedLimitsAndMasses) {
   }
 }
 
+TEST(RobotModels, AreTheShippedUrdfsByNameAndAnUnknownNameSaysWhichThereAre) {
+  EXPECT_EQ(robot_names(), (std::vector<std::string>{"panda", "ur5e"}));
+  const RobotSpec panda = robot_spec("panda");
+  EXPECT_EQ(panda.tcp_link, panda_spec().tcp_link);
+  EXPECT_EQ(panda.home, panda_spec().home);
+  const RobotSpec ur5e = robot_spec("ur5e");
+  EXPECT_EQ(ur5e.description.movable_joints().size(), 6u);
+  EXPECT_TRUE(ur5e.finger_joints.empty());
+  EXPECT_THAT([] { robot_spec("kuka"); },
+              ::testing::ThrowsMessage<InputError>(::testing::AllOf(
+                  ::testing::HasSubstr("\"kuka\""), ::testing::HasSubstr("(panda, ur5e)"))));
+}
+
 TEST(PandaUrdf, ReadyPoseHasTheHandPointingDownInFrontOfTheBase) {
   World w = panda_world();
   const Pose tcp = w.tcp_pose("panda");

@@ -152,5 +152,35 @@ TEST(SimThresholds, PrintsJson) {
   EXPECT_THAT(narrate("sim --help").out, HasSubstr("sim snapshot"));
 }
 
+TEST(SimRobots, ListsEveryShippedModelWithItsJointsGripperAndTool) {
+  const CliRun r = narrate("sim robots --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json robots = json::parse(r.out)["robots"];
+  ASSERT_EQ(robots.size(), 2u) << r.out;  // sim/robots holds panda.urdf and ur5e.urdf
+  const json& panda = robots[0];
+  EXPECT_EQ(panda["name"], "panda");
+  ASSERT_EQ(panda["arm_joints"].size(), 7u);
+  EXPECT_EQ(panda["arm_joints"][0]["name"], "panda_joint1");
+  EXPECT_EQ(panda["arm_joints"][3]["upper"], -0.0698);  // the URDF's limits, not defaults
+  EXPECT_EQ(panda["arm_joints"][4]["effort"], 12.0);
+  EXPECT_EQ(panda["finger_joints"].size(), 2u);
+  EXPECT_EQ(panda["tool_link"], "panda_hand_tcp");
+  EXPECT_EQ(panda["home"].size(), 7u);
+  EXPECT_NEAR(panda["mass_kg"].get<double>(), 17.45, 0.01);
+  const json& ur5e = robots[1];
+  EXPECT_EQ(ur5e["name"], "ur5e");
+  EXPECT_EQ(ur5e["arm_joints"].size(), 6u);
+  EXPECT_TRUE(ur5e["finger_joints"].empty());
+  EXPECT_FALSE(ur5e["arm_joints"][5].contains("lower")) << "a continuous joint has no bounds";
+  // The same for people, one line per model and one per joint.
+  const CliRun text = narrate("sim robots");
+  ASSERT_EQ(text.code, 0) << text.err;
+  EXPECT_THAT(text.out, HasSubstr("panda ("));
+  EXPECT_THAT(text.out, HasSubstr("7 arm joints, a gripper of 2 fingers (70 N each)"));
+  EXPECT_THAT(text.out, HasSubstr("ur5e ("));
+  EXPECT_THAT(text.out, HasSubstr("6 arm joints, no gripper"));
+  EXPECT_EQ(narrate("sim robots --jsn").code, 2);
+}
+
 }  // namespace
 }  // namespace narrate

@@ -113,6 +113,12 @@ std::string robots_dir();
 /// home = the "ready" posture (gripper pointing down).
 RobotSpec panda_spec();
 
+/// The robot models shipped in robots_dir(): the names of its URDF files, sorted ("panda", ...).
+std::vector<std::string> robot_names();
+/// The model `name`: the Panda's own spec, any other arm's generic_spec(). Throws InputError
+/// naming the known models for another name.
+RobotSpec robot_spec(const std::string& name);
+
 /// A spec for any arm: fingers are the prismatic joints whose name contains "finger", the TCP is
 /// the deepest link, home is the mid-range (or zero) posture.
 RobotSpec generic_spec(RobotDescription description);
