@@ -16,6 +16,7 @@
 #include "narrate/perception/markers.hpp"
 #include "narrate/perception/scene_estimator.hpp"
 #include "narrate/perception/sim_cell.hpp"
+#include "narrate/runner/scene_perception.hpp"
 #include "narrate/sim/render.hpp"
 #include "narrate/sim/scenes.hpp"
 
@@ -289,11 +290,7 @@ int perception_snapshot(const std::vector<std::string>& args) {
     if (v.frames[i].camera != camera) continue;
     const perception::ColorImage img = perception::draw_observations(v.frames[i], v.calibrations[i],
                                                                      v.observations[i], v.estimate);
-    sim::RgbImage rgb;
-    rgb.width = img.width;
-    rgb.height = img.height;
-    rgb.pixels = img.data;
-    sim::write_png(out, rgb);
+    sim::write_png(out, runner::rgb_image_of(img, "the snapshot of camera " + camera));
     std::cout << "wrote " << out << " (camera " << camera << ", task "
               << sim::task_name(v.scene.task) << ", seed " << seed << ", "
               << v.observations[i].detections.size() << " markers, "

@@ -27,16 +27,15 @@ int frame_ticks_of(const PerceptionOptions& o, double tick_period) {
   return std::max(1, static_cast<int>(std::lround(o.frame_period_s / tick_period)));
 }
 
-language::ChatImage chat_image_of(const perception::ColorImage& image) {
+sim::RgbImage rgb_image_of(const perception::ColorImage& image, const std::string& what) {
   const bool bgr = image.encoding == "bgr8";
   if (!bgr && image.encoding != "rgb8")
-    throw InputError("vision: the front camera's image is " + image.encoding +
-                     ", not rgb8 or bgr8");
+    throw InputError(what + " is " + image.encoding + ", not rgb8 or bgr8");
   const std::size_t row = 3 * static_cast<std::size_t>(image.width);
   const std::size_t step = image.step > 0 ? static_cast<std::size_t>(image.step) : row;
   if (image.width <= 0 || image.height <= 0 || step < row ||
       image.data.size() < step * static_cast<std::size_t>(image.height - 1) + row)
-    throw InputError("vision: the front camera's image holds fewer bytes than its size says");
+    throw InputError(what + " holds fewer bytes than its size says");
   sim::RgbImage rgb;
   rgb.width = image.width;
   rgb.height = image.height;
@@ -48,7 +47,11 @@ language::ChatImage chat_image_of(const perception::ColorImage& image) {
     if (bgr)
       for (std::size_t k = 0; k < row; k += 3) std::swap(out[k], out[k + 2]);
   }
-  return {"image/png", sim::encode_png(rgb)};
+  return rgb;
+}
+
+language::ChatImage chat_image_of(const perception::ColorImage& image) {
+  return {"image/png", sim::encode_png(rgb_image_of(image, "vision: the front camera's image"))};
 }
 
 namespace {

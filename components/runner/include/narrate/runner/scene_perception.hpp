@@ -14,6 +14,7 @@
 #include "narrate/language/llm.hpp"
 #include "narrate/perception/camera_frame.hpp"
 #include "narrate/runner/perception_options.hpp"
+#include "narrate/sim/render.hpp"
 #include "narrate/sim/scenes.hpp"
 
 namespace narrate::perception {
@@ -27,8 +28,13 @@ namespace narrate::runner {
 /// is not > 0 or no cameras. Frames are taken at the ticks that are multiples of it.
 int frame_ticks_of(const PerceptionOptions& o, double tick_period);
 
-/// A camera's colour image (rgb8 or bgr8) as the Task Planner is shown it with --vision: a PNG.
-/// Throws InputError for another encoding or too few bytes.
+/// A camera's colour image (rgb8 or bgr8, rows padded or not) as the renderer's packed RGB, to
+/// encode or write as a PNG. Throws InputError naming `what` for another encoding or too few
+/// bytes.
+sim::RgbImage rgb_image_of(const perception::ColorImage& image, const std::string& what);
+
+/// A camera's colour image as the Task Planner is shown it with --vision: a PNG (see
+/// rgb_image_of).
 language::ChatImage chat_image_of(const perception::ColorImage& image);
 
 /// The simulated cameras of a scene: each one's noisy frame of the scene posed from the
