@@ -2,7 +2,7 @@
 # committed. Consumers include e.g. <narrate_msgs/RobotState.h> and <narrate_msgs/RobotStatePubSubTypes.h>.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(NARRATE_IDL_FILES Common RobotState SceneState Formulation Trajectory Episode Sensor Perception)
+set(NARRATE_IDL_FILES Common Cell RobotState SceneState Formulation Trajectory Episode Sensor Perception)
 set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(gen_dir ${gen_root}/narrate_msgs)
 

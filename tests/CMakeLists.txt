@@ -24,7 +24,7 @@ target_link_libraries(narrate_bench_mpc PRIVATE narrate_mpc narrate_kkt PkgConfi
                                                 benchmark::benchmark narrate_warnings)
 
 # The one URDF validator (pipeline/urdf).
-narrate_test(test_urdf urdf/test_validator.cpp)
+narrate_test(test_urdf urdf/test_validator.cpp urdf/test_compose.cpp)
 target_link_libraries(test_urdf PRIVATE narrate_urdf)
 target_compile_definitions(test_urdf PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -37,6 +37,11 @@ target_link_libraries(test_idl PRIVATE narrate_msgs)
 narrate_test(test_scene_convert idl/test_scene_convert.cpp)
 target_link_libraries(test_scene_convert PRIVATE narrate_nodes narrate_msgs)
 target_include_directories(test_scene_convert PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
+# The cell description (/robot/cell, /robot_description): the simulated cell's, the arms built
+# from it, its IDL sample and the descriptions refused.
+narrate_test(test_cell_description nodes/test_cell_description.cpp)
+target_link_libraries(test_cell_description PRIVATE narrate_nodes narrate_msgs)
+target_include_directories(test_cell_description PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
 # Camera frames <-> sensor_msgs (components/nodes/src/sensor_convert.cpp) and what is refused.
 narrate_test(test_sensor_convert idl/test_sensor_convert.cpp)
 target_link_libraries(test_sensor_convert PRIVATE narrate_nodes narrate_msgs)

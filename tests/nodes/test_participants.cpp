@@ -25,6 +25,7 @@ extern "C" {  // glibc 2.36's <sys/pidfd.h> lacks its own extern "C"
 #include <sstream>
 #include <thread>
 
+#include <narrate_msgs/CellPubSubTypes.h>
 #include <narrate_msgs/EpisodePubSubTypes.h>
 #include <narrate_msgs/FormulationPubSubTypes.h>
 
@@ -51,6 +52,14 @@ std::optional<json> verdict_of(const std::string& out) {
   const std::string line = out.substr(start == std::string::npos ? 0 : start + 1, end - start);
   if (!json::accept(line)) return std::nullopt;
   return json::parse(line);
+}
+
+// A participant of the test's own in `partition`.
+dds::BusOptions in_partition(const std::string& partition, const std::string& name) {
+  dds::BusOptions b;
+  b.partition = partition;
+  b.name = name;
+  return b;
 }
 
 std::string unique_partition(const std::string& what) {
@@ -162,13 +171,14 @@ TEST(Participants, ARunOnAHostWithoutMulticastFindsItsPeers) {
 TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
   // A participant from elsewhere (a recorder, a dashboard) joins the run's partition.
   const std::string partition = unique_partition("observer");
-  dds::BusOptions b;
-  b.partition = partition;
-  b.name = "test_observer";
-  dds::Bus bus(b);
+  dds::Bus bus(in_partition(partition, "test_observer"));
   dds::Reader<msg::Formulation, msg::FormulationPubSubType> formulations(
       bus, "/language/formulation", dds::TopicKind::Latched);
   dds::Reader<msg::Plan, msg::PlanPubSubType> plans(bus, "/language/plan", dds::TopicKind::Latched);
+  dds::Reader<std_msgs::msg::String, std_msgs::msg::StringPubSubType> urdf(
+      bus, "/robot_description", dds::TopicKind::Latched);
+  dds::Reader<msg::CellDescription, msg::CellDescriptionPubSubType> cell(bus, "/robot/cell",
+                                                                         dds::TopicKind::Latched);
   // At wall-clock speed for 6 s: a whole Stack episode takes under 3 s in lockstep, which can
   // end before a participant that joins as it starts has matched every writer.
   const std::string file = stack_launch_file("observed", "--real-time, --time-limit, '6'");
@@ -189,6 +199,18 @@ TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
   EXPECT_EQ(f->arms().size(), 1u);
   EXPECT_EQ(f->x0().size(), 1u);
   EXPECT_EQ(f->tick() % 50, 0u) << "it applies from an MPC tick on";
+  // The robot side's description, latched: a participant that joins late still gets it.
+  const auto d =
+      cell.wait_for([](const msg::CellDescription&) { return true; }, {}, "the simulator", 30.0);
+  ASSERT_TRUE(d);
+  EXPECT_EQ(d->source(), "sim");
+  ASSERT_EQ(d->arms().size(), 1u);
+  EXPECT_EQ(d->arms()[0].tool_link(), "panda_hand_tcp");
+  EXPECT_EQ(d->arms()[0].joints().size(), 7u);
+  const auto u =
+      urdf.wait_for([](const std_msgs::msg::String&) { return true; }, {}, "the simulator", 30.0);
+  ASSERT_TRUE(u);
+  EXPECT_THAT(u->data(), HasSubstr("<joint name=\"world_to_panda_link0\" type=\"fixed\">"));
   // While the run goes: the OD answer's topic is read by the MPC participant (and this test),
   // never by the tracker, which reads the decisions.
   // A new participant's discovery of the run takes a while on a loaded machine: listed again
@@ -333,10 +355,7 @@ Started start_episode(const std::string& what) {
   Episode& e = s.episode;
   e.dir = ::testing::TempDir() + "narrate_" + what + "_" + std::to_string(getpid());
   const std::string partition = unique_partition(what);
-  dds::BusOptions b;
-  b.partition = partition;
-  b.name = "test_watcher";
-  dds::Bus bus(b);
+  dds::Bus bus(in_partition(partition, "test_watcher"));
   dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> statuses(bus, "/episode/status",
                                                                          dds::TopicKind::Events);
   const std::vector<std::string> common = {"--task", "stack",       "--seed",
@@ -433,10 +452,7 @@ TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
 // True once a recorder in `partition` reads /clock and /episode/verdict (it subscribes to the run
 // topics in that order): writers of the test see its readers, within 60 s.
 bool recorder_joined(const std::string& partition) {
-  dds::BusOptions b;
-  b.partition = partition;
-  b.name = "test_recorder_probe";
-  dds::Bus bus(b);
+  dds::Bus bus(in_partition(partition, "test_recorder_probe"));
   dds::Writer<msg::Clock, msg::ClockPubSubType> first(bus, "/clock", dds::TopicKind::Sampled);
   dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> last(bus, "/episode/verdict",
                                                                      dds::TopicKind::Events);
@@ -575,10 +591,7 @@ TEST(Participants, ACameraThatStopsMakesTheEstimatesStaleAndTheArmsHold) {
   // out, the estimates age past --stale-after and the executive holds, saying why.
   const std::string dir = ::testing::TempDir() + "narrate_camera_stops_" + std::to_string(getpid());
   const std::string partition = unique_partition("camera-stops");
-  dds::BusOptions b;
-  b.partition = partition;
-  b.name = "test_watcher";
-  dds::Bus bus(b);
+  dds::Bus bus(in_partition(partition, "test_watcher"));
   dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> statuses(bus, "/episode/status",
                                                                          dds::TopicKind::Events);
   const std::vector<std::string> common = {"--task", "stack",       "--seed",
@@ -652,6 +665,30 @@ TEST(Participants, TheSimulatorWaitsForWhomTheParticipantsAwait) {
   EXPECT_THAT(
       read_file(dir + "_perception.log.err"),
       HasSubstr("(lacking camera front ready; /camera/front/color/image_raw: 0 of 1 writers"));
+}
+
+// A robot side whose description cannot be used: the participant says what is wrong and where,
+// waits for a usable one, and gives up with exit 2 when none comes (it never commanded the arms).
+TEST(Participants, AParticipantRefusesAnUnusableCellDescriptionAndSaysWhy) {
+  const std::string partition = unique_partition("bad_cell");
+  dds::Bus bus(in_partition(partition, "test_robot"));
+  dds::Writer<msg::CellDescription, msg::CellDescriptionPubSubType> writer(bus, "/robot/cell",
+                                                                           dds::TopicKind::Latched);
+  msg::CellDescription cell;
+  cell.source("test_robot");
+  cell.control_period(0.001);
+  msg::ArmDescription arm;
+  arm.model("franka");
+  arm.urdf("<robot name='franka'>\n<link name='base'>\n</robot>");
+  arm.tool_link("hand");
+  cell.arms().push_back(arm);
+  writer.write(cell);
+  const CliRun r =
+      testing::run_narrate("node tracker --task stack --join-timeout 3 --partition " + partition);
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("/robot/cell: no usable cell description within 3"));
+  EXPECT_THAT(r.err, HasSubstr("franka URDF:2: not well-formed XML"));  // <link> left open
+  EXPECT_THAT(r.err, HasSubstr("waiting for a usable one, the arms hold"));
 }
 
 TEST(Participants, BadNodeFlagsAreExitTwo) {

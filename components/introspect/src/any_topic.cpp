@@ -75,6 +75,8 @@ TypeOps ops(const char* type) {
 
 const TypeOps& ops_of(const std::string& type) {
   static const std::vector<TypeOps> all = {
+      ops<std_msgs::msg::String, std_msgs::msg::StringPubSubType>(nodes::type::kString),
+      ops<msg::CellDescription, msg::CellDescriptionPubSubType>(nodes::type::kCell),
       ops<msg::Clock, msg::ClockPubSubType>("narrate::msg::Clock"),
       ops<msg::RobotStates, msg::RobotStatesPubSubType>("narrate::msg::RobotStates"),
       ops<msg::JointCommands, msg::JointCommandsPubSubType>("narrate::msg::JointCommands"),

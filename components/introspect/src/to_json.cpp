@@ -53,6 +53,38 @@ json objects(const std::vector<msg::ObjectState>& v) {
 
 }  // namespace
 
+json to_json(const std_msgs::msg::String& m) { return {{"data", m.data()}}; }
+
+json to_json(const msg::CellDescription& m) {
+  json arms = json::array();
+  for (const auto& a : m.arms()) {
+    json joints = json::array();
+    for (const auto& j : a.joints())
+      joints.push_back({{"name", j.name()},
+                        {"lower", j.lower()},
+                        {"upper", j.upper()},
+                        {"velocity", j.velocity()},
+                        {"effort", j.effort()}});
+    arms.push_back(
+        {{"name", a.name()},
+         {"model", a.model()},
+         {"urdf_bytes", a.urdf().size()},
+         {"base_link", a.base_link()},
+         {"tool_link", a.tool_link()},
+         {"base",
+          {{"position", vec3(a.base().position())}, {"orientation", quat(a.base().orientation())}}},
+         {"joints", joints},
+         {"home_positions", list(a.home_positions())},
+         {"finger_joints", list(a.finger_joints())},
+         {"gripper_max_width", a.gripper_max_width()},
+         {"max_grasp_force", a.max_grasp_force()},
+         {"finger_speed", a.finger_speed()},
+         {"hand",
+          {{"centre", vec3(a.hand().centre())}, {"half_extents", vec3(a.hand().half_extents())}}}});
+  }
+  return {{"source", m.source()}, {"control_period", m.control_period()}, {"arms", arms}};
+}
+
 json to_json(const msg::Clock& m) { return {{"tick", m.tick()}, {"t", m.t()}}; }
 
 json to_json(const msg::RobotStates& m) {

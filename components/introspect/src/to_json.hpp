@@ -2,6 +2,7 @@
 // The run topics' IDL types as JSON (narrate topic echo): every field, by its IDL name; fixed
 // arrays cut to their counts; times in seconds.
 
+#include <narrate_msgs/CellPubSubTypes.h>
 #include <narrate_msgs/EpisodePubSubTypes.h>
 #include <narrate_msgs/FormulationPubSubTypes.h>
 #include <narrate_msgs/PerceptionPubSubTypes.h>
@@ -12,6 +13,9 @@
 
 namespace narrate::introspect {
 
+nlohmann::json to_json(const std_msgs::msg::String& m);
+/// Each arm's URDF as its byte count: /robot_description prints the whole text.
+nlohmann::json to_json(const msg::CellDescription& m);
 nlohmann::json to_json(const msg::Clock& m);
 nlohmann::json to_json(const msg::RobotStates& m);
 nlohmann::json to_json(const msg::JointCommands& m);

@@ -15,6 +15,7 @@
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
+#include "narrate/runner/episode_parts.hpp"
 #include "narrate/runner/scene_perception.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
@@ -89,9 +90,11 @@ int frame_ticks(const CameraOptions& c, const Setup& s) {
 // The simulated camera, in lockstep: at each frame tick the state and the truth of that tick in,
 // the frame out.
 int run_sim_camera(const runner::RunOptions& o, const NodeOptions& n, const CameraOptions& c) {
-  const Setup s = setup_of(o);
+  // The simulated camera stands in for the cell's: it renders the scene the simulator builds.
+  const sim::SceneSpec scene = scene_of(o);
+  const Setup s = setup_of(runner::cell_description(scene), o);
   const int every = frame_ticks(c, s);
-  const runner::SimCameras cameras(s.scene, {c.name}, o.seed, 1.0 / c.rate_hz);
+  const runner::SimCameras cameras(scene, {c.name}, o.seed, 1.0 / c.rate_hz);
   dds::Bus bus(bus_options(n, "camera_" + c.name));
   StatesReader states(bus, kStatesMpc, TopicKind::Lockstep);
   ScenesReader truth(bus, kScene, TopicKind::Lockstep);

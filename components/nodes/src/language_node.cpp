@@ -5,6 +5,7 @@
 
 #include "camera_io.hpp"
 #include "convert.hpp"
+#include "description.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
@@ -99,14 +100,14 @@ class FrontView {
 class LanguageLoop {
  public:
   LanguageLoop(const runner::RunOptions& options, const Setup& s, LanguageTopics& io,
-               double timeout_s, std::string scene_writer)
+               double timeout_s, std::string scene_writer, std::string query)
       : s_(s),
         io_(io),
         timeout_(timeout_s),
         options_(with_progress(options)),
         decision_(s.arms, options.progression),
         plan_(options_, s.names, episode::CompiledBy::PlanningStage),
-        query_(options.query.empty() ? s.scene.query : options.query),
+        query_(std::move(query)),
         go_(io.verdicts),
         scene_writer_(std::move(scene_writer)) {
     if (io.front) {
@@ -287,8 +288,10 @@ class LanguageLoop {
 
 int run_language_node(const runner::RunOptions& options, const NodeOptions& node) {
   StopSignal::install().clear();
-  const Setup s = setup_of(options);
   dds::Bus bus(bus_options(node, "language"));
+  const Setup s = await_setup(bus, options, node.join_timeout_s, "language");
+  // The task's own query unless one is given (the scene's objects come on the scene topic).
+  const std::string query = options.query.empty() ? scene_of(options).query : options.query;
   const bool estimated = node.scene_estimated;
   LanguageTopics io(bus, estimated ? kEstimated : kScene, options.vision);
   try {
@@ -299,7 +302,7 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
     announce_ready(io.ready, "language",
                    estimated ? std::vector<std::string>{"perception"} : std::vector<std::string>{});
     return LanguageLoop(options, s, io, node.wait_timeout_s,
-                        estimated ? "the perception participant" : "the simulator")
+                        estimated ? "the perception participant" : "the simulator", query)
         .run();
   } catch (const PeerLost& e) {
     spdlog::error("language: {}", e.what());

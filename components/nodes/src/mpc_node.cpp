@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include "convert.hpp"
+#include "description.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
@@ -60,9 +61,9 @@ std::optional<mpc::MpcSolution> plan_at(const msg::Decision& m, const Setup& s,
 // carries, the one the language participant decided on.
 int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
   StopSignal::install().clear();
-  const Setup s = setup_of(options);
-  episode::PlanningStage planning(s.names, s.mpc);
   dds::Bus bus(bus_options(node, "mpc"));
+  const Setup s = await_setup(bus, options, node.join_timeout_s, "mpc");
+  episode::PlanningStage planning(s.names, s.mpc);
   DecisionReader decisions(bus, kDecision, TopicKind::Lockstep);
   FormulationReader formulations(bus, kFormulation, TopicKind::Lockstep);
   StatusReader verdicts(bus, kVerdict, TopicKind::Events);

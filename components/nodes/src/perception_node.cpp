@@ -11,6 +11,7 @@
 
 #include "camera_io.hpp"
 #include "convert.hpp"
+#include "description.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
@@ -184,10 +185,11 @@ class PerceptionLoop {
 
 int run_perception_node(const runner::RunOptions& options, const NodeOptions& node) {
   StopSignal::install().clear();
-  const Setup s = setup_of(options);
-  // Calibrated (or read) before joining: the simulator does not start meanwhile.
-  runner::ScenePerception perception(s.scene, s.arms, options.perception, options.seed, s.tick);
   dds::Bus bus(bus_options(node, "perception"));
+  const Setup s = await_setup(bus, options, node.join_timeout_s, "perception");
+  // Calibrated (or read) before its topics match: the simulator does not start meanwhile.
+  runner::ScenePerception perception(scene_of(options), s.arms, options.perception, options.seed,
+                                     s.tick);
   PerceptionTopics io(bus, options.perception.cameras);
   std::vector<std::string> awaits;
   for (const auto& c : io.cameras) awaits.push_back(c->who());

@@ -7,17 +7,20 @@
 
 namespace narrate::nodes {
 
-Setup setup_of(const runner::RunOptions& o) {
+Setup setup_of(const episode::CellDescription& cell, const runner::RunOptions& o) {
   Setup s;
-  s.scene = sim::make_scene(sim::parse_task(o.task), o.seed);
-  s.arms = runner::episode_arms(s.scene);
+  s.arms = episode::arm_setups(cell);
   for (const auto& a : s.arms) s.names.push_back(a.name), s.dofs.push_back(a.model.dof());
-  s.tick = sim::WorldOptions{}.time_step;
+  s.tick = cell.control_period;
   s.mpc = o.mpc;
   s.mpc.max_solve_time_s =
       std::max(s.mpc.max_solve_time_s, 5.0);  // lockstep: never wall-clock bound
   s.every = std::max(1, static_cast<int>(std::lround(s.mpc.dt / s.tick)));
   return s;
+}
+
+sim::SceneSpec scene_of(const runner::RunOptions& o) {
+  return sim::make_scene(sim::parse_task(o.task), o.seed);
 }
 
 dds::BusOptions bus_options(const NodeOptions& n, const std::string& name) {

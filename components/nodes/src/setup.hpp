@@ -1,6 +1,6 @@
 #pragma once
-// What every participant derives from the task and the seed alone, and the typed readers and
-// writers of the run's topics.
+// What every participant derives from the cell description and the run's options, and the
+// typed readers and writers of the run's topics.
 
 #include <narrate_msgs/EpisodePubSubTypes.h>
 #include <narrate_msgs/FormulationPubSubTypes.h>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "narrate/dds/bus.hpp"
+#include "narrate/episode/cell.hpp"
 #include "narrate/episode/stages.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -26,9 +27,8 @@ using FeedbackReader = dds::Reader<msg::UserMessage, msg::UserMessagePubSubType>
 using StatesWriter = dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType>;
 using StatusWriter = dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
 
-/// The episode as every participant builds it from the task and the seed.
+/// The episode's arms and timing, as every participant builds them from the cell description.
 struct Setup {
-  sim::SceneSpec scene;
   std::vector<episode::ArmSetup> arms;
   std::vector<std::string> names;  ///< the arms as the dialect names them
   std::vector<int> dofs;
@@ -37,9 +37,14 @@ struct Setup {
   mpc::MpcOptions mpc;
 };
 
-/// The scene, the arms' models and the MPC's options of a run (lockstep: the MPC is never
-/// bound by the wall clock).
-Setup setup_of(const runner::RunOptions& o);
+/// The arms' models from the cell description, the control period as the physics tick, and the
+/// MPC's options of a run (lockstep: the MPC is never bound by the wall clock). Throws
+/// InputError naming what is wrong with the description.
+Setup setup_of(const episode::CellDescription& cell, const runner::RunOptions& o);
+
+/// The task's scene, for the participants that stand in for the cell's simulated parts (the
+/// simulator, a simulated camera) or still read its fixtures (perception).
+sim::SceneSpec scene_of(const runner::RunOptions& o);
 
 /// The bus of participant `name` ("sim", "language", ...).
 dds::BusOptions bus_options(const NodeOptions& n, const std::string& name);

@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "convert.hpp"
+#include "description.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
 #include "narrate/runner/episode_parts.hpp"
@@ -227,8 +228,10 @@ void print_verdict(const runner::RunOptions& options, const runner::RunResult& r
 int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, bool json) {
   StopSignal::install().clear();
   runner::SimulatedEpisode sim(options);
-  const Setup s = setup_of(options);
+  const episode::CellDescription cell = runner::cell_description(sim.scene());
+  const Setup s = setup_of(cell, options);
   dds::Bus bus(bus_options(node, "sim"));
+  const CellPublisher described(bus, cell);  // latched: every participant builds its arms on it
   SimPort port(bus, sim, s, options.progress);
   StatusWriter verdicts(bus, kVerdict, TopicKind::Events);
   StatusReader statuses(bus, kStatus, TopicKind::Events);
@@ -262,7 +265,7 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   // Both of perception's topics are transient local: what it writes from tick 0 on reaches
   // readers made now.
   std::optional<PerceptionJudge> judge;
-  if (participants.count("perception")) port.judge_perception(&judge.emplace(bus, s.scene));
+  if (participants.count("perception")) port.judge_perception(&judge.emplace(bus, sim.scene()));
 
   sim.start_clock();  // tick 0 (joining the domain took a while; it is not the episode's time)
   const LanguageReport lang =

@@ -13,6 +13,10 @@ std::vector<TopicSpec> all_topics() {
   using dds::TopicKind;
   using namespace topic;
   std::vector<TopicSpec> all = {
+      {kRobotDescription, type::kString, TopicKind::Latched, "sim",
+       "the cell's URDF: every arm under a world link (robot_state_publisher's topic)"},
+      {kCell, type::kCell, TopicKind::Latched, "sim",
+       "the cell: per arm its URDF, base pose, tool link, joints, limits, gripper; the period"},
       {kClock, "narrate::msg::Clock", TopicKind::Sampled, "sim", "sim time at MPC ticks"},
       {kStates, "narrate::msg::RobotStates", TopicKind::Stream, "sim",
        "joint states and gripper widths, every tick"},

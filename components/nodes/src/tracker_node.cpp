@@ -8,6 +8,7 @@
 #include <mutex>
 
 #include "convert.hpp"
+#include "description.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
@@ -176,9 +177,9 @@ class TrackerAnswers {
 
 int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node) {
   StopSignal::install().clear();
-  const Setup s = setup_of(options);
-  episode::TrackingStage tracking(s.arms);
   dds::Bus bus(bus_options(node, "tracker"));
+  const Setup s = await_setup(bus, options, node.join_timeout_s, "tracker");
+  episode::TrackingStage tracking(s.arms);
   DecisionReader decisions(bus, kDecision, TopicKind::Lockstep);
   TrajectoryReader trajectories(bus, kTrajectory, TopicKind::Lockstep);
   StatusReader verdicts(bus, kVerdict, TopicKind::Events);

@@ -23,24 +23,69 @@ bool is_stale_wait(const episode::Event& e) {
   return e.kind == episode::Event::Kind::Waiting && e.text.rfind("holding", 0) == 0;
 }
 
-std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene) {
-  const bool single = scene.robots.size() == 1;
-  std::vector<episode::ArmSetup> arms;
-  for (const auto& r : scene.robots) {
-    const sim::RobotDescription& d = r.spec.description;
-    tracker::ChainSpec chain;
-    chain.base_link = d.links[d.root_link].name;
-    chain.tip_link = r.spec.tcp_link;
-    chain.world_to_base = r.base.isometry();  // where the world puts the robot's base
-    episode::ArmSetup a{
-        single ? "" : r.name, tracker::RobotModel::from_urdf_file(d.source, chain), {}, {}, {}};
-    a.tracker.rest_posture = Eigen::Map<const Eigen::VectorXd>(
-        r.spec.home.data(), static_cast<Eigen::Index>(r.spec.home.size()));
-    a.gripper.grasp_force = std::min(a.gripper.grasp_force, r.spec.max_grasp_force);
-    a.hand = sim::hand_box(r.spec);  // the planner is told the hand's size
-    arms.push_back(std::move(a));
+namespace {
+
+// The controlled joints of a robot: the movable joints from its root down to its tool link.
+std::vector<episode::JointDescription> controlled_joints(const sim::RobotSpec& spec) {
+  const sim::RobotDescription& d = spec.description;
+  const int tool = d.link_index(spec.tcp_link);
+  if (tool < 0)
+    throw InputError(d.source + ": tool link '" + spec.tcp_link + "' is not in the URDF");
+  std::vector<episode::JointDescription> joints;
+  for (int j : d.path_to(tool)) {
+    const sim::Joint& joint = d.joints[static_cast<std::size_t>(j)];
+    if (!joint.movable()) continue;
+    const sim::JointLimits& l = joint.limits;
+    // A continuous joint's range is the tracker model's +-1e9 (no limit).
+    joints.push_back(
+        {joint.name, l.bounded ? l.lower : -1e9, l.bounded ? l.upper : 1e9, l.velocity, l.effort});
   }
-  return arms;
+  return joints;
+}
+
+// A parallel gripper's full opening: the sum of its fingers' upper limits.
+double gripper_width(const sim::RobotSpec& spec) {
+  double width = 0.0;
+  for (const auto& f : spec.finger_joints) {
+    const int j = spec.description.joint_index(f);
+    if (j >= 0) width += spec.description.joints[static_cast<std::size_t>(j)].limits.upper;
+  }
+  return width;
+}
+
+episode::ArmDescription arm_description(const sim::RobotPlacement& r, bool single) {
+  const sim::RobotDescription& d = r.spec.description;
+  episode::ArmDescription a;
+  a.name = single ? "" : r.name;
+  a.model = d.name;
+  a.urdf = read_text_file(d.source);
+  a.base_link = d.links[static_cast<std::size_t>(d.root_link)].name;
+  a.tool_link = r.spec.tcp_link;
+  a.base_position = r.base.position;
+  a.base_orientation = r.base.orientation;
+  a.joints = controlled_joints(r.spec);
+  a.home = r.spec.home;
+  a.finger_joints = r.spec.finger_joints;
+  a.gripper_max_width = gripper_width(r.spec);
+  a.max_grasp_force = r.spec.max_grasp_force;
+  a.finger_speed = r.spec.finger_speed;
+  a.hand = sim::hand_box(r.spec);  // the planner is told the hand's size
+  return a;
+}
+
+}  // namespace
+
+episode::CellDescription cell_description(const sim::SceneSpec& scene) {
+  episode::CellDescription cell;
+  cell.source = "sim";
+  cell.control_period = sim::WorldOptions{}.time_step;
+  for (const auto& r : scene.robots)
+    cell.arms.push_back(arm_description(r, scene.robots.size() == 1));
+  return cell;
+}
+
+std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene) {
+  return episode::arm_setups(cell_description(scene));
 }
 
 // ---- SimulatedEpisode ----------------------------------------------------------------------

@@ -10,7 +10,9 @@
 namespace narrate::nodes {
 
 namespace topic {
-constexpr const char* kStates = "/robot/state";              // every tick, for the tracker
+constexpr const char* kRobotDescription = "/robot_description";  // the cell's URDF, latched
+constexpr const char* kCell = "/robot/cell";     // the cell's structured description, latched
+constexpr const char* kStates = "/robot/state";  // every tick, for the tracker
 constexpr const char* kStatesMpc = "/robot/state/mpc_tick";  // MPC ticks, for the planning side
 constexpr const char* kScene = "/scene/ground_truth";
 constexpr const char* kEstimated = "/scene/estimated";   // perception's estimate, MPC ticks
@@ -33,6 +35,8 @@ constexpr const char* kInstruction = "/language/instruction";
 /// The IDL types of the topics, as Fast DDS registers them (the ROS 2 wire names differ from
 /// the sensor_msgs ones only here).
 namespace type {
+constexpr const char* kString = "std_msgs::msg::String";
+constexpr const char* kCell = "narrate::msg::CellDescription";
 constexpr const char* kImage = "sensor_msgs::msg::Image";
 constexpr const char* kCameraInfo = "sensor_msgs::msg::CameraInfo";
 constexpr const char* kPointCloud2 = "sensor_msgs::msg::PointCloud2";

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "narrate/episode/cell.hpp"
 #include "narrate/episode/episode.hpp"
 #include "narrate/episode/language_designer.hpp"
 #include "narrate/language/llm.hpp"
@@ -31,8 +32,13 @@ constexpr unsigned long long command_tick_of_step(unsigned long long k) {
   return k == 0 ? 0 : k - 1;
 }
 
-/// The arms of a task scene as the loop drives them: dialect names, models from the URDF the
-/// simulator loads, controller and gripper settings. Every participant builds the same ones.
+/// The simulated cell as its robot side describes it: each arm's URDF text (the file the
+/// simulator loads), base pose, tool link, controlled joints with their URDF limits, home
+/// posture, gripper and hand box; the physics tick as the control period. The simulator
+/// participant publishes it; every participant builds its arms from it.
+episode::CellDescription cell_description(const sim::SceneSpec& scene);
+
+/// The arms of a task scene as the loop drives them: episode::arm_setups(cell_description()).
 std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene);
 
 /// The simulator side of an episode: world, judge, end-effector path, video, real-time pacing.

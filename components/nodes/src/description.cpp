@@ -1,0 +1,72 @@
+#include "description.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <chrono>
+
+#include "cell_convert.hpp"
+#include "narrate/core/error.hpp"
+#include "narrate/nodes/topics.hpp"
+#include "narrate/stop_signal/stop_signal.hpp"
+#include "narrate/urdf/compose.hpp"
+
+namespace narrate::nodes {
+
+std::string cell_urdf(const episode::CellDescription& cell) {
+  std::vector<PlacedUrdf> robots;
+  for (const auto& a : cell.arms) {
+    PlacedUrdf r;
+    r.xml = a.urdf;
+    r.origin.source = a.name.empty() ? a.model + " URDF" : a.name + " arm's URDF";
+    r.prefix = a.name.empty() ? "" : a.name + "_";
+    r.position = {a.base_position.x(), a.base_position.y(), a.base_position.z()};
+    r.orientation = {a.base_orientation.x(), a.base_orientation.y(), a.base_orientation.z(),
+                     a.base_orientation.w()};
+    robots.push_back(std::move(r));
+  }
+  return compose_cell_urdf("narrate_cell", robots);
+}
+
+CellPublisher::CellPublisher(dds::Bus& bus, const episode::CellDescription& cell)
+    : cell_(bus, topic::kCell, dds::TopicKind::Latched),
+      urdf_(bus, topic::kRobotDescription, dds::TopicKind::Latched) {
+  std_msgs::msg::String urdf;
+  urdf.data(cell_urdf(cell));
+  msg::CellDescription m = to_msg(cell);
+  cell_.write(m);
+  urdf_.write(urdf);
+}
+
+Setup await_setup(dds::Bus& bus, const runner::RunOptions& o, double timeout_s,
+                  const std::string& who) {
+  dds::Reader<msg::CellDescription, msg::CellDescriptionPubSubType> reader(bus, topic::kCell,
+                                                                           dds::TopicKind::Latched);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  const StopSignal& stop = StopSignal::install();
+  std::string fault;
+  for (;;) {
+    const double left =
+        std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+    std::optional<msg::CellDescription> m;
+    try {
+      m = reader.wait_for([](const msg::CellDescription&) { return true; }, {},
+                          "the robot side (its cell description)", std::max(left, 0.0),
+                          [&] { return !stop.requested(); });
+    } catch (const dds::PeerLost&) {
+      if (!fault.empty())
+        throw InputError(fmt::format("{}: no usable cell description within {} s; the last: {}",
+                                     topic::kCell, timeout_s, fault));
+      throw;
+    }
+    if (!m) throw dds::PeerLost(who + ": stopped while waiting for " + topic::kCell);
+    try {
+      return setup_of(from_msg(*m), o);
+    } catch (const InputError& e) {
+      fault = e.what();
+      spdlog::error("{}: {}: {}; waiting for a usable one, the arms hold", who, topic::kCell,
+                    fault);
+    }
+  }
+}
+
+}  // namespace narrate::nodes
