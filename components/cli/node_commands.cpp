@@ -78,6 +78,23 @@ struct PerceptionNodeFlags {
   }
 };
 
+// The --hardware flags: the link's numbers in range, and nothing that would hold up its clock.
+void check_hardware(const nodes::HardwareOptions& h, bool real_time, const std::string& video) {
+  if (!(h.latency_ms >= 0.0) || !std::isfinite(h.latency_ms))
+    throw UsageError{"--latency-ms must be >= 0"};
+  if (!(h.jitter_ms >= 0.0) || !std::isfinite(h.jitter_ms))
+    throw UsageError{"--jitter-ms must be >= 0"};
+  if (!(h.loss >= 0.0 && h.loss < 1.0)) throw UsageError{"--loss must be in [0, 1)"};
+  if (h.max_missed < 1) throw UsageError{"--max-missed must be >= 1"};
+  const bool link = h.latency_ms > 0.0 || h.jitter_ms > 0.0 || h.loss > 0.0;
+  if (!h.enabled && (link || h.max_missed != 20))
+    throw UsageError{"--latency-ms, --jitter-ms, --loss and --max-missed need --hardware"};
+  if (h.enabled && real_time)
+    throw UsageError{"--real-time: --hardware runs on the wall clock already"};
+  if (h.enabled && !video.empty())
+    throw UsageError{"--video: rendering each frame would hold up --hardware's 1 kHz clock"};
+}
+
 int node(const std::string& kind, const std::vector<std::string>& args) {
   runner::RunOptions o;
   nodes::NodeOptions n;
@@ -108,6 +125,20 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   p.flag("--objective-only", "mpc: drop the OD constraints (NARRATE† ablation)", &objective_only);
   p.flag("--real-time",
          "sim: pace the simulation at wall-clock speed (hardware, a person watching)", &real_time);
+  p.flag("--hardware",
+         "sim: run as the real arm would, on the wall clock at 1 kHz whether or not a command "
+         "came, applying the newest (the others learn it from /robot/cell)",
+         &n.hardware.enabled);
+  p.option("--latency-ms", "MS", "sim --hardware: delay every command by MS (default 0)",
+           &n.hardware.latency_ms);
+  p.option("--jitter-ms", "MS", "sim --hardware: and by up to +-MS more, uniformly (default 0)",
+           &n.hardware.jitter_ms);
+  p.option("--loss", "P", "sim --hardware: lose this share of the commands, 0..1 (default 0)",
+           &n.hardware.loss);
+  p.option("--max-missed", "N",
+           "sim --hardware: cycles in a row without a new command before the reflex stop "
+           "(default 20, Franka's)",
+           &n.hardware.max_missed);
   p.flag("--json", "sim: last stdout line: the verdict as one JSON object", &as_json);
   p.flag("--quiet", "sim: no progress lines", &quiet);
   p.option("--wait-timeout", "S",
@@ -127,6 +158,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   if (time_limit < 0.0) throw UsageError{"--time-limit must be >= 0"};
   if (!(n.wait_timeout_s > 0.0)) throw UsageError{"--wait-timeout must be > 0"};
   if (!(n.join_timeout_s > 0.0)) throw UsageError{"--join-timeout must be > 0"};
+  check_hardware(n.hardware, real_time, o.video_path);
   n.drop_stream_every = env_int("NARRATE_DDS_DROP_EVERY", 0);
   if (n.drop_stream_every < 0) throw UsageError{"NARRATE_DDS_DROP_EVERY must be >= 0"};
   o.seed = static_cast<unsigned>(seed);

@@ -5,7 +5,7 @@
 # camera's VideoCapture) only in camera_v4l2.cpp.
 find_package(OpenCV 4 REQUIRED COMPONENTS core videoio)
 add_library(narrate_nodes STATIC
-            src/sim_node.cpp src/sim_lockstep.cpp src/language_node.cpp src/mpc_node.cpp
+            src/sim_node.cpp src/sim_lockstep.cpp src/sim_free_running.cpp src/language_node.cpp src/mpc_node.cpp
             src/tracker_node.cpp src/setup.cpp src/cell_convert.cpp src/description.cpp src/waits.cpp src/ready.cpp src/convert.cpp
             src/perception_judge.cpp
             src/topics.cpp src/sensor_convert.cpp src/camera_node.cpp src/camera_v4l2.cpp

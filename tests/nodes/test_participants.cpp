@@ -350,7 +350,7 @@ struct Started {
   std::string why;  // when not
 };
 
-Started start_episode(const std::string& what) {
+Started start_episode(const std::string& what, const std::vector<std::string>& sim_args = {}) {
   Started s;
   Episode& e = s.episode;
   e.dir = ::testing::TempDir() + "narrate_" + what + "_" + std::to_string(getpid());
@@ -366,7 +366,9 @@ Started start_episode(const std::string& what) {
     a.insert(a.end(), extra.begin(), extra.end());
     return a;
   };
-  e.sim = spawn_node(with("sim", {"--json"}), e.dir + "_sim.log");
+  std::vector<std::string> sim = {"--json"};
+  sim.insert(sim.end(), sim_args.begin(), sim_args.end());
+  e.sim = spawn_node(with("sim", sim), e.dir + "_sim.log");
   e.language = spawn_node(with("language"), e.dir + "_language.log");
   e.mpc = spawn_node(with("mpc"), e.dir + "_mpc.log");
   e.tracker = spawn_node(with("tracker"), e.dir + "_tracker.log");
@@ -403,9 +405,10 @@ struct Vanished {
   }
 };
 
-Vanished kill_once_under_way(const std::string& what, pid_t Episode::*victim) {
+Vanished kill_once_under_way(const std::string& what, pid_t Episode::*victim,
+                             const std::vector<std::string>& sim_args = {}) {
   Vanished v;
-  v.started = start_episode(what);
+  v.started = start_episode(what, sim_args);
   const Episode& e = v.started.episode;
   const pid_t pid = e.*victim;
   v.victim_was_running = waitpid(pid, nullptr, WNOHANG) == 0;
@@ -451,6 +454,52 @@ TEST(Participants, AVanishedTrackerIsNoticedByTheSimulatorWhichHoldsTheArms) {
 
 // True once a recorder in `partition` reads /clock and /episode/verdict (it subscribes to the run
 // topics in that order): writers of the test see its readers, within 60 s.
+// On its own clock the robot does not wait for a tracker that died: 20 cycles without a command
+// and it stops with a reflex, as a Franka does, long before the tracker's lease runs out.
+TEST(Participants, OnItsOwnClockARobotWhoseTrackerDiesStopsWithAReflex) {
+  const Vanished r = kill_once_under_way("reflex", &Episode::tracker, {"--hardware"});
+  ASSERT_TRUE(r.started.under_way) << r.started.why << r.logs();
+  ASSERT_TRUE(r.victim_was_running) << r.log("tracker.log.err");
+  EXPECT_EQ(r.sim_exit, 1) << "a reflex fails the task; no one vanished from the robot's view"
+                           << r.log("sim.log.err");
+  ASSERT_TRUE(r.verdict) << r.log("sim.log");
+  EXPECT_FALSE((*r.verdict)["success"]);
+  EXPECT_THAT((*r.verdict)["reasons"][0].get<std::string>(),
+              HasSubstr("reflex: communication_constraints_violation: no new command for 20"));
+  const json& h = (*r.verdict)["hardware"];
+  EXPECT_EQ(h["reflexes"], 1);
+  EXPECT_EQ(h["longest_miss"], 20);
+  EXPECT_GT(h["answers"].get<long>(), 100) << "it ran on commands until the tracker died";
+  for (pid_t p : {r.started.episode.language, r.started.episode.mpc})
+    EXPECT_GE(wait_exit(p, 30.0), 0);
+}
+
+// The whole pipeline against the robot on its own clock, unchanged: the participants learn it
+// from /robot/cell. Three seconds of Stack at 1x real time.
+TEST(Participants, ThePipelineDrivesARobotOnItsOwnClockAndTheVerdictSaysHowItKeptUp) {
+  const std::string file = stack_launch_file("hardware",
+                                             "--hardware, --latency-ms, '1', --loss, '0.01', "
+                                             "--time-limit, '3'");
+  const CliRun m = testing::run_narrate("launch " + file + " --seed 2 --json --partition " +
+                                        unique_partition("hardware"));
+  std::remove(file.c_str());
+  const auto v = verdict_of(m.out);
+  ASSERT_TRUE(v) << m.err;
+  EXPECT_EQ(m.code, 1) << "3 s are too short for the whole stack" << m.err;
+  EXPECT_GE((*v)["steps_done"].get<int>(), 2) << "it got under way";
+  EXPECT_GT((*v)["ee_distance_m"].get<double>(), 0.1);
+  const json& h = (*v)["hardware"];
+  ASSERT_TRUE(h.is_object()) << v->dump();
+  EXPECT_EQ(h["cycles"], 3000) << "one cycle per physics tick of its 3 s";
+  EXPECT_EQ(h["latency_ms"], 1.0);
+  EXPECT_GT(h["answers"].get<long>(), 2500);
+  EXPECT_GT(h["lost"].get<long>(), 0);
+  EXPECT_EQ(h["bad_commands"], 0);
+  EXPECT_GT(h["answer_ms_median"].get<double>(), 0.0);
+  EXPECT_LE(h["answer_ms_median"].get<double>(), h["answer_ms_p99"].get<double>());
+  EXPECT_LE(h["answer_ms_p99"].get<double>(), h["answer_ms_max"].get<double>());
+}
+
 bool recorder_joined(const std::string& partition) {
   dds::Bus bus(in_partition(partition, "test_recorder_probe"));
   dds::Writer<msg::Clock, msg::ClockPubSubType> first(bus, "/clock", dds::TopicKind::Sampled);
@@ -711,6 +760,18 @@ TEST(Participants, BadNodeFlagsAreExitTwo) {
   r = testing::run_narrate("node camera --task stack");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("--name"));
+  r = testing::run_narrate("node sim --task stack --latency-ms 2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("need --hardware"));
+  r = testing::run_narrate("node sim --task stack --hardware --loss 1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--loss must be in [0, 1)"));
+  r = testing::run_narrate("node sim --task stack --hardware --jitter-ms -1");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--jitter-ms"));
+  r = testing::run_narrate("node sim --task stack --hardware --video /tmp/never.mp4");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--video"));
   r = testing::run_narrate("node language --task stack --vision --plan " +
                            std::string(NARRATE_SOURCE_DIR) + "/prompts/plans/stack.json");
   EXPECT_EQ(r.code, 2);

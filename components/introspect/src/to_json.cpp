@@ -82,7 +82,10 @@ json to_json(const msg::CellDescription& m) {
          {"hand",
           {{"centre", vec3(a.hand().centre())}, {"half_extents", vec3(a.hand().half_extents())}}}});
   }
-  return {{"source", m.source()}, {"control_period", m.control_period()}, {"arms", arms}};
+  return {{"source", m.source()},
+          {"control_period", m.control_period()},
+          {"lockstep", m.lockstep()},
+          {"arms", arms}};
 }
 
 json to_json(const msg::Clock& m) { return {{"tick", m.tick()}, {"t", m.t()}}; }

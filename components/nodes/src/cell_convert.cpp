@@ -82,6 +82,7 @@ msg::CellDescription to_msg(const episode::CellDescription& cell) {
   msg::CellDescription m;
   m.source(cell.source);
   m.control_period(cell.control_period);
+  m.lockstep(cell.lockstep);
   for (const auto& a : cell.arms) m.arms().push_back(arm_msg(a));
   return m;
 }
@@ -90,6 +91,7 @@ episode::CellDescription from_msg(const msg::CellDescription& m) {
   episode::CellDescription cell;
   cell.source = m.source();
   cell.control_period = m.control_period();
+  cell.lockstep = m.lockstep();
   for (const auto& a : m.arms()) cell.arms.push_back(arm_of(a));
   return cell;
 }

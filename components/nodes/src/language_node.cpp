@@ -119,11 +119,11 @@ class LanguageLoop {
 
   // Runs until the simulator ends the episode; kNodeBadInput when no plan could be made.
   int run() {
-    for (unsigned long long k = 0;; k += static_cast<unsigned long long>(s_.every)) {
-      const auto st =
-          io_.states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
-                              "the simulator", timeout_, go_);
+    for (unsigned long long next = 0;;) {
+      const auto st = newest_state(next);
       if (!st) return kNodeOk;
+      const unsigned long long k = st->tick();
+      next = k + static_cast<unsigned long long>(s_.every);
       const auto sc =
           io_.scenes.wait_for(at_tick<msg::SceneSample>(k), before_tick<msg::SceneSample>(k),
                               scene_writer_, timeout_, go_);
@@ -141,6 +141,19 @@ class LanguageLoop {
     return o;
   }
   episode::Executive& ex() { return decision_.executive(); }
+
+  // The state of MPC tick `k` or, when the robot runs on its own clock and this participant
+  // fell behind, the newest MPC tick's that came (in lockstep no later one can have come).
+  std::optional<msg::RobotStates> newest_state(unsigned long long k) {
+    auto st = io_.states.wait_for([k](const msg::RobotStates& s) { return s.tick() >= k; },
+                                  before_tick<msg::RobotStates>(k), "the simulator", timeout_, go_);
+    while (st)
+      if (auto newer = io_.states.poll())
+        st = std::move(newer);
+      else
+        break;
+    return st;
+  }
 
   // The plan, for the scene as the executive sees it at the start; false: the backend failed,
   // or the offline rules do not cover the query (told to the simulator).

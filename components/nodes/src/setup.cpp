@@ -12,9 +12,10 @@ Setup setup_of(const episode::CellDescription& cell, const runner::RunOptions& o
   s.arms = episode::arm_setups(cell);
   for (const auto& a : s.arms) s.names.push_back(a.name), s.dofs.push_back(a.model.dof());
   s.tick = cell.control_period;
+  s.lockstep = cell.lockstep;
   s.mpc = o.mpc;
-  s.mpc.max_solve_time_s =
-      std::max(s.mpc.max_solve_time_s, 5.0);  // lockstep: never wall-clock bound
+  if (s.lockstep)  // never wall-clock bound; a robot on its own clock does not wait for it
+    s.mpc.max_solve_time_s = std::max(s.mpc.max_solve_time_s, 5.0);
   s.every = std::max(1, static_cast<int>(std::lround(s.mpc.dt / s.tick)));
   return s;
 }

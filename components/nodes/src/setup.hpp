@@ -32,8 +32,9 @@ struct Setup {
   std::vector<episode::ArmSetup> arms;
   std::vector<std::string> names;  ///< the arms as the dialect names them
   std::vector<int> dofs;
-  double tick = 0.001;  ///< physics tick, s
-  int every = 50;       ///< physics ticks per MPC tick
+  double tick = 0.001;   ///< physics tick, s
+  bool lockstep = true;  ///< the robot waits for every command (else it runs on its own clock)
+  int every = 50;        ///< physics ticks per MPC tick
   mpc::MpcOptions mpc;
 };
 

@@ -28,6 +28,7 @@
 
 #include <string>
 
+#include "robot_side_port.hpp"
 #include "waits.hpp"
 
 namespace narrate::nodes {
@@ -42,28 +43,8 @@ class SimLockstep {
     Over,          ///< the episode ended
   };
 
-  /// What the loop drives: the simulated world and the writers (runner::SimulatedEpisode and the
-  /// DDS writers in the participant; fakes in the tests).
-  class Port {
-   public:
-    virtual ~Port() = default;
-    /// Sends tick k's joint states (at an MPC tick also the objects, the clock and the states
-    /// for the planning side).
-    virtual void publish(unsigned long long k, bool mpc_tick) = 0;
-    /// Sends the states of ticks k - 1 (k > 0) and k again: the command they ask for is late.
-    virtual void publish_again(unsigned long long k) = 0;
-    /// Gives the arms a command's torques and gripper commands; throws InputError (nothing
-    /// applied) when it does not fit them.
-    virtual void apply(const msg::JointCommands& command) = 0;
-    /// No controller any more: the simulator holds the arms itself.
-    virtual void hold_arms() = 0;
-    virtual void step() = 0;           ///< one physics tick
-    virtual double time() const = 0;   ///< sim s
-    virtual bool over() const = 0;     ///< the time limit, or settled after the plan
-    virtual void mark_finished() = 0;  ///< the plan is done: the episode settles, then ends
-    /// The arms hold for `what` from now on (told once).
-    virtual void fault(const std::string& what) = 0;
-  };
+  /// What the loop drives (robot_side_port.hpp).
+  using Port = RobotSidePort;
 
   /// `every`: physics ticks per MPC tick; `steps_on_arrival`: a plain tick's command may be
   /// stepped in the thread it comes in (not while a video is rendered: one thread renders).

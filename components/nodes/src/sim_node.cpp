@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <iostream>
 #include <mutex>
+#include <thread>
 
 #include "convert.hpp"
 #include "description.hpp"
@@ -18,6 +19,7 @@
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "perception_judge.hpp"
 #include "ready.hpp"
+#include "sim_free_running.hpp"
 #include "sim_lockstep.hpp"
 
 namespace narrate::nodes {
@@ -188,8 +190,79 @@ class SimLoop {
   Clock::time_point progress_at_, asked_at_;
 };
 
-// The verdict of the episode the loop ran, with what the language participant reported.
-runner::RunResult verdict_of(const runner::SimulatedEpisode& sim, const SimLockstep& m,
+// A reflex stop of the robot's own (FreeRunningRobot), not a participant that vanished.
+bool is_reflex(const std::string& fault) { return fault.rfind("reflex: ", 0) == 0; }
+
+// The robot on its own clock: a cycle every physics tick of wall time, whether or not a command
+// came (commands arrive in the middleware's thread, FreeRunningRobot::command, under the same
+// mutex). At MPC ticks it takes the language participant's statuses that came and looks for
+// peers that vanished; it never waits for them.
+class FreeRunningLoop {
+ public:
+  FreeRunningLoop(FreeRunningRobot& robot, std::mutex& mutex, StatusReader& statuses,
+                  const dds::PeerWatch& commands, const runner::RunOptions& options, int every)
+      : robot_(robot),
+        mutex_(mutex),
+        statuses_(statuses),
+        commands_(commands),
+        options_(options),
+        every_(static_cast<unsigned long long>(every)) {}
+
+  LanguageReport run() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    robot_.start();
+    while (robot_.state() != FreeRunningRobot::State::Over) {
+      const double due = robot_.next_cycle();
+      lock.unlock();
+      std::this_thread::sleep_until(Clock::time_point(
+          std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(due))));
+      lock.lock();
+      robot_.cycle();
+      if (robot_.tick() % every_ == 0) watch();
+    }
+    return std::move(report_);
+  }
+
+  /// The robot's clock: the steady clock's seconds.
+  static double now() {
+    return std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+  }
+
+ private:
+  // An MPC tick (the mutex held): statuses that came, vanished peers, a stop.
+  void watch() {
+    while (auto st = statuses_.poll()) {
+      if (st->source() != "language") continue;
+      report_.last = *st;
+      if (options_.progress)
+        for (const auto& e : st->events()) options_.progress(e);
+      report_.solve_times_ms.insert(report_.solve_times_ms.end(), st->solve_times_ms().begin(),
+                                    st->solve_times_ms().end());
+      robot_.status(st->fault(), st->error());
+    }
+    if (const std::string why = commands_.lost(); !why.empty())
+      robot_.peer_lost("the tracker participant vanished (" + std::string(kCommand) + ": " + why +
+                       ")");
+    if (const std::string why = statuses_.lost(); !why.empty())
+      robot_.peer_lost("the language participant vanished (" + std::string(kStatus) + ": " + why +
+                       ")");
+    if (stop_.requested()) robot_.stop();
+  }
+
+  FreeRunningRobot& robot_;
+  std::mutex& mutex_;
+  StatusReader& statuses_;
+  const dds::PeerWatch& commands_;
+  const runner::RunOptions& options_;
+  unsigned long long every_;
+  const StopSignal& stop_ = StopSignal::install();
+  LanguageReport report_;
+};
+
+// The verdict of the episode the loop ran (SimLockstep or FreeRunningRobot), with what the
+// language participant reported.
+template <class Machine>
+runner::RunResult verdict_of(const runner::SimulatedEpisode& sim, const Machine& m,
                              const LanguageReport& lang) {
   const msg::EpisodeStatus& l = lang.last;
   runner::RunResult r = sim.result(l.code_failure(), m.plan_done());
@@ -209,7 +282,8 @@ runner::RunResult verdict_of(const runner::SimulatedEpisode& sim, const SimLocks
   for (double ms : lang.solve_times_ms) r.statistics.mpc.solve_times.push_back(ms * 1e-3);
   if (!m.fault().empty()) {
     r.success = false;
-    r.reasons.insert(r.reasons.begin(), "participant vanished: " + m.fault());
+    r.reasons.insert(r.reasons.begin(),
+                     is_reflex(m.fault()) ? m.fault() : "participant vanished: " + m.fault());
   }
   if (m.stopped()) r.reasons.insert(r.reasons.begin(), "stopped");
   return r;
@@ -223,12 +297,26 @@ void print_verdict(const runner::RunOptions& options, const runner::RunResult& r
   for (const auto& reason : r.reasons) std::cout << "  " << reason << "\n";
 }
 
+// How the episode ended, whichever loop ran it.
+struct EpisodeEnd {
+  runner::RunResult result;
+  unsigned long long tick = 0;
+  std::string bad_input, fault;
+};
+
+template <class Machine>
+EpisodeEnd end_of(const runner::SimulatedEpisode& sim, const Machine& m,
+                  const LanguageReport& lang) {
+  return {verdict_of(sim, m, lang), m.tick(), m.bad_input(), m.fault()};
+}
+
 }  // namespace
 
 int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, bool json) {
   StopSignal::install().clear();
   runner::SimulatedEpisode sim(options);
-  const episode::CellDescription cell = runner::cell_description(sim.scene());
+  episode::CellDescription cell = runner::cell_description(sim.scene());
+  cell.lockstep = !node.hardware.enabled;
   const Setup s = setup_of(cell, options);
   dds::Bus bus(bus_options(node, "sim"));
   const CellPublisher described(bus, cell);  // latched: every participant builds its arms on it
@@ -238,15 +326,23 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   StatusReader ready(bus, kReady, TopicKind::Events);
   std::mutex mutex;
   std::condition_variable wake;
-  SimLockstep m(port, s.every, options.video_path.empty());  // one thread renders a video
+  std::optional<SimLockstep> lockstep;
+  std::optional<FreeRunningRobot> free_running;
+  if (node.hardware.enabled)
+    free_running.emplace(port, s.every, s.tick, node.hardware, options.seed, &FreeRunningLoop::now);
+  else
+    lockstep.emplace(port, s.every, options.video_path.empty());  // one thread renders a video
   dds::Subscription<msg::JointCommands, msg::JointCommandsPubSubType> commands(
       bus, kCommand, TopicKind::Stream, [&](const msg::JointCommands& c) {
         std::lock_guard<std::mutex> lock(mutex);
-        if (m.command(c)) wake.notify_one();
+        if (free_running)
+          free_running->command(c);
+        else if (lockstep->command(c))
+          wake.notify_one();
       });
 
-  spdlog::info("sim: task {} seed {}, domain {} partition {}", options.task, options.seed,
-               node.domain, node.partition);
+  spdlog::info("sim: task {} seed {}, domain {} partition {}{}", options.task, options.seed,
+               node.domain, node.partition, node.hardware.enabled ? ", on its own clock" : "");
   // Everyone must be there before tick 0: volatile samples written earlier would be lost.
   std::map<std::string, std::vector<std::string>> participants;
   try {
@@ -268,12 +364,19 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   if (participants.count("perception")) port.judge_perception(&judge.emplace(bus, sim.scene()));
 
   sim.start_clock();  // tick 0 (joining the domain took a while; it is not the episode's time)
-  const LanguageReport lang =
-      SimLoop(m, mutex, wake, statuses, commands, options, node.wait_timeout_s).run();
-  std::unique_lock<std::mutex> lock(mutex);  // the middleware's thread drops commands from now on
-  runner::RunResult r = verdict_of(sim, m, lang);
-  const unsigned long long end_tick = m.tick();
-  lock.unlock();
+  EpisodeEnd e;
+  LanguageReport lang;
+  if (free_running) {
+    lang = FreeRunningLoop(*free_running, mutex, statuses, commands, options, s.every).run();
+    std::lock_guard<std::mutex> lock(mutex);  // the middleware's thread drops commands from now on
+    e = end_of(sim, *free_running, lang);
+    e.result.hardware = free_running->figures();
+  } else {
+    lang = SimLoop(*lockstep, mutex, wake, statuses, commands, options, node.wait_timeout_s).run();
+    std::lock_guard<std::mutex> lock(mutex);
+    e = end_of(sim, *lockstep, lang);
+  }
+  runner::RunResult& r = e.result;
   if (judge) {
     r.perception = judge->figures(lang.last.tick(), node.wait_timeout_s,
                                   static_cast<long>(lang.last.stale_waits()));
@@ -281,25 +384,24 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
     r.perception->planned_on_estimate =
         std::find(awaits.begin(), awaits.end(), "perception") != awaits.end();
   }
-
   const nlohmann::json verdict = runner::verdict_json(r, options.task, options.seed);
   msg::EpisodeStatus end;
   end.source("sim");
-  end.tick(end_tick);
+  end.tick(e.tick);
   end.t(sim.time());
   end.over(true);
-  end.error(m.bad_input());
+  end.error(e.bad_input);
   end.verdict_json(verdict.dump());
   verdicts.write(end);
   verdicts.flush(1.0);
-  if (!m.bad_input().empty()) {
-    std::cerr << "narrate: " << m.bad_input() << "\n";
+  if (!e.bad_input.empty()) {
+    std::cerr << "narrate: " << e.bad_input << "\n";
     return kNodeBadInput;
   }
   if (options.progress) print_verdict(options, r);
   if (json) std::cout << verdict.dump() << "\n";
   std::cout << std::flush;
-  if (!m.fault().empty()) return kNodeVanished;
+  if (!e.fault.empty() && !is_reflex(e.fault)) return kNodeVanished;
   return r.success ? kNodeOk : kNodeTaskFailed;
 }
 

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <condition_variable>
+#include <memory>
 #include <mutex>
 
 #include "convert.hpp"
@@ -24,21 +25,49 @@ using dds::TopicKind;
 using namespace topic;
 using CommandsWriter = dds::Writer<msg::JointCommands, msg::JointCommandsPubSubType>;
 
-// Every tick's state is answered in the middleware's thread as it arrives (one wake-up less per
-// tick); an MPC tick's state goes to the participant's thread, which waits for the decision and
-// the plan first. The simulator sends the next state before it has this answer (its step takes
-// the previous one), so a state may come early: it waits its turn. One mutex keeps the threads
-// apart.
-class TrackerAnswers {
+// The command answering state `st` as tick `tick`'s: the trackers' torques, whether the plan is
+// done, the tracking figures so far and the fault the arms hold for. Throws InputError for a
+// state that does not fit the arms.
+msg::JointCommands answer_of(unsigned long long tick, const msg::RobotStates& st, const Setup& s,
+                             episode::TrackingStage& tracking, bool finished,
+                             const std::string& fault) {
+  auto out = to_msg(tick, s.names, tracking.update(st.t(), from_msg(st, s.names, s.dofs)));
+  out.finished(finished);
+  const auto& stats = tracking.statistics();
+  out.tracking_sq(stats.tracking_sq);
+  out.tracking_samples(static_cast<uint32_t>(stats.tracking_samples));
+  out.tracking_max(stats.tracking_max);
+  set_fault(out, fault);
+  return out;
+}
+
+// How the participant answers the robot's states: in lockstep or on the robot's own clock.
+class Answers {
  public:
-  TrackerAnswers(const Setup& s, episode::TrackingStage& tracking, CommandsWriter& commands)
+  virtual ~Answers() = default;
+  /// The middleware's thread: a state came. Never throws.
+  virtual void on_state(const msg::RobotStates& st) = 0;
+  /// The participant's thread: applies the decisions and the plans until the episode ends.
+  /// Throws PeerLost when the simulator vanishes or falls silent, InputError for a state that
+  /// does not fit the arms.
+  virtual void run(DecisionReader& decisions, TrajectoryReader& trajectories,
+                   const dds::PeerWatch& states, KeepWaiting& go, double timeout_s) = 0;
+};
+
+// Lockstep. Every tick's state is answered in the middleware's thread as it arrives (one wake-up
+// less per tick); an MPC tick's state goes to the participant's thread, which waits for the
+// decision and the plan first. The simulator sends the next state before it has this answer (its
+// step takes the previous one), so a state may come early: it waits its turn. One mutex keeps the
+// threads apart.
+class LockstepAnswers final : public Answers {
+ public:
+  LockstepAnswers(const Setup& s, episode::TrackingStage& tracking, CommandsWriter& commands)
       : s_(s),
         every_(static_cast<unsigned long long>(s.every)),
         tracking_(tracking),
         commands_(commands) {}
 
-  // The middleware's thread: a state came.
-  void on_state(const msg::RobotStates& st) {
+  void on_state(const msg::RobotStates& st) override {
     std::lock_guard<std::mutex> lock(mutex_);
     try {
       if (st.tick() < k_) {  // the simulator asks again: its command was lost
@@ -56,10 +85,8 @@ class TrackerAnswers {
     }
   }
 
-  // The participant's thread: applies the decision and the plan of every MPC tick, until the
-  // episode ends. Throws PeerLost when the simulator vanishes or falls silent.
   void run(DecisionReader& decisions, TrajectoryReader& trajectories, const dds::PeerWatch& states,
-           KeepWaiting& go, double timeout_s) {
+           KeepWaiting& go, double timeout_s) override {
     auto progress_at = std::chrono::steady_clock::now();
     unsigned long long progress_k = 0;
     for (;;) {
@@ -132,13 +159,7 @@ class TrackerAnswers {
 
   // Answers the state of tick k (with the mutex held).
   void answer(const msg::RobotStates& st) {
-    auto out = to_msg(k_, s_.names, tracking_.update(st.t(), from_msg(st, s_.names, s_.dofs)));
-    out.finished(finished_);
-    const auto& stats = tracking_.statistics();
-    out.tracking_sq(stats.tracking_sq);
-    out.tracking_samples(static_cast<uint32_t>(stats.tracking_samples));
-    out.tracking_max(stats.tracking_max);
-    set_fault(out, fault_);
+    auto out = answer_of(k_, st, s_, tracking_, finished_, fault_);
     commands_.write(out);
     answers_.put(out);
     ++k_;
@@ -173,6 +194,100 @@ class TrackerAnswers {
   std::string fault_, error_;
 };
 
+// On a robot that runs on its own clock. Every state is answered at once in the middleware's
+// thread, with the plans applied so far; the participant's thread applies each decision, and
+// its plan, when they come, from the time of the tick they were made at (a plan starts there,
+// so one that comes late is tracked where it would be by now). A decision the participant is
+// too slow for is skipped: the newest one counts.
+class FreeRunningAnswers final : public Answers {
+ public:
+  FreeRunningAnswers(const Setup& s, episode::TrackingStage& tracking, CommandsWriter& commands)
+      : s_(s), tracking_(tracking), commands_(commands) {}
+
+  void on_state(const msg::RobotStates& st) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!error_.empty() || static_cast<long long>(st.tick()) <= answered_) return;
+    try {
+      auto out = answer_of(st.tick(), st, s_, tracking_, finished_, fault_);
+      commands_.write(out);
+      answered_ = static_cast<long long>(st.tick());
+    } catch (const std::exception& e) {  // a state that does not fit the arms, a DDS error
+      error_ = e.what();
+    }
+  }
+
+  void run(DecisionReader& decisions, TrajectoryReader& trajectories, const dds::PeerWatch& states,
+           KeepWaiting& go, double timeout_s) override {
+    auto keep_going = [&] { return go() && states.lost().empty() && error().empty(); };
+    for (unsigned long long next = 0;;) {
+      std::optional<msg::Decision> dm;
+      std::optional<msg::Trajectory> tm;
+      try {
+        dm = decisions.wait_for([next](const msg::Decision& d) { return d.tick() >= next; }, {},
+                                "the language participant", timeout_s, keep_going);
+        while (dm) {  // the newest that came
+          auto newer = decisions.poll();
+          if (!newer) break;
+          dm = std::move(newer);
+        }
+        if (dm && dm->solve())
+          tm = trajectories.wait_for(at_tick<msg::Trajectory>(dm->tick()),
+                                     before_tick<msg::Trajectory>(dm->tick()),
+                                     "the MPC participant", timeout_s, keep_going);
+      } catch (const PeerLost& e) {
+        hold(e.what());
+        return wait_for_end(states, go, timeout_s);
+      }
+      if (!dm || (dm->solve() && !tm)) return ended(states);
+      apply(*dm, tm ? &*tm : nullptr);
+      next = dm->tick() + 1;
+    }
+  }
+
+ private:
+  std::string error() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return error_;
+  }
+  void apply(const msg::Decision& dm, const msg::Trajectory* tm) {
+    const episode::Decision d = decision_from_msg(dm);
+    const SceneState scene = scene_from_msg(dm);
+    const std::optional<mpc::MpcSolution> sol =
+        tm ? std::optional<mpc::MpcSolution>(from_msg(*tm)) : std::nullopt;
+    std::lock_guard<std::mutex> lock(mutex_);
+    tracking_.apply(dm.t(), d, scene, sol ? &*sol : nullptr, s_.mpc.dt);
+    finished_ = d.finished;
+  }
+  void hold(const std::string& why) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    fault_ = why;
+    tracking_.hold_all(fault_);
+    spdlog::error("tracker: {}; holding the arms", fault_);
+  }
+  // Why the waits stopped: the episode's end (return), or a bad state or a vanished simulator.
+  void ended(const dds::PeerWatch& states) {
+    if (const std::string e = error(); !e.empty()) throw InputError(e);
+    if (const std::string why = states.lost(); !why.empty())
+      throw PeerLost("the simulator vanished (" + std::string(kStates) + ": " + why + ")");
+  }
+  // The arms hold; the states are still answered until the simulator ends the episode.
+  void wait_for_end(const dds::PeerWatch& states, KeepWaiting& go, double timeout_s) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (go() && states.lost().empty() && error().empty() &&
+           std::chrono::steady_clock::now() < until)
+      states.wait_lost(0.02);
+    ended(states);
+  }
+
+  const Setup& s_;
+  episode::TrackingStage& tracking_;
+  CommandsWriter& commands_;
+  std::mutex mutex_;
+  long long answered_ = -1;  // the newest tick answered
+  bool finished_ = false;
+  std::string fault_, error_;
+};
+
 }  // namespace
 
 int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node) {
@@ -185,9 +300,13 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
   StatusReader verdicts(bus, kVerdict, TopicKind::Events);
   CommandsWriter commands(bus, kCommand, TopicKind::Stream);
   ReadyWriter ready(bus, kReady, TopicKind::Events);
-  TrackerAnswers answers(s, tracking, commands);
+  std::unique_ptr<Answers> answers;
+  if (s.lockstep)
+    answers = std::make_unique<LockstepAnswers>(s, tracking, commands);
+  else
+    answers = std::make_unique<FreeRunningAnswers>(s, tracking, commands);
   dds::Subscription<msg::RobotStates, msg::RobotStatesPubSubType> states(
-      bus, kStates, TopicKind::Stream, [&](const msg::RobotStates& st) { answers.on_state(st); });
+      bus, kStates, TopicKind::Stream, [&](const msg::RobotStates& st) { answers->on_state(st); });
   KeepWaiting go(verdicts);
   try {
     wait_for_peers(
@@ -200,7 +319,7 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
         },
         node.join_timeout_s, "simulator, language and MPC participants");
     announce_ready(ready, "tracker");
-    answers.run(decisions, trajectories, states, go, node.wait_timeout_s);
+    answers->run(decisions, trajectories, states, go, node.wait_timeout_s);
   } catch (const PeerLost& e) {
     spdlog::error("tracker: {}", e.what());
     return kNodeVanished;

@@ -46,7 +46,29 @@ nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigne
       {"query", r.query},
       {"plan", r.plan}};
   if (r.perception) j["perception"] = perception_json(*r.perception);
+  if (r.hardware) j["hardware"] = hardware_json(*r.hardware);
   return j;
+}
+
+nlohmann::json hardware_json(const HardwareFigures& f) {
+  return {{"period_ms", f.period_ms},
+          {"latency_ms", f.latency_ms},
+          {"jitter_ms", f.jitter_ms},
+          {"loss", f.loss},
+          {"max_missed", f.max_missed},
+          {"cycles", f.cycles},
+          {"answers", f.answers},
+          {"answer_ms_median", f.answer_ms_median},
+          {"answer_ms_p99", f.answer_ms_p99},
+          {"answer_ms_max", f.answer_ms_max},
+          {"missed", f.missed},
+          {"longest_miss", f.longest_miss},
+          {"late", f.late},
+          {"lost", f.lost},
+          {"bad_commands", f.bad},
+          {"overruns", f.overruns},
+          {"reflexes", f.reflexes},
+          {"reflex", f.reflex}};
 }
 
 nlohmann::json perception_json(const PerceptionFigures& f) {

@@ -19,6 +19,19 @@
 
 namespace narrate::nodes {
 
+/// The simulator as the real arm it stands in for (`narrate node sim --hardware`): it steps on
+/// the wall clock whether or not a command came, and a link between it and the tracker may
+/// delay, jitter and lose commands.
+struct HardwareOptions {
+  bool enabled = false;
+  double latency_ms = 0.0;  ///< added to every command on its way to the arm
+  double jitter_ms = 0.0;   ///< uniformly +- this much on top of the latency
+  double loss = 0.0;        ///< share of commands lost on the way, 0 .. 1
+  /// Cycles in a row without a new command before the reflex stop (Franka's
+  /// communication_constraints_violation comes after 20).
+  int max_missed = 20;
+};
+
 /// Where the participants meet and how long they wait.
 struct NodeOptions {
   int domain = 0;
@@ -33,6 +46,7 @@ struct NodeOptions {
   /// The language and MPC participants plan on /scene/estimated (perception's) instead of
   /// /scene/ground_truth.
   bool scene_estimated = false;
+  HardwareOptions hardware;  ///< the simulator's; the others learn it from /robot/cell
 };
 
 /// A camera participant: which camera, where its frames come from and how often.

@@ -58,6 +58,27 @@ struct RunOptions {
   std::function<void(const sim::Snapshot&)> observe;
 };
 
+/// How the robot side ran on its own clock (`narrate node sim --hardware`).
+struct HardwareFigures {
+  double period_ms = 1.0;                    ///< the robot's cycle
+  double latency_ms = 0.0, jitter_ms = 0.0;  ///< what the link added to each command
+  double loss = 0.0;                         ///< share of commands the link dropped
+  int max_missed = 20;                       ///< cycles in a row before the reflex
+  long long cycles = 0;                      ///< physics steps run
+  long long answers = 0;                     ///< commands that arrived
+  /// The tracker's answer latency: a state published to its command's arrival at the robot
+  /// (before the link's added delay), ms.
+  double answer_ms_median = 0.0, answer_ms_p99 = 0.0, answer_ms_max = 0.0;
+  long long missed = 0;        ///< cycles without a new command (the last one was applied again)
+  long long longest_miss = 0;  ///< the most such cycles in a row
+  long long late = 0;          ///< commands applied when a newer state than theirs was out
+  long long lost = 0;          ///< commands the link dropped
+  long long bad = 0;           ///< commands that did not fit the arms (dropped, counted)
+  long long overruns = 0;      ///< cycles that began more than a period late
+  int reflexes = 0;            ///< reflex stops (the arms held, the episode ended)
+  std::string reflex;          ///< why the reflex came
+};
+
 /// The verdict and the measured figures of one episode.
 struct RunResult {
   bool success = false;
@@ -79,6 +100,7 @@ struct RunResult {
   std::string query;              ///< the instruction (and what the judge checked)
   std::vector<std::string> plan;  ///< the sub-tasks as planned (and re-planned)
   std::optional<PerceptionFigures> perception;  ///< with perception in the loop
+  std::optional<HardwareFigures> hardware;      ///< with the robot side on its own clock
 };
 
 /// Arm names of a task as the dialect sees them ({""} or {"left", "right"}).

@@ -18,6 +18,8 @@ nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigne
 /// "latency_ms_p99", "position_error_mm_median", "position_error_mm_max",
 /// "position_error_samples", "worst_object", "stale_waits", "calibration", "planned_on"}.
 nlohmann::json perception_json(const PerceptionFigures& f);
+/// The robot side's figures on its own clock, as the verdict's "hardware" object.
+nlohmann::json hardware_json(const HardwareFigures& f);
 /// The figures of a "perception" object (what the perception participant reports); a field it
 /// lacks keeps its default. Throws InputError naming the field of the wrong type.
 PerceptionFigures perception_from_json(const nlohmann::json& j);

@@ -47,6 +47,9 @@ struct ArmDescription {
 struct CellDescription {
   std::string source;             ///< who describes it: "sim", "mock", a driver's name
   double control_period = 0.001;  ///< s between the robot's state samples and commands
+  /// True: the robot waits for each tick's command (the simulator in lockstep); false: it runs
+  /// on its own clock and applies the newest command that came (a real arm, --hardware).
+  bool lockstep = true;
   std::vector<ArmDescription> arms;
 };
 
