@@ -103,7 +103,7 @@ target_link_libraries(narrate_bench_sim PRIVATE narrate_sim narrate_warnings)
 # The tracker: model (its URDF errors against the simulator's), controller, and the 1 kHz path's
 # allocations (test_realtime.cpp replaces malloc and operator new in this binary with counting
 # versions).
-narrate_test(test_tracker tracker/test_tracker.cpp tracker/test_realtime.cpp)
+narrate_test(test_tracker tracker/test_tracker.cpp tracker/test_realtime.cpp tracker/test_arm_plant.cpp)
 target_link_libraries(test_tracker PRIVATE narrate_tracker narrate_episode narrate_sim)
 target_compile_definitions(test_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -127,7 +127,8 @@ target_include_directories(test_language PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/
 narrate_test(test_executive episode/test_executive.cpp)
 target_link_libraries(test_executive PRIVATE narrate_episode)
 
-narrate_test(test_closed_loop episode/test_closed_loop.cpp episode/test_verdict.cpp)
+narrate_test(test_closed_loop episode/test_closed_loop.cpp episode/test_verdict.cpp
+             episode/test_mock_cell.cpp)
 target_link_libraries(test_closed_loop PRIVATE narrate_runner narrate_sim narrate_tracker)
 target_compile_definitions(test_closed_loop PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -1,5 +1,5 @@
-// narrate node sim|language|mpc|tracker|camera|perception: one participant of the multi-process
-// pipeline.
+// narrate node sim|robot|language|mpc|tracker|camera|perception: one participant of the
+// multi-process pipeline.
 
 #include <spdlog/spdlog.h>
 
@@ -102,6 +102,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   PerceptionNodeFlags perception;
   int seed = 1, domain = -1;
   bool as_json = false, objective_only = false, quiet = false, real_time = false;
+  std::string driver = "mock";
   double time_limit = 0.0;
   ArgParser p(
       "node " + kind,
@@ -121,26 +122,29 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   lang.add(p);  // the language participant's; the others ignore them
   perception.add(p);
   p.option("--video", "FILE.mp4", "sim: record the viewer camera", &o.video_path);
-  p.option("--time-limit", "S", "sim: sim seconds (default: the task's)", &time_limit);
+  p.option("--time-limit", "S", "sim, robot: seconds of the episode (default: the task's)",
+           &time_limit);
   p.flag("--objective-only", "mpc: drop the OD constraints (NARRATE† ablation)", &objective_only);
   p.flag("--real-time",
          "sim: pace the simulation at wall-clock speed (hardware, a person watching)", &real_time);
   p.flag("--hardware",
-         "sim: run as the real arm would, on the wall clock at 1 kHz whether or not a command "
-         "came, applying the newest (the others learn it from /robot/cell)",
+         "sim, robot: run as the real arm would, on the wall clock at 1 kHz whether or not a "
+         "command came, applying the newest (the others learn it from /robot/cell)",
          &n.hardware.enabled);
-  p.option("--latency-ms", "MS", "sim --hardware: delay every command by MS (default 0)",
+  p.option("--latency-ms", "MS", "--hardware: delay every command by MS (default 0)",
            &n.hardware.latency_ms);
-  p.option("--jitter-ms", "MS", "sim --hardware: and by up to +-MS more, uniformly (default 0)",
+  p.option("--jitter-ms", "MS", "--hardware: and by up to +-MS more, uniformly (default 0)",
            &n.hardware.jitter_ms);
-  p.option("--loss", "P", "sim --hardware: lose this share of the commands, 0..1 (default 0)",
+  p.option("--loss", "P", "--hardware: lose this share of the commands, 0..1 (default 0)",
            &n.hardware.loss);
   p.option("--max-missed", "N",
-           "sim --hardware: cycles in a row without a new command before the reflex stop "
+           "--hardware: cycles in a row without a new command before the reflex stop "
            "(default 20, Franka's)",
            &n.hardware.max_missed);
-  p.flag("--json", "sim: last stdout line: the verdict as one JSON object", &as_json);
-  p.flag("--quiet", "sim: no progress lines", &quiet);
+  p.option("--driver", "NAME", "robot: which robot (mock: the arms' own dynamics, no objects)",
+           &driver);
+  p.flag("--json", "sim, robot: last stdout line: the verdict as one JSON object", &as_json);
+  p.flag("--quiet", "sim, robot: no progress lines", &quiet);
   p.option("--wait-timeout", "S",
            "give up on a live but silent peer after S wall seconds (default 600)",
            &n.wait_timeout_s);
@@ -168,8 +172,9 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
   perception.apply(o, n);
   runner::task_arms(o.task);  // an unknown task is bad input before anything starts
 
-  if (kind == "sim") {
+  if (kind == "sim" || kind == "robot") {
     if (!quiet) o.progress = [](const std::string& l) { std::cout << l << "\n" << std::flush; };
+    if (kind == "robot") return nodes::run_robot_node(o, n, as_json, driver);
     return nodes::run_sim_node(o, n, as_json);
   }
   if (kind == "mpc") return nodes::run_mpc_node(o, n);
@@ -183,7 +188,7 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
 }  // namespace
 
 void register_node_commands(Registry& registry) {
-  for (const char* kind : {"sim", "language", "mpc", "tracker", "camera", "perception"}) {
+  for (const char* kind : {"sim", "robot", "language", "mpc", "tracker", "camera", "perception"}) {
     const std::string k = kind;
     registry.add({{"node", k},
                   "the " + k + " participant (Fast DDS) of a multi-process episode",

@@ -13,7 +13,7 @@
 #   nodes:             the participants, each started as `narrate node KIND ARGS...
 #                      --seed S --domain D --partition P` in its own process:
 #     - name: NAME     unique; the log prefix "[NAME] " (letters, digits, '_', '-')
-#       node: KIND     sim, language, mpc, tracker, camera or perception
+#       node: KIND     sim, robot, language, mpc, tracker, camera or perception
 #       args: [...]    the node's own flags (not --seed/--domain/--partition: set above)
 #       episode: true  exactly one node: its exit ends the launch and gives its exit code;
 #                      with --json its verdict line is the launch's last stdout line.

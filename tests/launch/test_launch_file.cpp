@@ -88,6 +88,23 @@ TEST(LaunchFile, ShippedFilesParse) {
   }
 }
 
+TEST(LaunchFile, ShippedRobotFilesParse) {
+  // The robot on its own clock, and the mock robot in the simulator's place.
+  const LaunchFile hw =
+      narrate::launch::load_launch_file(kSource + "/components/launch/stack_hardware.yaml");
+  EXPECT_EQ(hw.episode_node().kind, NodeKind::Sim);
+  EXPECT_THAT(hw.episode_node().args, ::testing::Contains("--hardware"));
+  const LaunchFile mock =
+      narrate::launch::load_launch_file(kSource + "/components/launch/mock_robot.yaml");
+  EXPECT_EQ(mock.episode_node().kind, NodeKind::Robot);
+  EXPECT_THAT(mock.episode_node().args, ::testing::Contains("mock"));
+  std::vector<NodeKind> kinds;
+  for (const auto& n : mock.nodes) kinds.push_back(n.kind);
+  EXPECT_EQ(kinds, (std::vector<NodeKind>{NodeKind::Robot, NodeKind::Language, NodeKind::Mpc,
+                                          NodeKind::Tracker}));
+  EXPECT_THAT(mock.nodes[1].args, ::testing::Contains("prompts/plans/mock_reach.json"));
+}
+
 TEST(LaunchFile, ShippedPerceptionFilesParse) {
   for (const char* name : {"stack", "steak"}) {
     SCOPED_TRACE(name);
@@ -110,6 +127,7 @@ TEST(LaunchFile, ShippedPerceptionFilesParse) {
     EXPECT_THAT(f.nodes[5].args, ::testing::Contains("estimated"));
     EXPECT_EQ(to_string(NodeKind::Camera), "camera");
     EXPECT_EQ(narrate::launch::parse_node_kind("perception"), NodeKind::Perception);
+    EXPECT_EQ(narrate::launch::parse_node_kind("robot"), NodeKind::Robot);
   }
 }
 
@@ -138,7 +156,7 @@ TEST(LaunchFile, BadFilesNameFileLineAndKey) {
       {"unknown kind",
        "nodes:\n  - name: cam\n    node: webcam\n    episode: true\n",
        {"bad.yaml:3:11:", "nodes[0].node", "unknown node kind \"webcam\"",
-        "sim, language, mpc, tracker, camera, perception"}},
+        "sim, robot, language, mpc, tracker, camera, perception"}},
       {"no episode node",
        "nodes:\n  - {name: a, node: sim}\n  - {name: b, node: mpc}\n",
        {"bad.yaml:2:3:", "nodes:", "exactly one"}},

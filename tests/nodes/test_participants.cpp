@@ -500,6 +500,37 @@ TEST(Participants, ThePipelineDrivesARobotOnItsOwnClockAndTheVerdictSaysHowItKep
   EXPECT_LE(h["answer_ms_p99"].get<double>(), h["answer_ms_max"].get<double>());
 }
 
+// The mock robot in the simulator's place: the same language, MPC and tracker participants
+// drive arms that move by their own dynamics, in lockstep or on their own clock.
+TEST(Participants, TheUnchangedPipelineDrivesTheMockRobot) {
+  for (const std::string robot_args : {"", ", --hardware"}) {
+    SCOPED_TRACE("robot args: " + robot_args);
+    const std::string file = ::testing::TempDir() + "mock_" + std::to_string(getpid()) + ".yaml";
+    std::ofstream(file) << "nodes:\n"
+                           "  - {name: robot, node: robot, episode: true,\n"
+                           "     args: [--task, stack, --driver, mock, --time-limit, '30'"
+                        << robot_args
+                        << "]}\n"
+                           "  - {name: language, node: language, args: [--task, stack, --plan, "
+                        << NARRATE_SOURCE_DIR
+                        << "/prompts/plans/mock_reach.json]}\n"
+                           "  - {name: mpc, node: mpc, args: [--task, stack]}\n"
+                           "  - {name: tracker, node: tracker, args: [--task, stack]}\n";
+    const CliRun m =
+        testing::run_narrate("launch " + file + " --json --partition " + unique_partition("mock"));
+    std::remove(file.c_str());
+    const auto v = verdict_of(m.out);
+    ASSERT_TRUE(v) << m.err;
+    EXPECT_EQ(m.code, 0) << m.err;
+    EXPECT_TRUE((*v)["success"]) << v->dump();
+    EXPECT_EQ((*v)["steps_done"], 7);
+    EXPECT_TRUE((*v)["final_objects"].empty()) << "the mock knows no objects";
+    EXPECT_LT((*v)["tracking_rms_mm"].get<double>(), 3.0);
+    EXPECT_GT((*v)["ee_distance_m"].get<double>(), 0.5);
+    EXPECT_EQ(v->contains("hardware"), !robot_args.empty());
+  }
+}
+
 bool recorder_joined(const std::string& partition) {
   dds::Bus bus(in_partition(partition, "test_recorder_probe"));
   dds::Writer<msg::Clock, msg::ClockPubSubType> first(bus, "/clock", dds::TopicKind::Sampled);

@@ -13,7 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "common/panda_model.hpp"
 #include "narrate/episode/stages.hpp"
+#include "narrate/tracker/arm_plant.hpp"
 #include "narrate/tracker/gripper.hpp"
 #include "narrate/tracker/trajectory_tracker.hpp"
 #include "tracker/line_plan.hpp"
@@ -116,20 +118,8 @@ long heap_calls(Body&& body) {
   return t_calls;
 }
 
-const std::string kPanda = std::string(NARRATE_SOURCE_DIR) + "/sim/robots/panda.urdf";
-
-RobotModel panda() {
-  ChainSpec s;
-  s.base_link = "panda_link0";
-  s.tip_link = "panda_hand_tcp";
-  return RobotModel::from_urdf_file(kPanda, s);
-}
-
-Eigen::VectorXd home() {
-  Eigen::VectorXd q(7);
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
-}
+RobotModel panda() { return narrate::testing::panda_model(); }
+Eigen::VectorXd home() { return narrate::testing::panda_ready(); }
 
 TEST(CountingAllocator, SeesEigenTheStandardLibraryAndFrees) {
   // The premise of every test below: an allocation of either kind, and its free, is counted.
@@ -201,6 +191,19 @@ TEST(TrackerRealTime, UpdateAllocatesNothingOnAnyPath) {
   }
   EXPECT_EQ(invalid, 0) << "invalid joint state";
   EXPECT_THAT(tt.update(t, nan_q, plant.qd).reason, HasSubstr("invalid joint state"));
+}
+
+TEST(TrackerRealTime, TheMockRobotsArmPlantStepsWithoutAllocating) {
+  const RobotModel m = panda();
+  ArmPlant plant(m, home());
+  JointVector tau = JointVector::Zero(7), held = plant.q();
+  EXPECT_EQ(heap_calls([&] {
+              for (int k = 0; k < 100; ++k) {
+                plant.holding_torque(held, tau);
+                plant.step(tau, 0.001);
+              }
+            }),
+            0);
 }
 
 TEST(TrackerRealTime, SingularPoseAllocatesNothing) {

@@ -13,6 +13,7 @@
 
 #include "common/bad_urdfs.hpp"
 #include "common/finite_difference.hpp"
+#include "common/panda_model.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/sim/robot_description.hpp"
 #include "narrate/tracker/gripper.hpp"
@@ -26,20 +27,9 @@ namespace {
 using ::testing::HasSubstr;
 using testing::line_plan;
 
-const std::string kPanda = std::string(NARRATE_SOURCE_DIR) + "/sim/robots/panda.urdf";
-
-ChainSpec panda_spec() {
-  ChainSpec s;
-  s.base_link = "panda_link0";
-  s.tip_link = "panda_hand_tcp";
-  return s;
-}
-
-Eigen::VectorXd home() {
-  Eigen::VectorXd q(7);
-  q << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785;
-  return q;
-}
+const std::string& kPanda = narrate::testing::kPandaUrdf;
+ChainSpec panda_spec() { return narrate::testing::panda_chain(); }
+Eigen::VectorXd home() { return narrate::testing::panda_ready(); }
 
 TEST(RobotModel, LoadsThePandaChain) {
   const RobotModel m = RobotModel::from_urdf_file(kPanda, panda_spec());

@@ -19,7 +19,7 @@
 namespace narrate::launch {
 namespace {
 
-constexpr const char* kKinds = "sim, language, mpc, tracker, camera, perception";
+constexpr const char* kKinds = "sim, robot, language, mpc, tracker, camera, perception";
 
 // A located problem: "ORIGIN:LINE:COL: KEY: MESSAGE".
 [[noreturn]] void fail(const std::string& origin, const YAML::Mark& mark, const std::string& key,
@@ -165,6 +165,8 @@ std::string_view to_string(NodeKind kind) {
   switch (kind) {
     case NodeKind::Sim:
       return "sim";
+    case NodeKind::Robot:
+      return "robot";
     case NodeKind::Language:
       return "language";
     case NodeKind::Mpc:
@@ -180,8 +182,8 @@ std::string_view to_string(NodeKind kind) {
 }
 
 std::optional<NodeKind> parse_node_kind(std::string_view name) {
-  for (NodeKind k : {NodeKind::Sim, NodeKind::Language, NodeKind::Mpc, NodeKind::Tracker,
-                     NodeKind::Camera, NodeKind::Perception})
+  for (NodeKind k : {NodeKind::Sim, NodeKind::Robot, NodeKind::Language, NodeKind::Mpc,
+                     NodeKind::Tracker, NodeKind::Camera, NodeKind::Perception})
     if (to_string(k) == name) return k;
   return std::nullopt;
 }

@@ -12,9 +12,11 @@
 
 #include "convert.hpp"
 #include "description.hpp"
+#include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
 #include "narrate/runner/episode_parts.hpp"
+#include "narrate/runner/mock_cell.hpp"
 #include "narrate/runner/verdict.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "perception_judge.hpp"
@@ -33,7 +35,7 @@ using Clock = std::chrono::steady_clock;
 // The world and the writers the lockstep loop drives.
 class SimPort final : public SimLockstep::Port {
  public:
-  SimPort(dds::Bus& bus, runner::SimulatedEpisode& sim, const Setup& s,
+  SimPort(dds::Bus& bus, runner::RobotWorld& sim, const Setup& s,
           const std::function<void(const std::string&)>& say)
       : sim_(sim),
         setup_(s),
@@ -80,7 +82,7 @@ class SimPort final : public SimLockstep::Port {
   }
 
  private:
-  runner::SimulatedEpisode& sim_;
+  runner::RobotWorld& sim_;
   const Setup& setup_;
   const std::function<void(const std::string&)>& say_;
   StatesWriter states_, states_mpc_;
@@ -262,7 +264,7 @@ class FreeRunningLoop {
 // The verdict of the episode the loop ran (SimLockstep or FreeRunningRobot), with what the
 // language participant reported.
 template <class Machine>
-runner::RunResult verdict_of(const runner::SimulatedEpisode& sim, const Machine& m,
+runner::RunResult verdict_of(const runner::RobotWorld& sim, const Machine& m,
                              const LanguageReport& lang) {
   const msg::EpisodeStatus& l = lang.last;
   runner::RunResult r = sim.result(l.code_failure(), m.plan_done());
@@ -305,17 +307,15 @@ struct EpisodeEnd {
 };
 
 template <class Machine>
-EpisodeEnd end_of(const runner::SimulatedEpisode& sim, const Machine& m,
-                  const LanguageReport& lang) {
+EpisodeEnd end_of(const runner::RobotWorld& sim, const Machine& m, const LanguageReport& lang) {
   return {verdict_of(sim, m, lang), m.tick(), m.bad_input(), m.fault()};
 }
 
-}  // namespace
-
-int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, bool json) {
-  StopSignal::install().clear();
-  runner::SimulatedEpisode sim(options);
-  episode::CellDescription cell = runner::cell_description(sim.scene());
+// The robot side of an episode on `sim` (the simulator, the mock robot), described by `cell`;
+// `judged`: the scene whose objects perception's estimate is scored against (the simulator's).
+int run_robot_side(runner::RobotWorld& sim, episode::CellDescription cell,
+                   const sim::SceneSpec* judged, const runner::RunOptions& options,
+                   const NodeOptions& node, bool json) {
   cell.lockstep = !node.hardware.enabled;
   const Setup s = setup_of(cell, options);
   dds::Bus bus(bus_options(node, "sim"));
@@ -341,8 +341,9 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
           wake.notify_one();
       });
 
-  spdlog::info("sim: task {} seed {}, domain {} partition {}{}", options.task, options.seed,
-               node.domain, node.partition, node.hardware.enabled ? ", on its own clock" : "");
+  spdlog::info("{}: task {} seed {}, domain {} partition {}{}", cell.source, options.task,
+               options.seed, node.domain, node.partition,
+               node.hardware.enabled ? ", on its own clock" : "");
   // Everyone must be there before tick 0: volatile samples written earlier would be lost.
   std::map<std::string, std::vector<std::string>> participants;
   try {
@@ -361,7 +362,8 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   // Both of perception's topics are transient local: what it writes from tick 0 on reaches
   // readers made now.
   std::optional<PerceptionJudge> judge;
-  if (participants.count("perception")) port.judge_perception(&judge.emplace(bus, sim.scene()));
+  if (judged && participants.count("perception"))
+    port.judge_perception(&judge.emplace(bus, *judged));
 
   sim.start_clock();  // tick 0 (joining the domain took a while; it is not the episode's time)
   EpisodeEnd e;
@@ -403,6 +405,29 @@ int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, boo
   std::cout << std::flush;
   if (!e.fault.empty() && !is_reflex(e.fault)) return kNodeVanished;
   return r.success ? kNodeOk : kNodeTaskFailed;
+}
+
+}  // namespace
+
+int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, bool json) {
+  StopSignal::install().clear();
+  runner::SimulatedEpisode sim(options);
+  return run_robot_side(sim, runner::cell_description(sim.scene()), &sim.scene(), options, node,
+                        json);
+}
+
+int run_robot_node(const runner::RunOptions& options, const NodeOptions& node, bool json,
+                   const std::string& driver) {
+  if (driver != "mock")
+    throw InputError("--driver \"" + driver + "\": the robot drivers are: mock");
+  StopSignal::install().clear();
+  // The task's cell (its arms where the simulator puts them); none of its objects.
+  const sim::SceneSpec scene = scene_of(options);
+  episode::CellDescription cell = runner::cell_description(scene);
+  cell.source = "mock";
+  runner::MockCell robot(cell, options.time_limit > 0.0 ? options.time_limit : scene.time_limit,
+                         options.settle_time);
+  return run_robot_side(robot, cell, nullptr, options, node, json);
 }
 
 }  // namespace narrate::nodes

@@ -34,9 +34,9 @@ inline constexpr int kMaxDomain = 232;
 // Launch files
 
 /// The kinds of participant `narrate node` can start.
-enum class NodeKind { Sim, Language, Mpc, Tracker, Camera, Perception };
+enum class NodeKind { Sim, Robot, Language, Mpc, Tracker, Camera, Perception };
 
-/// "sim", "language", "mpc", "tracker", "camera", "perception".
+/// "sim", "robot", "language", "mpc", "tracker", "camera", "perception".
 std::string_view to_string(NodeKind kind);
 /// The kind named `name`, or nullopt.
 std::optional<NodeKind> parse_node_kind(std::string_view name);

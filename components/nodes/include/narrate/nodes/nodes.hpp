@@ -67,6 +67,12 @@ constexpr int kNodeOk = 0, kNodeTaskFailed = 1, kNodeBadInput = 2, kNodeVanished
 /// The simulator and the judge; runs the episode and, with `json`, prints the verdict object
 /// as the last stdout line. Progress lines go to `options.progress`.
 int run_sim_node(const runner::RunOptions& options, const NodeOptions& node, bool json);
+/// A robot participant in the simulator's place: `driver` "mock" (runner::MockCell: the task's
+/// arms moving by their own rigid-body dynamics, no objects, no judge; success = the plan
+/// finished in time). Lockstep, or on its own clock with `node.hardware`. Throws InputError for
+/// another driver.
+int run_robot_node(const runner::RunOptions& options, const NodeOptions& node, bool json,
+                   const std::string& driver);
 /// The executive with the Task Planner and the Optimization Designer (or a plan file).
 int run_language_node(const runner::RunOptions& options, const NodeOptions& node);
 /// The Trajectory Generator.

@@ -16,6 +16,7 @@
 #include "narrate/episode/language_designer.hpp"
 #include "narrate/language/llm.hpp"
 #include "narrate/runner/in_process.hpp"
+#include "narrate/runner/robot_world.hpp"
 #include "narrate/sim/checkers.hpp"
 #include "narrate/sim/render.hpp"
 #include "narrate/sim/scenes.hpp"
@@ -42,40 +43,40 @@ episode::CellDescription cell_description(const sim::SceneSpec& scene);
 std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene);
 
 /// The simulator side of an episode: world, judge, end-effector path, video, real-time pacing.
-class SimulatedEpisode {
+class SimulatedEpisode final : public RobotWorld {
  public:
   /// Throws InputError for a bad task name or a query the judge cannot read.
   explicit SimulatedEpisode(const RunOptions& options);
-  ~SimulatedEpisode();
+  ~SimulatedEpisode() override;
 
   const sim::SceneSpec& scene() const { return scene_; }
   const std::string& query() const { return query_; }
-  double time() const { return world_.time(); }
+  double time() const override { return world_.time(); }
   /// The physics tick, s.
   double tick_period() const { return world_.time_step(); }
   /// The episode's end in sim time (the task's limit or --time-limit).
   double limit() const { return limit_; }
   /// Measured joint states and gripper widths, in the order of episode_arms().
-  std::vector<episode::ArmInput> inputs() const;
-  std::vector<ObjectState> objects() const;
+  std::vector<episode::ArmInput> inputs() const override;
+  std::vector<ObjectState> objects() const override;
   /// The front camera's view now, as the simulated camera gives it (rendered, with the sensor
   /// model's noise for the run's seed and this physics step) encoded as a PNG.
   language::ChatImage front_view() const;
   /// Torques and gripper commands for the next step.
-  void apply(const std::vector<episode::ArmOutput>& out);
+  void apply(const std::vector<episode::ArmOutput>& out) override;
   /// Starts the episode's wall clock (real-time factor, `--real-time` pacing) now: just before
   /// tick 0, so setting up — building the world, waiting for DDS peers — is not counted.
-  void start_clock() { wall0_ = std::chrono::steady_clock::now(); }
+  void start_clock() override { wall0_ = std::chrono::steady_clock::now(); }
   /// Holds every arm in the simulator (no controller runs).
-  void hold_arms();
+  void hold_arms() override;
   /// One physics step; the judge, the path length, the video and the pacing follow it.
-  void step();
+  void step() override;
   /// The plan is done (or failed): the episode ends after the settle time.
-  void mark_finished();
+  void mark_finished() override;
   /// True when the episode is over: time limit, or settled after the plan.
-  bool over() const;
+  bool over() const override;
   /// The verdict and the simulator's figures; the caller adds the plan's and the loop's.
-  RunResult result(bool code_failure, bool plan_finished) const;
+  RunResult result(bool code_failure, bool plan_finished) const override;
 
  private:
   RunOptions options_;
