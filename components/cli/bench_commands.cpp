@@ -141,6 +141,8 @@ int run_bench(const std::vector<std::string>& args) {
       "built without .git: docker build --build-arg NARRATE_COMMIT=...).");
   p.option("--tasks", "LIST", "comma-separated (default stack,pyramid,l,clean,wet,steak)",
            &tasks_arg);
+  p.option("--robot", "NAME",
+           "the arm model of every arm (default panda; narrate sim robots lists them)", &o.robot);
   p.option("--runs", "N", "episodes per task (default 50)", &o.runs);
   p.option("--seed", "S", "first seed (default 1)", &o.first_seed);
   p.option("--llm", "BACKEND", "offline (default) or openai (replay needs one cassette per run)",

@@ -309,7 +309,8 @@ json Options::to_json() const {
           {"base_url", base_url},
           {"objective_only", objective_only},
           {"time_limit_s", time_limit_s},
-          {"perception", perception}};
+          {"perception", perception},
+          {"robot", robot}};
 }
 
 Options Options::from_json(const json& j, const std::string& where) {
@@ -324,6 +325,8 @@ Options Options::from_json(const json& j, const std::string& where) {
   o.time_limit_s = get<double>(j, "time_limit_s", where);
   // Results written before perception was in the loop have no key: those ran on the truth.
   o.perception = j.contains("perception") ? get<bool>(j, "perception", where) : false;
+  // Results written before a second arm model was shipped ran on the Panda.
+  o.robot = j.contains("robot") ? get<std::string>(j, "robot", where) : "panda";
   for (const std::string& t : o.tasks) {
     try {
       if (sim::task_name(sim::parse_task(t)) == t) continue;
@@ -343,6 +346,7 @@ std::vector<std::string> Options::run_flags() const {
   if (objective_only) a.push_back("--objective-only");
   if (time_limit_s > 0.0) a.insert(a.end(), {"--time-limit", json_number(time_limit_s)});
   if (perception) a.push_back("--perception");
+  if (robot != "panda") a.insert(a.end(), {"--robot", robot});
   return a;
 }
 

@@ -18,8 +18,9 @@ struct Options {
   int first_seed = 1;              ///< seeds first_seed .. first_seed + runs - 1
   std::string backend = "offline", model, base_url;
   bool objective_only = false;
-  double time_limit_s = 0.0;  ///< sim seconds per episode; 0: each task's own limit
-  bool perception = false;    ///< perception in the loop: the plan is made on the estimate
+  double time_limit_s = 0.0;    ///< sim seconds per episode; 0: each task's own limit
+  bool perception = false;      ///< perception in the loop: the plan is made on the estimate
+  std::string robot = "panda";  ///< the arm model
 
   nlohmann::json to_json() const;
   /// Throws InputError naming `where` for a missing or mistyped field.

@@ -113,6 +113,10 @@ int node(const std::string& kind, const std::vector<std::string>& args) {
           "concern this participant are accepted and ignored, so one list fits all.\n"
           "Exit 0 (sim: success), 1 (sim: task failed), 2 bad input, 3 a participant vanished.");
   p.option("--task", "TASK", "stack, pyramid, l, clean, wet, steak", &o.task);
+  p.option("--robot", "NAME",
+           "sim, robot, camera, perception: the arm model of every arm (default panda); the "
+           "others build their arms from /robot/cell",
+           &o.robot);
   p.option("--seed", "S", "scene seed (default 1)", &seed);
   p.option("--domain", "N", "DDS domain id (default: NARRATE_DOMAIN or 0)", &domain);
   p.option("--partition", "NAME", "DDS partition (default: NARRATE_PARTITION or \"narrate\")",

@@ -78,6 +78,8 @@ int run(const std::vector<std::string>& args) {
               "plan file (--plan: the paper's expert-as-TP-and-OD mode).\n"
               "Exit 0 on success, 1 when the task failed, 2 for bad input.");
   p.option("--task", "TASK", "stack, pyramid, l, clean, wet, steak", &o.task);
+  p.option("--robot", "NAME",
+           "the arm model of every arm (default panda; narrate sim robots lists them)", &o.robot);
   p.option("--seed", "S", "scene seed (default 1)", &seed);
   p.option("--query", "TEXT", "the instruction (default: the paper's query for the task)",
            &o.query);

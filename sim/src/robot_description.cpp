@@ -13,6 +13,7 @@
 
 #include "mesh_io.hpp"
 #include "narrate/core/error.hpp"
+#include "narrate/urdf/compose.hpp"
 #include "narrate/urdf/validator.hpp"
 
 namespace narrate::sim {
@@ -225,7 +226,8 @@ std::string robots_dir() { return NARRATE_SIM_ROBOTS_DIR; }
 
 RobotSpec panda_spec() {
   RobotSpec spec;
-  spec.description = load_urdf(robots_dir() + "/panda.urdf");
+  spec.urdf = read_text_file(robots_dir() + "/panda.urdf");
+  spec.description = parse_urdf(spec.urdf, robots_dir(), robots_dir() + "/panda.urdf");
   spec.finger_joints = {"panda_finger_joint1", "panda_finger_joint2"};
   spec.tcp_link = "panda_hand_tcp";
   // The "ready" posture: elbow up, hand pointing down, 0.31 m in front of the base.
@@ -234,6 +236,31 @@ RobotSpec panda_spec() {
   spec.finger_speed = 0.05;
   return spec;
 }
+
+namespace {
+
+// The UR5e with the 85 mm parallel gripper at its flange. Home: the gripper pointing down,
+// fingers closing along the world's y at yaw 0 (as the Panda's), the tool 0.49 m in front of
+// the base and 0.5 m up.
+RobotSpec ur5e_spec() {
+  PlacedUrdf arm, gripper;
+  arm.xml = read_text_file(robots_dir() + "/ur5e.urdf");
+  arm.origin = UrdfOrigin::of_file(robots_dir() + "/ur5e.urdf");
+  gripper.xml = read_text_file(robots_dir() + "/grippers/parallel_85.urdf");
+  gripper.origin = UrdfOrigin::of_file(robots_dir() + "/grippers/parallel_85.urdf");
+  RobotSpec spec;
+  spec.urdf = attach_urdf(arm, "flange", gripper);
+  spec.description = parse_urdf(spec.urdf, robots_dir(), "ur5e.urdf with parallel_85.urdf");
+  spec.finger_joints = {"gripper_finger_joint1", "gripper_finger_joint2"};
+  spec.tcp_link = "gripper_tcp";
+  spec.home = {3.1415926536,  -1.5707963268, 1.5707963268,
+               -1.5707963268, -1.5707963268, -1.5707963268};
+  spec.max_grasp_force = 117.0;  // 235 N grip force over two fingers
+  spec.finger_speed = 0.075;     // 150 mm/s closing
+  return spec;
+}
+
+}  // namespace
 
 std::vector<std::string> robot_names() {
   std::vector<std::string> names;
@@ -253,7 +280,11 @@ RobotSpec robot_spec(const std::string& name) {
                      ")");
   }
   if (name == "panda") return panda_spec();
-  return generic_spec(load_urdf(robots_dir() + "/" + name + ".urdf"));
+  if (name == "ur5e") return ur5e_spec();
+  const std::string path = robots_dir() + "/" + name + ".urdf";
+  RobotSpec spec = generic_spec(load_urdf(path));
+  spec.urdf = read_text_file(path);
+  return spec;
 }
 
 RobotSpec generic_spec(RobotDescription description) {

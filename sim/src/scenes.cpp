@@ -387,19 +387,19 @@ const Camera& SceneSpec::camera(std::string_view name) const {
   throw InputError("unknown camera '" + std::string(name) + "' (cameras: " + valid + ")");
 }
 
-SceneSpec make_scene(Task task, std::uint64_t seed) {
+SceneSpec make_scene(Task task, std::uint64_t seed, const std::string& robot) {
   SceneSpec s;
   s.task = task;
   s.seed = seed;
   s.query = default_query(task);
   Rng rng(seed * 0x100000001b3ull + static_cast<std::uint64_t>(task) + 1);
 
-  const RobotSpec panda = panda_spec();
+  const RobotSpec arm = robot_spec(robot);
   if (is_dual_arm(task)) {
-    s.robots.push_back({"left", panda, at(-0.4, 0.3, 0.0), panda.home});
-    s.robots.push_back({"right", panda, at(-0.4, -0.3, 0.0), panda.home});
+    s.robots.push_back({"left", arm, at(-0.4, 0.3, 0.0), arm.home});
+    s.robots.push_back({"right", arm, at(-0.4, -0.3, 0.0), arm.home});
   } else {
-    s.robots.push_back({"panda", panda, at(-0.45, 0.0, 0.0), panda.home});
+    s.robots.push_back({robot, arm, at(-0.45, 0.0, 0.0), arm.home});
   }
 
   std::vector<ObjectSpec> movable;

@@ -14,6 +14,7 @@
 #include "helpers.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/sim/robot_description.hpp"
+#include "narrate/sim/scenes.hpp"
 #include "narrate/sim/world.hpp"
 
 namespace narrate::sim {
@@ -83,8 +84,10 @@ TEST(RobotModels, AreTheShippedUrdfsByNameAndAnUnknownNameSaysWhichThereAre) {
   EXPECT_EQ(panda.tcp_link, panda_spec().tcp_link);
   EXPECT_EQ(panda.home, panda_spec().home);
   const RobotSpec ur5e = robot_spec("ur5e");
-  EXPECT_EQ(ur5e.description.movable_joints().size(), 6u);
-  EXPECT_TRUE(ur5e.finger_joints.empty());
+  EXPECT_EQ(ur5e.description.movable_joints().size(), 8u) << "6 arm joints and 2 fingers";
+  EXPECT_EQ(ur5e.finger_joints.size(), 2u);
+  EXPECT_EQ(ur5e.tcp_link, "gripper_tcp");
+  EXPECT_NE(ur5e.urdf.find("flange_to_gripper_base"), std::string::npos);
   EXPECT_THAT([] { robot_spec("kuka"); },
               ::testing::ThrowsMessage<InputError>(::testing::AllOf(
                   ::testing::HasSubstr("\"kuka\""), ::testing::HasSubstr("(panda, ur5e)"))));
@@ -103,6 +106,39 @@ TEST(PandaUrdf, ReadyPoseHasTheHandPointingDownInFrontOfTheBase) {
   const Vec3 left = w.link_pose("panda", "panda_leftfinger").position;
   const Vec3 right = w.link_pose("panda", "panda_rightfinger").position;
   EXPECT_NEAR(std::abs((left - right).y()), 0.08, 1e-6);
+}
+
+// The second embodiment at home: the gripper pointing down in front of the base with its
+// fingers closing along world y, as the Panda's at its ready posture, so the planner's yaw and
+// the scenes mean the same for both.
+TEST(Ur5eUrdf, HomeHasTheGripperPointingDownInFrontOfTheBase) {
+  World w;
+  const RobotSpec spec = robot_spec("ur5e");
+  w.add_robot("ur5e", spec, Pose{}, spec.home);
+  const Pose tcp = w.tcp_pose("ur5e");
+  EXPECT_GT(tcp.position.x(), 0.25);
+  EXPECT_NEAR(tcp.position.y(), 0.0, 0.15);
+  EXPECT_GT(tcp.position.z(), 0.2);
+  EXPECT_NEAR((tcp.orientation * Vec3::UnitZ()).z(), -1.0, 1e-6);
+  EXPECT_NEAR((tcp.orientation * Vec3::UnitX()).x(), 1.0, 1e-6) << "yaw 0, as the Panda's";
+  EXPECT_NEAR(w.gripper("ur5e").width, 0.085, 1e-9);
+  const Vec3 left = w.link_pose("ur5e", "gripper_leftfinger").position;
+  const Vec3 right = w.link_pose("ur5e", "gripper_rightfinger").position;
+  EXPECT_NEAR(std::abs((left - right).y()), 0.085, 1e-6);
+  EXPECT_NEAR((left - right).x(), 0.0, 1e-6);
+}
+
+TEST(Ur5eUrdf, ATaskSceneTakesTheArmModelByName) {
+  const SceneSpec one = make_scene(Task::Stack, 1, "ur5e");
+  ASSERT_EQ(one.robots.size(), 1u);
+  EXPECT_EQ(one.robots[0].name, "ur5e");
+  EXPECT_EQ(one.robots[0].spec.tcp_link, "gripper_tcp");
+  EXPECT_EQ(one.robots[0].base.position, make_scene(Task::Stack, 1).robots[0].base.position);
+  const SceneSpec two = make_scene(Task::CookSteak, 1, "ur5e");
+  ASSERT_EQ(two.robots.size(), 2u);
+  EXPECT_EQ(two.robots[1].name, "right");
+  EXPECT_EQ(two.robots[1].q0, robot_spec("ur5e").home);
+  EXPECT_THROW(make_scene(Task::Stack, 1, "kuka"), InputError);
 }
 
 TEST(PandaWorld, BulletKinematicsMatchTheDescription) {

@@ -170,7 +170,8 @@ TEST(SimRobots, ListsEveryShippedModelWithItsJointsGripperAndTool) {
   const json& ur5e = robots[1];
   EXPECT_EQ(ur5e["name"], "ur5e");
   EXPECT_EQ(ur5e["arm_joints"].size(), 6u);
-  EXPECT_TRUE(ur5e["finger_joints"].empty());
+  EXPECT_EQ(ur5e["finger_joints"].size(), 2u) << "the parallel gripper at its flange";
+  EXPECT_EQ(ur5e["tool_link"], "gripper_tcp");
   EXPECT_FALSE(ur5e["arm_joints"][5].contains("lower")) << "a continuous joint has no bounds";
   // The same for people, one line per model and one per joint.
   const CliRun text = narrate("sim robots");
@@ -178,7 +179,7 @@ TEST(SimRobots, ListsEveryShippedModelWithItsJointsGripperAndTool) {
   EXPECT_THAT(text.out, HasSubstr("panda ("));
   EXPECT_THAT(text.out, HasSubstr("7 arm joints, a gripper of 2 fingers (70 N each)"));
   EXPECT_THAT(text.out, HasSubstr("ur5e ("));
-  EXPECT_THAT(text.out, HasSubstr("6 arm joints, no gripper"));
+  EXPECT_THAT(text.out, HasSubstr("6 arm joints, a gripper of 2 fingers (117 N each)"));
   EXPECT_EQ(narrate("sim robots --jsn").code, 2);
 }
 

@@ -85,5 +85,23 @@ TEST(CellUrdf, RobotsWhoseNamesCollideAreRefused) {
   EXPECT_THROW(compose_cell_urdf("cell", {}), InputError);
 }
 
+TEST(AttachedUrdf, AGripperHangsFromTheArmsFlangeByAFixedJoint) {
+  const std::string gripper =
+      "<robot name='g'>\n<link name='palm'/>\n<link name='tip'/>\n"
+      "<joint name='finger' type='prismatic'><parent link='palm'/><child link='tip'/>"
+      "<limit lower='0' upper='0.04' effort='10' velocity='0.1'/></joint>\n</robot>";
+  const std::string xml =
+      attach_urdf(placed(kSmall, "", "arm"), "b", placed(gripper, "", "gripper"));
+  const UrdfIndex index = validate_urdf(xml, UrdfOrigin{});
+  EXPECT_EQ(index.root_link, "a");
+  EXPECT_GT(index.joint_line("b_to_palm"), 0);
+  EXPECT_GT(index.joint_line("finger"), 0);
+  EXPECT_THAT(xml, HasSubstr("<robot name=\"small\""));
+  EXPECT_THAT([&] { attach_urdf(placed(kSmall, "", "arm"), "flange", placed(gripper, "", "g")); },
+              ::testing::ThrowsMessage<InputError>(HasSubstr("arm: no link 'flange'")));
+  EXPECT_THROW(attach_urdf(placed(kSmall, "", "arm"), "b", placed(kSmall, "", "again")), InputError)
+      << "two links named 'a'";
+}
+
 }  // namespace
 }  // namespace narrate

@@ -21,7 +21,7 @@ Setup setup_of(const episode::CellDescription& cell, const runner::RunOptions& o
 }
 
 sim::SceneSpec scene_of(const runner::RunOptions& o) {
-  return sim::make_scene(sim::parse_task(o.task), o.seed);
+  return sim::make_scene(sim::parse_task(o.task), o.seed, o.robot);
 }
 
 dds::BusOptions bus_options(const NodeOptions& n, const std::string& name) {

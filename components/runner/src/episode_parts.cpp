@@ -58,7 +58,7 @@ episode::ArmDescription arm_description(const sim::RobotPlacement& r, bool singl
   episode::ArmDescription a;
   a.name = single ? "" : r.name;
   a.model = d.name;
-  a.urdf = read_text_file(d.source);
+  a.urdf = r.spec.urdf.empty() ? read_text_file(d.source) : r.spec.urdf;
   a.base_link = d.links[static_cast<std::size_t>(d.root_link)].name;
   a.tool_link = r.spec.tcp_link;
   a.base_position = r.base.position;
@@ -93,7 +93,7 @@ std::vector<episode::ArmSetup> episode_arms(const sim::SceneSpec& scene) {
 namespace {
 
 sim::SceneSpec scene_of(const RunOptions& o) {
-  return sim::make_scene(sim::parse_task(o.task), o.seed);
+  return sim::make_scene(sim::parse_task(o.task), o.seed, o.robot);
 }
 
 }  // namespace

@@ -59,23 +59,25 @@ XMLElement* renamed_copy(const XMLElement& e, XMLDocument& into, const std::stri
   return c;
 }
 
-// The fixed joint from `world` to the robot's root link.
-XMLElement* world_joint(XMLDocument& into, const PlacedUrdf& r, const std::string& root) {
+// The fixed joint from `parent` to the robot's root link, at the robot's pose.
+XMLElement* fixed_joint(XMLDocument& into, const PlacedUrdf& r, const std::string& parent,
+                        const std::string& root) {
   XMLElement* j = into.NewElement("joint");
-  j->SetAttribute("name", ("world_to_" + r.prefix + root).c_str());
+  j->SetAttribute("name", (parent + "_to_" + r.prefix + root).c_str());
   j->SetAttribute("type", "fixed");
   XMLElement* origin = j->InsertNewChildElement("origin");
   origin->SetAttribute(
       "xyz",
       (number(r.position[0]) + " " + number(r.position[1]) + " " + number(r.position[2])).c_str());
   origin->SetAttribute("rpy", rpy_of(r.orientation).c_str());
-  j->InsertNewChildElement("parent")->SetAttribute("link", "world");
+  j->InsertNewChildElement("parent")->SetAttribute("link", parent.c_str());
   j->InsertNewChildElement("child")->SetAttribute("link", (r.prefix + root).c_str());
   return j;
 }
 
-// Copies one robot into the cell's <robot> element.
-void add_robot(const PlacedUrdf& r, XMLDocument& cell, XMLElement* robot) {
+// Copies one robot into the cell's <robot> element, its root fixed to `parent`.
+void add_robot(const PlacedUrdf& r, XMLDocument& cell, XMLElement* robot,
+               const std::string& parent) {
   const UrdfIndex index = validate_urdf(r.xml, r.origin);
   XMLDocument doc;
   doc.Parse(r.xml.c_str(), r.xml.size());  // the validator has parsed it already
@@ -89,7 +91,16 @@ void add_robot(const PlacedUrdf& r, XMLDocument& cell, XMLElement* robot) {
     if (kind == "link" || kind == "joint" || kind == "material")
       robot->InsertEndChild(renamed_copy(*e, cell, r.prefix, materials));
   }
-  robot->InsertEndChild(world_joint(cell, r, index.root_link));
+  robot->InsertEndChild(fixed_joint(cell, r, parent, index.root_link));
+}
+
+// The document as text, checked by the validator.
+std::string checked_text(const XMLDocument& doc, const UrdfOrigin& origin) {
+  tinyxml2::XMLPrinter printer;
+  doc.Print(&printer);
+  std::string xml = printer.CStr();
+  validate_urdf(xml, origin);
+  return xml;
 }
 
 }  // namespace
@@ -102,14 +113,24 @@ std::string compose_cell_urdf(const std::string& name, const std::vector<PlacedU
   robot->SetAttribute("name", name.c_str());
   cell.InsertEndChild(robot);
   robot->InsertNewChildElement("link")->SetAttribute("name", "world");
-  for (const PlacedUrdf& r : robots) add_robot(r, cell, robot);
-  tinyxml2::XMLPrinter printer;
-  cell.Print(&printer);
-  std::string xml = printer.CStr();
+  for (const PlacedUrdf& r : robots) add_robot(r, cell, robot, "world");
   UrdfOrigin origin = robots.front().origin;
   origin.source = "cell URDF '" + name + "'";
-  validate_urdf(xml, origin);  // names two robots share, a 'world' link of a robot's own
-  return xml;
+  return checked_text(cell, origin);  // names two robots share, a 'world' link of their own
+}
+
+std::string attach_urdf(const PlacedUrdf& arm, const std::string& parent_link,
+                        const PlacedUrdf& tool) {
+  const UrdfIndex index = validate_urdf(arm.xml, arm.origin);
+  if (index.link_line(parent_link) == 0)
+    throw InputError(arm.origin.source + ": no link '" + parent_link + "' to attach " +
+                     tool.origin.source + " to");
+  XMLDocument doc;
+  doc.Parse(arm.xml.c_str(), arm.xml.size());
+  add_robot(tool, doc, doc.RootElement(), parent_link);
+  UrdfOrigin origin = arm.origin;
+  origin.source = arm.origin.source + " with " + tool.origin.source;
+  return checked_text(doc, origin);
 }
 
 }  // namespace narrate

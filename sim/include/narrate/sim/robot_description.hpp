@@ -99,6 +99,7 @@ RobotDescription parse_urdf(std::string_view xml, const std::string& base_dir,
 /// the tool centre point, the home posture, and the gripper's limits.
 struct RobotSpec {
   RobotDescription description;
+  std::string urdf;                        ///< the URDF text `description` was parsed from
   std::vector<std::string> finger_joints;  ///< prismatic; opening width = sum of their positions
   std::string tcp_link;                    ///< frame reported as the gripper position
   std::vector<double> home;                ///< arm joint positions (non-finger movable joints)
@@ -115,8 +116,9 @@ RobotSpec panda_spec();
 
 /// The robot models shipped in robots_dir(): the names of its URDF files, sorted ("panda", ...).
 std::vector<std::string> robot_names();
-/// The model `name`: the Panda's own spec, any other arm's generic_spec(). Throws InputError
-/// naming the known models for another name.
+/// The model `name`: the Panda's own spec; the UR5e with the parallel gripper of
+/// robots_dir()/grippers/parallel_85.urdf at its flange, gripper down at home; any other arm's
+/// generic_spec(). Throws InputError naming the known models for another name.
 RobotSpec robot_spec(const std::string& name);
 
 /// A spec for any arm: fingers are the prismatic joints whose name contains "finger", the TCP is

@@ -63,8 +63,10 @@ struct SceneSpec {
 };
 
 /// The scene of a task; placements jittered by a few centimetres (and a little yaw) from the
-/// seed, without overlaps. The same task and seed give the same scene on every machine.
-SceneSpec make_scene(Task task, std::uint64_t seed);
+/// seed, without overlaps. The same task and seed give the same scene on every machine. `robot`:
+/// the arm model (robot_spec; every arm of a two-arm task), at the same bases whichever it is;
+/// a one-arm cell's robot is named after it. Throws InputError for an unknown model.
+SceneSpec make_scene(Task task, std::uint64_t seed, const std::string& robot = "panda");
 
 /// One square tile of a marker board: a thin white box whose top face carries ArUco marker `id`
 /// (DICT_4X4_50, over the middle marker_side_fraction() of the face, its up direction the

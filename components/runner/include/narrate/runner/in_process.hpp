@@ -31,8 +31,9 @@ Feedback parse_feedback(const std::string& spec);
 struct RunOptions {
   std::string task = "stack";
   unsigned seed = 1;
-  std::string query;                            ///< "" = the paper's query for the task
-  std::vector<episode::Step> plan;              ///< a scripted plan (steps carry their OD answers)
+  std::string robot = "panda";      ///< the arm model (narrate sim robots), every arm of the cell
+  std::string query;                ///< "" = the paper's query for the task
+  std::vector<episode::Step> plan;  ///< a scripted plan (steps carry their OD answers)
   std::shared_ptr<episode::Designer> designer;  ///< null: the steps' own answers (a plan file)
   /// With no plan: the language model the Task Planner and the Optimization Designer ask
   /// (not owned); the plan comes from the query.

@@ -31,4 +31,12 @@ struct PlacedUrdf {
 /// names collide are refused. Throws InputError.
 std::string compose_cell_urdf(const std::string& name, const std::vector<PlacedUrdf>& robots);
 
+/// `arm` with `tool` attached: the tool's links, joints and materials added as they are, and a
+/// fixed joint `<parent_link>_to_<tool root>` fixing the tool's root link to the arm's
+/// `parent_link` (a gripper at a flange). The robot keeps the arm's name. Both texts are checked
+/// by the one URDF validator, and the result again (a name the two share is refused). Throws
+/// InputError naming the text and the element.
+std::string attach_urdf(const PlacedUrdf& arm, const std::string& parent_link,
+                        const PlacedUrdf& tool);
+
 }  // namespace narrate
