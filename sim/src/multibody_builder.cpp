@@ -259,6 +259,16 @@ void World::Impl::add_joints(Robot& r, const BodyLayout& b) {
     r.finger_motors.push_back(std::make_unique<btMultiBodyJointMotor>(r.mb.get(), l, 0.0, 0.0));
     world.addMultiBodyConstraint(r.finger_motors.back().get());
   }
+  if (r.finger_links.size() == 2) {
+    const btVector3 zero(0, 0, 0);
+    const btMatrix3x3 same = btMatrix3x3::getIdentity();
+    r.finger_coupling = std::make_unique<btMultiBodyGearConstraint>(
+        r.mb.get(), r.finger_links[0], r.mb.get(), r.finger_links[1], zero, zero, same, same);
+    r.finger_coupling->setGearRatio(-1.0);  // velocities equal: q1 - q2 stays 0
+    r.finger_coupling->setErp(0.2);
+    r.finger_coupling->setMaxAppliedImpulse(1e3);
+    world.addMultiBodyConstraint(r.finger_coupling.get());
+  }
   r.tcp_link =
       r.spec.tcp_link.empty() ? static_cast<int>(b.order.back()) : d.link_index(r.spec.tcp_link);
 }

@@ -39,6 +39,7 @@ World::Impl::~Impl() {
   for (auto& r : robots) {
     for (auto& m : r.hold_motors) world.removeMultiBodyConstraint(m.get());
     for (auto& m : r.finger_motors) world.removeMultiBodyConstraint(m.get());
+    if (r.finger_coupling) world.removeMultiBodyConstraint(r.finger_coupling.get());
     for (auto& l : r.limits) world.removeMultiBodyConstraint(l.get());
     for (auto& c : r.colliders) world.removeCollisionObject(c.get());
     world.removeMultiBody(r.mb.get());

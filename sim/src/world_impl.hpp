@@ -7,6 +7,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
@@ -108,6 +109,9 @@ struct World::Impl {
     std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
     std::vector<std::unique_ptr<btMultiBodyJointMotor>> hold_motors;  ///< per arm joint
     std::vector<std::unique_ptr<btMultiBodyJointMotor>> finger_motors;
+    /// A two-finger gripper's fingers move as one (q1 = q2): the Franka Hand and the 2F-85
+    /// drive both from one actuator, so a held object stays centred between them.
+    std::unique_ptr<btMultiBodyGearConstraint> finger_coupling;
     std::vector<LinkFrame> frames;  ///< per URDF link
     std::vector<BulletLink> links;
     std::vector<int> arm_links;     ///< bullet link per arm joint

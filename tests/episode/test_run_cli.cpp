@@ -54,15 +54,16 @@ TEST(RunCli, APyramidEpisodeSucceedsAndEndsWithTheVerdict) {
   EXPECT_LT(v["tracking_rms_mm"].get<double>(), 5.0);
 }
 
-// The second arm model: only the description differs, so the same command drives it.
+// The second arm model: only the description differs, so the same command drives it. (Stack
+// seed 1 failed while the gripper's fingers were driven each on its own: the held cubes drifted
+// 2 cm off the tool centre.)
 TEST(RunCli, AnotherArmModelTakesThePandasPlace) {
-  const CliRun r = testing::run_narrate("run --task pyramid --seed 1 --robot ur5e --json --quiet");
-  ASSERT_TRUE(r.code == 0 || r.code == 1) << r.err;
+  const CliRun r = testing::run_narrate("run --task stack --seed 1 --robot ur5e --json --quiet");
+  EXPECT_EQ(r.code, 0) << r.err;
   const std::optional<json> v = last_line(r.out);
   ASSERT_TRUE(v) << r.out;
+  EXPECT_TRUE((*v)["success"]) << v->dump();
   EXPECT_TRUE((*v)["ee_distance_per_arm_m"].contains("ur5e")) << v->dump();
-  EXPECT_GT((*v)["ee_distance_m"].get<double>(), 0.5);
-  EXPECT_GE((*v)["steps_done"].get<int>(), 3) << "it grasped and lifted a cube";
   EXPECT_LT((*v)["tracking_rms_mm"].get<double>(), 5.0);
   const CliRun bad = testing::run_narrate("run --task pyramid --robot kuka");
   EXPECT_EQ(bad.code, 2);

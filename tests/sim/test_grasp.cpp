@@ -72,6 +72,39 @@ TEST(Grasp, CubeHoldsWhileCarried) {
   EXPECT_NEAR(c.width, 0.04, 0.003);  // the cube is between the fingers
 }
 
+// The two fingers move as one, as the Franka Hand's and the 2F-85's (one actuator drives both):
+// a push on one finger moves the other too, so a held object stays centred between them.
+// Fingers driven each on its own would let the pushed one go alone.
+TEST(Grasp, TheFingersMoveAsOne) {
+  World w = build_world(make_scene(Task::Stack, 3));
+  const auto q = w.joint_state("panda").position;
+  const JointPd pd = JointPd::panda();
+  w.set_gripper("panda", {0.06, 40.0});
+  for (int i = 0; i < 600; ++i) {
+    w.set_joint_torques("panda", pd.torques(w, "panda", q));
+    w.step();
+  }
+  auto finger_offsets = [&] {
+    const Pose tcp = w.tcp_pose("panda");
+    return std::pair{(tcp.inverse() * w.link_pose("panda", "panda_leftfinger")).position.y(),
+                     (tcp.inverse() * w.link_pose("panda", "panda_rightfinger")).position.y()};
+  };
+  const auto [left0, right0] = finger_offsets();
+  ASSERT_NEAR(left0 - right0, 0.06, 1e-3) << "the premise: the gripper is at 6 cm";
+  // 120 N outwards on the left finger, more than both fingers' 40 N: it gives way, and so does the
+  // right one, by as much.
+  for (int i = 0; i < 300; ++i) {
+    w.set_external_force("panda", "panda_leftfinger",
+                         w.tcp_pose("panda").orientation * Vec3(0.0, 120.0, 0.0));
+    w.set_joint_torques("panda", pd.torques(w, "panda", q));
+    w.step();
+  }
+  const auto [left, right] = finger_offsets();
+  EXPECT_GT(left - left0, 0.005) << "the push opened the left finger";
+  EXPECT_GT(right0 - right, 0.005) << "the right finger followed it";
+  EXPECT_NEAR(left, -right, 2e-3) << "by as much (both at their stops, the push beyond them)";
+}
+
 TEST(Grasp, TooWeakAGripLosesTheCube) {
   // The same pick with a 0.2 N grip: friction cannot carry the cube, and the test sees it.
   World w = build_world(make_scene(Task::Stack, 3));
