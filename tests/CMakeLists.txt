@@ -197,3 +197,16 @@ target_link_libraries(narrate_bench_dds PRIVATE narrate_dds nlohmann_json::nlohm
 target_compile_definitions(narrate_bench_dds PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                      NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(narrate_bench_dds narrate)
+
+# The build graph: the MPC and tracker participants link no simulator (Bullet, the scenes and
+# their URDF loader), no perception (PCL, OpenCV) and no camera code; the full binary does, so the
+# check sees them when they are there.
+add_executable(narrate_control_nodes_only build/control_nodes_main.cpp)
+target_link_libraries(narrate_control_nodes_only PRIVATE narrate_control_nodes narrate_warnings)
+set(narrate_sim_libs "Bullet|libpcl|opencv|urdfdom_world|assimp")
+add_test(NAME BuildGraph.TheMpcAndTrackerParticipantsLinkNoSimulatorNorPerception
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh none "${narrate_sim_libs}"
+                 $<TARGET_FILE:narrate_control_nodes_only>)
+add_test(NAME BuildGraph.TheCheckSeesTheSimulatorInTheFullBinary
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh some "Bullet"
+                 $<TARGET_FILE:narrate>)

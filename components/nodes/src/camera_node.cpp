@@ -19,6 +19,7 @@
 #include "narrate/runner/scene_perception.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
+#include "scene_setup.hpp"
 #include "waits.hpp"
 
 namespace narrate::nodes {

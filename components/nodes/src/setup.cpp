@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "narrate/runner/episode_parts.hpp"
-
 namespace narrate::nodes {
 
 Setup setup_of(const episode::CellDescription& cell, const runner::RunOptions& o) {
@@ -18,10 +16,6 @@ Setup setup_of(const episode::CellDescription& cell, const runner::RunOptions& o
     s.mpc.max_solve_time_s = std::max(s.mpc.max_solve_time_s, 5.0);
   s.every = std::max(1, static_cast<int>(std::lround(s.mpc.dt / s.tick)));
   return s;
-}
-
-sim::SceneSpec scene_of(const runner::RunOptions& o) {
-  return sim::make_scene(sim::parse_task(o.task), o.seed, o.robot);
 }
 
 dds::BusOptions bus_options(const NodeOptions& n, const std::string& name) {

@@ -13,7 +13,6 @@
 #include "narrate/episode/cell.hpp"
 #include "narrate/episode/stages.hpp"
 #include "narrate/nodes/nodes.hpp"
-#include "narrate/sim/scenes.hpp"
 
 namespace narrate::nodes {
 
@@ -42,10 +41,6 @@ struct Setup {
 /// MPC's options of a run (lockstep: the MPC is never bound by the wall clock). Throws
 /// InputError naming what is wrong with the description.
 Setup setup_of(const episode::CellDescription& cell, const runner::RunOptions& o);
-
-/// The task's scene, for the participants that stand in for the cell's simulated parts (the
-/// simulator, a simulated camera) or still read its fixtures (perception).
-sim::SceneSpec scene_of(const runner::RunOptions& o);
 
 /// The bus of participant `name` ("sim", "language", ...).
 dds::BusOptions bus_options(const NodeOptions& n, const std::string& name);

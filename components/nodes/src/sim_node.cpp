@@ -21,6 +21,7 @@
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "perception_judge.hpp"
 #include "ready.hpp"
+#include "scene_setup.hpp"
 #include "sim_free_running.hpp"
 #include "sim_lockstep.hpp"
 

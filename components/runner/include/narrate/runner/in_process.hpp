@@ -12,7 +12,10 @@
 #include "narrate/episode/episode.hpp"
 #include "narrate/language/llm.hpp"
 #include "narrate/runner/perception_options.hpp"
-#include "narrate/sim/world.hpp"
+
+namespace narrate::sim {
+struct Snapshot;  // what the judges see after a step (narrate/sim/snapshot.hpp)
+}  // namespace narrate::sim
 
 namespace narrate::runner {
 
