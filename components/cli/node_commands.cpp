@@ -87,7 +87,7 @@ void check_hardware(const nodes::HardwareOptions& h, bool real_time, const std::
   if (!(h.loss >= 0.0 && h.loss < 1.0)) throw UsageError{"--loss must be in [0, 1)"};
   if (h.max_missed < 1) throw UsageError{"--max-missed must be >= 1"};
   const bool link = h.latency_ms > 0.0 || h.jitter_ms > 0.0 || h.loss > 0.0;
-  if (!h.enabled && (link || h.max_missed != 20))
+  if (!h.enabled && (link || h.max_missed != nodes::HardwareOptions{}.max_missed))
     throw UsageError{"--latency-ms, --jitter-ms, --loss and --max-missed need --hardware"};
   if (h.enabled && real_time)
     throw UsageError{"--real-time: --hardware runs on the wall clock already"};

@@ -228,11 +228,8 @@ const char* joint_type(sim::JointType t) {
 json robot_json(const std::string& name, const sim::RobotSpec& spec) {
   const sim::RobotDescription& d = spec.description;
   json arm = json::array();
-  for (int j : d.movable_joints()) {
-    const sim::Joint& joint = d.joints[j];
-    if (std::find(spec.finger_joints.begin(), spec.finger_joints.end(), joint.name) !=
-        spec.finger_joints.end())
-      continue;
+  for (int j : spec.arm_joints()) {
+    const sim::Joint& joint = d.joints[static_cast<std::size_t>(j)];
     json one{{"name", joint.name},
              {"type", joint_type(joint.type)},
              {"velocity", joint.limits.velocity},

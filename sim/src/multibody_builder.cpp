@@ -119,10 +119,7 @@ const std::vector<double>& checked_posture(const std::string& name, const RobotS
   if (!spec.tcp_link.empty() && d.link_index(spec.tcp_link) < 0)
     throw InputError("robot '" + name + "': TCP link '" + spec.tcp_link + "' is not in " +
                      d.source);
-  std::size_t arm_joints = 0;
-  for (int j : d.movable_joints())
-    arm_joints += std::find(spec.finger_joints.begin(), spec.finger_joints.end(),
-                            d.joints[j].name) == spec.finger_joints.end();
+  const std::size_t arm_joints = spec.arm_joints().size();
   if (arm_joints == 0) throw InputError(d.source + ": the robot has no movable arm joint");
   const std::vector<double>& q = q0.empty() ? spec.home : q0;
   if (q.size() != arm_joints)
@@ -234,7 +231,6 @@ void World::Impl::add_joints(Robot& r, const BodyLayout& b) {
     if (finger_joints.count(j)) {
       r.finger_links.push_back(link);
       r.finger_link_names.push_back(d.links[joint.child_link].name);
-      r.max_width += joint.limits.upper;
     } else {
       r.links[link].arm_index = static_cast<int>(r.arm_links.size());
       r.arm_links.push_back(link);
@@ -250,6 +246,7 @@ void World::Impl::add_joints(Robot& r, const BodyLayout& b) {
       world.addMultiBodyConstraint(r.limits.back().get());
     }
   }
+  r.max_width = r.spec.max_opening();
   r.command.assign(r.arm_links.size(), 0.0);
   r.applied.assign(r.arm_links.size(), 0.0);
   for (int l : r.arm_links) {

@@ -87,6 +87,23 @@ std::vector<int> RobotDescription::movable_joints() const {
   return out;
 }
 
+std::vector<int> RobotSpec::arm_joints() const {
+  std::vector<int> out;
+  for (int j : description.movable_joints())
+    if (std::find(finger_joints.begin(), finger_joints.end(),
+                  description.joints[static_cast<std::size_t>(j)].name) == finger_joints.end())
+      out.push_back(j);
+  return out;
+}
+
+double RobotSpec::max_opening() const {
+  double width = 0.0;
+  for (const auto& f : finger_joints)
+    if (const int j = description.joint_index(f); j >= 0)
+      width += description.joints[static_cast<std::size_t>(j)].limits.upper;
+  return width;
+}
+
 std::vector<int> RobotDescription::path_to(int link) const {
   std::vector<int> path;
   while (link >= 0 && links[link].parent_joint >= 0) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "convert.hpp"
+#include "fake_robot_port.hpp"
 #include "narrate/core/error.hpp"
 #include "sim_free_running.hpp"
 
@@ -20,29 +21,7 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using State = FreeRunningRobot::State;
 
-// Records what the robot does; its world steps 1 ms per step.
-struct FakePort : RobotSidePort {
-  std::vector<unsigned long long> published, applied;
-  std::vector<bool> gripper_set;  // per applied command, the first arm's
-  int steps = 0, holds = 0, finished = 0;
-  std::vector<std::string> faults;
-  int over_after = 1'000'000;
-  unsigned long long bad_tick = ~0ull;  // the command of this tick does not fit the arms
-
-  void publish(unsigned long long k, bool) override { published.push_back(k); }
-  void publish_again(unsigned long long) override {}
-  void apply(const msg::JointCommands& c) override {
-    if (c.tick() == bad_tick) throw InputError("/tracker/command: 2 arms, the cell has 1");
-    applied.push_back(c.tick());
-    gripper_set.push_back(c.gripper_set()[0]);
-  }
-  void hold_arms() override { ++holds; }
-  void step() override { ++steps; }
-  double time() const override { return steps * 0.001; }
-  bool over() const override { return steps >= over_after; }
-  void mark_finished() override { ++finished; }
-  void fault(const std::string& what) override { faults.push_back(what); }
-};
+using testing::FakePort;
 
 msg::JointCommands command(unsigned long long tick, bool gripper = false) {
   msg::JointCommands c;

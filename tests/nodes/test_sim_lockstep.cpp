@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "convert.hpp"
+#include "fake_robot_port.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/runner/episode_parts.hpp"
 #include "sim_lockstep.hpp"
@@ -21,30 +22,7 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 using State = SimLockstep::State;
 
-// Records what the loop does; its world steps 1 ms per step.
-struct FakePort : SimLockstep::Port {
-  std::vector<unsigned long long> published, mpc_published, again, applied;
-  int steps = 0, holds = 0, finished = 0;
-  std::vector<std::string> faults;
-  int over_after = 1'000'000;           // steps until the world is over
-  unsigned long long bad_tick = ~0ull;  // the command of this tick does not fit the arms
-
-  void publish(unsigned long long k, bool mpc_tick) override {
-    published.push_back(k);
-    if (mpc_tick) mpc_published.push_back(k);
-  }
-  void publish_again(unsigned long long k) override { again.push_back(k); }
-  void apply(const msg::JointCommands& c) override {
-    if (c.tick() == bad_tick) throw InputError("/tracker/command: a non-finite torque");
-    applied.push_back(c.tick());
-  }
-  void hold_arms() override { ++holds; }
-  void step() override { ++steps; }
-  double time() const override { return steps * 0.001; }
-  bool over() const override { return steps >= over_after; }
-  void mark_finished() override { ++finished; }
-  void fault(const std::string& what) override { faults.push_back(what); }
-};
+using testing::FakePort;
 
 msg::JointCommands command(unsigned long long tick, bool finished = false,
                            const std::string& fault = "") {

@@ -17,7 +17,7 @@ std::string cell_urdf(const episode::CellDescription& cell) {
   for (const auto& a : cell.arms) {
     PlacedUrdf r;
     r.xml = a.urdf;
-    r.origin.source = a.name.empty() ? a.model + " URDF" : a.name + " arm's URDF";
+    r.origin.source = a.urdf_source();
     r.prefix = a.name.empty() ? "" : a.name + "_";
     r.position = {a.base_position.x(), a.base_position.y(), a.base_position.z()};
     r.orientation = {a.base_orientation.x(), a.base_orientation.y(), a.base_orientation.z(),

@@ -9,6 +9,9 @@
 
 namespace narrate::nodes {
 
+/// Sim seconds the arms hold after a fault (or a reflex) before either loop ends the episode.
+inline constexpr double kRobotFaultHold = 0.5;
+
 /// The world and the writers behind a robot side's loop.
 class RobotSidePort {
  public:

@@ -71,12 +71,14 @@ class FreeRunningRobot {
   const std::string& bad_input() const { return bad_input_; }
   bool stopped() const { return stopped_; }
   bool plan_done() const { return plan_done_; }
+  /// The arms hold for a reflex of the robot's own, not for a peer that vanished.
+  bool reflexed() const { return figures_.reflexes > 0; }
   const msg::JointCommands& last_command() const { return last_; }
   /// The figures so far (the answer latencies' quantiles computed now).
   runner::HardwareFigures figures() const;
 
   /// Sim seconds the arms hold after a reflex or a fault before the episode ends.
-  static constexpr double kFaultHold = 0.5;
+  static constexpr double kFaultHold = kRobotFaultHold;
 
  private:
   // A command on its way through the link, and when it arrives at the arm.

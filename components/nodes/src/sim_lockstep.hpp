@@ -89,7 +89,7 @@ class SimLockstep {
   const msg::JointCommands& last_command() const { return last_; }
 
   /// Sim seconds the arms hold after a fault before the episode ends.
-  static constexpr double kFaultHold = 0.5;
+  static constexpr double kFaultHold = kRobotFaultHold;
 
  private:
   void after_status();

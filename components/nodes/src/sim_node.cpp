@@ -193,8 +193,10 @@ class SimLoop {
   Clock::time_point progress_at_, asked_at_;
 };
 
-// A reflex stop of the robot's own (FreeRunningRobot), not a participant that vanished.
-bool is_reflex(const std::string& fault) { return fault.rfind("reflex: ", 0) == 0; }
+// Whether the loop's fault is a reflex stop of the robot's own: only a robot on its own clock
+// has one.
+bool reflexed(const SimLockstep&) { return false; }
+bool reflexed(const FreeRunningRobot& m) { return m.reflexed(); }
 
 // The robot on its own clock: a cycle every physics tick of wall time, whether or not a command
 // came (commands arrive in the middleware's thread, FreeRunningRobot::command, under the same
@@ -286,7 +288,7 @@ runner::RunResult verdict_of(const runner::RobotWorld& sim, const Machine& m,
   if (!m.fault().empty()) {
     r.success = false;
     r.reasons.insert(r.reasons.begin(),
-                     is_reflex(m.fault()) ? m.fault() : "participant vanished: " + m.fault());
+                     reflexed(m) ? m.fault() : "participant vanished: " + m.fault());
   }
   if (m.stopped()) r.reasons.insert(r.reasons.begin(), "stopped");
   return r;
@@ -305,11 +307,12 @@ struct EpisodeEnd {
   runner::RunResult result;
   unsigned long long tick = 0;
   std::string bad_input, fault;
+  bool reflex = false;  ///< the fault is the robot's own reflex (exit 1, not 3)
 };
 
 template <class Machine>
 EpisodeEnd end_of(const runner::RobotWorld& sim, const Machine& m, const LanguageReport& lang) {
-  return {verdict_of(sim, m, lang), m.tick(), m.bad_input(), m.fault()};
+  return {verdict_of(sim, m, lang), m.tick(), m.bad_input(), m.fault(), reflexed(m)};
 }
 
 // The robot side of an episode on `sim` (the simulator, the mock robot), described by `cell`;
@@ -404,7 +407,7 @@ int run_robot_side(runner::RobotWorld& sim, episode::CellDescription cell,
   if (options.progress) print_verdict(options, r);
   if (json) std::cout << verdict.dump() << "\n";
   std::cout << std::flush;
-  if (!e.fault.empty() && !is_reflex(e.fault)) return kNodeVanished;
+  if (!e.fault.empty() && !e.reflex) return kNodeVanished;
   return r.success ? kNodeOk : kNodeTaskFailed;
 }
 

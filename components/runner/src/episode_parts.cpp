@@ -25,32 +25,17 @@ bool is_stale_wait(const episode::Event& e) {
 
 namespace {
 
-// The controlled joints of a robot: the movable joints from its root down to its tool link.
+// The controlled joints of a robot, the ones the simulator takes commands for.
 std::vector<episode::JointDescription> controlled_joints(const sim::RobotSpec& spec) {
-  const sim::RobotDescription& d = spec.description;
-  const int tool = d.link_index(spec.tcp_link);
-  if (tool < 0)
-    throw InputError(d.source + ": tool link '" + spec.tcp_link + "' is not in the URDF");
   std::vector<episode::JointDescription> joints;
-  for (int j : d.path_to(tool)) {
-    const sim::Joint& joint = d.joints[static_cast<std::size_t>(j)];
-    if (!joint.movable()) continue;
+  for (int j : spec.arm_joints()) {
+    const sim::Joint& joint = spec.description.joints[static_cast<std::size_t>(j)];
     const sim::JointLimits& l = joint.limits;
     // A continuous joint's range is the tracker model's +-1e9 (no limit).
     joints.push_back(
         {joint.name, l.bounded ? l.lower : -1e9, l.bounded ? l.upper : 1e9, l.velocity, l.effort});
   }
   return joints;
-}
-
-// A parallel gripper's full opening: the sum of its fingers' upper limits.
-double gripper_width(const sim::RobotSpec& spec) {
-  double width = 0.0;
-  for (const auto& f : spec.finger_joints) {
-    const int j = spec.description.joint_index(f);
-    if (j >= 0) width += spec.description.joints[static_cast<std::size_t>(j)].limits.upper;
-  }
-  return width;
 }
 
 episode::ArmDescription arm_description(const sim::RobotPlacement& r, bool single) {
@@ -66,7 +51,7 @@ episode::ArmDescription arm_description(const sim::RobotPlacement& r, bool singl
   a.joints = controlled_joints(r.spec);
   a.home = r.spec.home;
   a.finger_joints = r.spec.finger_joints;
-  a.gripper_max_width = gripper_width(r.spec);
+  a.gripper_max_width = r.spec.max_opening();
   a.max_grasp_force = r.spec.max_grasp_force;
   a.finger_speed = r.spec.finger_speed;
   a.hand = sim::hand_box(r.spec);  // the planner is told the hand's size

@@ -69,8 +69,8 @@ ArmSetup arm_setup(const ArmDescription& a, double period) {
   chain.base_link = a.base_link;
   chain.tip_link = a.tool_link;
   chain.world_to_base = a.world_from_base();
-  const std::string source = a.name.empty() ? a.model + " URDF" : a.name + " arm's URDF";
-  ArmSetup s{a.name, tracker::RobotModel::from_urdf(a.urdf, chain, source), {}, {}, a.hand};
+  ArmSetup s{
+      a.name, tracker::RobotModel::from_urdf(a.urdf, chain, a.urdf_source()), {}, {}, a.hand};
   check_joints(a, s.model);
   check_gripper(a);
   s.tracker.rest_posture =
@@ -88,6 +88,10 @@ Eigen::Isometry3d ArmDescription::world_from_base() const {
   t.linear() = base_orientation.normalized().toRotationMatrix();
   t.translation() = base_position;
   return t;
+}
+
+std::string ArmDescription::urdf_source() const {
+  return name.empty() ? model + " URDF" : name + " arm's URDF";
 }
 
 std::vector<ArmSetup> arm_setups(const CellDescription& cell) {

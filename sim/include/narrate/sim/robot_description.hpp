@@ -105,6 +105,12 @@ struct RobotSpec {
   std::vector<double> home;                ///< arm joint positions (non-finger movable joints)
   double max_grasp_force = 70.0;           ///< N per finger
   double finger_speed = 0.05;              ///< m/s per finger
+
+  /// The arm's joints: the movable joints that are not fingers, in depth-first order (the
+  /// order of home, of joint states and of commands).
+  std::vector<int> arm_joints() const;
+  /// The gripper's full opening: its fingers' upper limits summed, m (0 without fingers).
+  double max_opening() const;
 };
 
 /// Directory holding the robot descriptions shipped with the project (sim/robots).

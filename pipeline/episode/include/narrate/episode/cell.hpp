@@ -41,6 +41,8 @@ struct ArmDescription {
 
   /// The base pose: the normalized quaternion's rotation, then the position.
   Eigen::Isometry3d world_from_base() const;
+  /// How messages about its URDF name it: "panda URDF" (one arm), "left arm's URDF".
+  std::string urdf_source() const;
 };
 
 /// The whole cell.

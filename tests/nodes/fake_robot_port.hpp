@@ -1,0 +1,40 @@
+#pragma once
+// A fake world and fake writers behind the robot side's loops (SimLockstep, FreeRunningRobot):
+// it records what the loop does, and its world steps 1 ms per step.
+
+#include <string>
+#include <vector>
+
+#include "narrate/core/error.hpp"
+#include "robot_side_port.hpp"
+
+namespace narrate::nodes::testing {
+
+/// Records every call of the loop under test.
+struct FakePort : RobotSidePort {
+  std::vector<unsigned long long> published, mpc_published, again, applied;
+  std::vector<bool> gripper_set;  ///< per applied command, the first arm's
+  int steps = 0, holds = 0, finished = 0;
+  std::vector<std::string> faults;
+  int over_after = 1'000'000;           ///< steps until the world is over
+  unsigned long long bad_tick = ~0ull;  ///< the command of this tick does not fit the arms
+
+  void publish(unsigned long long k, bool mpc_tick) override {
+    published.push_back(k);
+    if (mpc_tick) mpc_published.push_back(k);
+  }
+  void publish_again(unsigned long long k) override { again.push_back(k); }
+  void apply(const msg::JointCommands& c) override {
+    if (c.tick() == bad_tick) throw InputError("/tracker/command: a non-finite torque");
+    applied.push_back(c.tick());
+    gripper_set.push_back(c.gripper_set()[0]);
+  }
+  void hold_arms() override { ++holds; }
+  void step() override { ++steps; }
+  double time() const override { return steps * 0.001; }
+  bool over() const override { return steps >= over_after; }
+  void mark_finished() override { ++finished; }
+  void fault(const std::string& what) override { faults.push_back(what); }
+};
+
+}  // namespace narrate::nodes::testing
