@@ -217,6 +217,21 @@ TEST(CellDescription, AUrdfThatFailsToParseIsRefusedWithItsLine) {
       << refusal(tool);
 }
 
+TEST(CellDescription, AJointWithoutLimitsInItsUrdfIsRefusedByName) {
+  CellDescription cell = cell_of(sim::Task::Stack);
+  std::string& urdf = cell.arms[0].urdf;
+  const std::string limit =
+      "<limit lower=\"-2.8973\" upper=\"2.8973\" velocity=\"2.1750\" effort=\"87\"/>";
+  const auto joint3 = urdf.find("<joint name=\"panda_joint3\"");
+  const auto at = urdf.find(limit, joint3);
+  ASSERT_NE(at, std::string::npos) << "the premise: panda_joint3's limit as the URDF writes it";
+  urdf.erase(at, limit.size());
+  const std::string e = refusal(cell);
+  EXPECT_EQ(e.rfind("panda URDF:", 0), 0u) << e;
+  EXPECT_NE(e.find("panda_joint3"), std::string::npos) << e;
+  EXPECT_NE(e.find("<limit>"), std::string::npos) << e;
+}
+
 TEST(CellDescription, ACellWithoutArmsTwoOfOneNameOrNoPeriodIsRefused) {
   CellDescription none = cell_of(sim::Task::Stack);
   none.arms.clear();
