@@ -23,6 +23,7 @@ add_library(narrate_perception STATIC
   src/markers.cpp
   src/marker_map.cpp
   src/calibration.cpp
+  src/cell_json.cpp
   src/cube_fusion.cpp
   src/clusters.cpp
   src/object_fit.cpp

@@ -5,10 +5,24 @@ pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs aruco)
 
-add_library(narrate_sim STATIC
+# The robot models and the renderer, without physics: URDF -> RobotDescription, its visuals at a
+# posture, and the rasterizer. A perception process renders its robot self-filter with these;
+# no Bullet here (BuildGraph.* checks the perception participant).
+add_library(narrate_sim_render STATIC
   src/geometry.cpp
   src/mesh_io.cpp
   src/robot_description.cpp
+  src/robot_visuals.cpp
+  src/render.cpp
+)
+target_include_directories(narrate_sim_render PUBLIC include PRIVATE src)
+target_link_libraries(narrate_sim_render
+  PUBLIC narrate_core Eigen3::Eigen
+  PRIVATE narrate_urdf PkgConfig::URDFDOM ${OpenCV_LIBS} narrate_warnings)
+target_compile_definitions(narrate_sim_render PRIVATE
+  NARRATE_SIM_ROBOTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/robots")
+
+add_library(narrate_sim STATIC
   src/world.cpp
   src/multibody_builder.cpp
   src/objects.cpp
@@ -30,13 +44,12 @@ add_library(narrate_sim STATIC
   src/judges/clean_judge.cpp
   src/judges/move_wet_judge.cpp
   src/judges/cook_steak_judge.cpp
-  src/render.cpp
   src/camera_noise.cpp
   src/video.cpp
 )
 target_include_directories(narrate_sim PUBLIC include PRIVATE src)
 target_link_libraries(narrate_sim
-  PUBLIC narrate_core Eigen3::Eigen
+  PUBLIC narrate_sim_render narrate_core Eigen3::Eigen
   PRIVATE narrate_urdf PkgConfig::BULLET PkgConfig::URDFDOM ${OpenCV_LIBS}
           spdlog::spdlog narrate_warnings)
 target_compile_definitions(narrate_sim PRIVATE

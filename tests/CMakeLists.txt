@@ -70,7 +70,7 @@ narrate_test(test_perception perception/test_point_cloud.cpp perception/test_sen
              perception/test_frames.cpp perception/test_markers.cpp perception/test_fusion.cpp
              perception/test_clusters.cpp perception/test_calibration.cpp
              perception/test_scene_tracker.cpp perception/test_posed_visuals.cpp
-             perception/test_visibility.cpp)
+             perception/test_visibility.cpp perception/test_cell_json.cpp)
 target_link_libraries(test_perception PRIVATE narrate_perception_sim)
 narrate_test(test_perception_cli perception/test_perception_cli.cpp)
 target_link_libraries(test_perception_cli PRIVATE narrate_perception_sim nlohmann_json::nlohmann_json)
@@ -128,7 +128,7 @@ narrate_test(test_executive episode/test_executive.cpp)
 target_link_libraries(test_executive PRIVATE narrate_episode)
 
 narrate_test(test_closed_loop episode/test_closed_loop.cpp episode/test_verdict.cpp
-             episode/test_mock_cell.cpp)
+             episode/test_mock_cell.cpp episode/test_perception_block.cpp)
 target_link_libraries(test_closed_loop PRIVATE narrate_runner narrate_sim narrate_tracker)
 target_compile_definitions(test_closed_loop PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -209,4 +209,38 @@ add_test(NAME BuildGraph.TheMpcAndTrackerParticipantsLinkNoSimulatorNorPerceptio
                  $<TARGET_FILE:narrate_control_nodes_only>)
 add_test(NAME BuildGraph.TheCheckSeesTheSimulatorInTheFullBinary
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh some "Bullet"
+                 $<TARGET_FILE:narrate>)
+# The language participant: no simulator library and none of the simulator's own code (its
+# scenes, world, renderer: symbols in narrate::sim); it may read images (OpenCV).
+add_executable(narrate_language_node_only build/language_node_main.cpp)
+target_link_libraries(narrate_language_node_only PRIVATE narrate_language_nodes narrate_warnings)
+set(narrate_sim_shared "Bullet|urdfdom_world|assimp")
+set(narrate_sim_code "narrate::sim::")
+add_test(NAME BuildGraph.TheLanguageParticipantLinksNoSimulatorLibrary
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh none "${narrate_sim_shared}"
+                 $<TARGET_FILE:narrate_language_node_only>)
+add_test(NAME BuildGraph.TheLanguageParticipantHoldsNoSimulatorCode
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh nosym "${narrate_sim_code}"
+                 $<TARGET_FILE:narrate_language_node_only>)
+# The perception participant: no physics library and none of the simulator's scenes or world;
+# its robot self-filter renders the robot's URDF with the simulator's rasterizer
+# (narrate_sim_render), which is neither.
+add_executable(narrate_perception_node_only build/perception_node_main.cpp)
+target_link_libraries(narrate_perception_node_only PRIVATE narrate_perception_nodes
+                                                           narrate_warnings)
+set(narrate_sim_world "narrate::sim::(make_scene|World::|SceneSpec::|EpisodeMonitor|build_world)")
+add_test(NAME BuildGraph.ThePerceptionParticipantLinksNoPhysics
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh none "Bullet"
+                 $<TARGET_FILE:narrate_perception_node_only>)
+add_test(NAME BuildGraph.ThePerceptionParticipantHoldsNoSceneNorWorld
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh nosym "${narrate_sim_world}"
+                 $<TARGET_FILE:narrate_perception_node_only>)
+add_test(NAME BuildGraph.TheCheckSeesTheWorldInTheFullBinary
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh sym "${narrate_sim_world}"
+                 $<TARGET_FILE:narrate>)
+add_test(NAME BuildGraph.TheControlParticipantsHoldNoSimulatorCode
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh nosym "${narrate_sim_code}"
+                 $<TARGET_FILE:narrate_control_nodes_only>)
+add_test(NAME BuildGraph.TheCheckSeesSimulatorCodeInTheFullBinary
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh sym "narrate::sim::make_scene"
                  $<TARGET_FILE:narrate>)

@@ -38,6 +38,7 @@ struct PerceptionNodeFlags {
   std::string scene = "ground_truth";
   std::string cameras;
   std::vector<std::string> calibrations;
+  std::string cell;
   double stale_after = 0.5;
   void add(ArgParser& p) {
     p.option("--scene", "SOURCE",
@@ -57,9 +58,14 @@ struct PerceptionNodeFlags {
              &camera.camera_info);
     p.option("--cameras", "A,B", "perception: the cameras it reads (default front,side)", &cameras);
     p.repeated("--calibration", "FILE.yaml",
-               "perception: a camera's calibration (narrate perception calibrate); default: "
-               "each camera is calibrated from the board before the episode",
+               "camera: its calibration (narrate perception calibrate), latched on "
+               "/camera/NAME/calibration (sim default: calibrated from the board on the table); "
+               "perception: a camera's, instead of what the camera latches",
                &calibrations);
+    p.option("--cell", "FILE.json",
+             "perception: what it looks for (narrate perception cell); default: the simulator's "
+             "/perception/cell",
+             &cell);
     p.option("--stale-after", "S",
              "perception: an object not observed for this long is stale (default 0.5)",
              &stale_after);
@@ -73,6 +79,7 @@ struct PerceptionNodeFlags {
     if (!(stale_after > 0.0)) throw UsageError{"--stale-after must be > 0"};
     if (!cameras.empty()) o.perception.cameras = camera_list("--cameras", cameras);
     o.perception.calibration_files = calibrations;
+    o.perception.cell_file = cell;
     o.perception.stale_after_s = stale_after;
     o.perception.frame_period_s = 1.0 / camera.rate_hz;
   }

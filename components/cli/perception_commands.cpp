@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -13,6 +14,7 @@
 #include "cli.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/perception/calibration.hpp"
+#include "narrate/perception/cell_json.hpp"
 #include "narrate/perception/markers.hpp"
 #include "narrate/perception/scene_estimator.hpp"
 #include "narrate/perception/sim_cell.hpp"
@@ -353,6 +355,35 @@ int perception_calibrate(const std::vector<std::string>& args) {
   return kExitOk;
 }
 
+// ---- perception cell -------------------------------------------------------------------------
+
+int perception_cell(const std::vector<std::string>& args) {
+  std::string task_name = "stack", robot = "panda", out;
+  int seed = 1;
+  ArgParser p("perception cell",
+              "Prints what perception looks for in a task's simulated cell, as the simulator\n"
+              "latches it on /perception/cell: the marker map, the object models, the fixtures,\n"
+              "the workspace and every object (JSON). A real cell's is a file of this form, given\n"
+              "to the perception participant with --cell.");
+  p.option("--task", "TASK", "the cell's task (default stack)", &task_name);
+  p.option("--seed", "N", "placement seed (default 1): the fixtures' poses", &seed);
+  p.option("--robot", "NAME", "the arm model (default panda)", &robot);
+  p.option("--out", "FILE.json", "where to write it (default: standard output)", &out);
+  if (!p.parse(args)) return kExitOk;
+  if (seed < 0) throw UsageError{"--seed must be >= 0"};
+  const sim::SceneSpec scene =
+      sim::make_scene(sim::parse_task(task_name), static_cast<std::uint64_t>(seed), robot);
+  const std::string text = perception::perception_cell_json(runner::perception_cell_of(scene));
+  if (out.empty()) {
+    std::cout << text << "\n";
+    return kExitOk;
+  }
+  std::ofstream f(out);
+  if (!(f << text << "\n")) throw InputError("cannot write '" + out + "'");
+  std::cerr << "wrote " << out << "\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 void register_perception_commands(Registry& registry) {
@@ -365,6 +396,9 @@ void register_perception_commands(Registry& registry) {
   registry.add({{"perception", "snapshot"},
                 "a camera image with what perception found drawn on it",
                 perception_snapshot});
+  registry.add({{"perception", "cell"},
+                "what perception looks for in a simulated cell (JSON, as /perception/cell)",
+                perception_cell});
   registry.add({{"perception", "calibrate"},
                 "a camera's pose from the board on the table (YAML)",
                 perception_calibrate});

@@ -18,11 +18,35 @@ target_link_libraries(narrate_control_nodes PUBLIC narrate_episode narrate_dds n
 target_include_directories(narrate_control_nodes PUBLIC
                            ${PROJECT_SOURCE_DIR}/components/runner/include)
 
+# The camera and perception types on the bus (sensor_msgs, markers, clouds) and back.
+add_library(narrate_sensor_nodes STATIC src/sensor_convert.cpp)
+target_include_directories(narrate_sensor_nodes PRIVATE src)
+target_link_libraries(narrate_sensor_nodes PUBLIC narrate_perception narrate_msgs
+                      PRIVATE narrate_warnings)
+
+# The language participant: the plan side of an episode (narrate_plan), no simulator; it reads
+# the front camera's image with --vision.
+add_library(narrate_language_nodes STATIC src/language_node.cpp)
+target_include_directories(narrate_language_nodes PUBLIC include PRIVATE src)
+target_link_libraries(narrate_language_nodes PUBLIC narrate_control_nodes narrate_plan
+                      PRIVATE narrate_sensor_nodes narrate_msgs narrate_stop_signal
+                              spdlog::spdlog narrate_warnings)
+
+# The perception participant: the perception block (narrate_perception_block), no simulator; it
+# learns the cell from /robot/cell, /perception/cell and the cameras' calibrations.
+add_library(narrate_perception_nodes STATIC src/perception_node.cpp)
+target_include_directories(narrate_perception_nodes PUBLIC include PRIVATE src)
+target_link_libraries(narrate_perception_nodes PUBLIC narrate_control_nodes
+                                                 narrate_perception_block
+                      PRIVATE narrate_sensor_nodes narrate_msgs narrate_stop_signal
+                              spdlog::spdlog narrate_warnings)
+
 add_library(narrate_nodes STATIC
-            src/sim_node.cpp src/sim_lockstep.cpp src/sim_free_running.cpp src/language_node.cpp
-            src/scene_setup.cpp src/perception_judge.cpp src/topics.cpp src/sensor_convert.cpp
-            src/camera_node.cpp src/camera_v4l2.cpp src/perception_node.cpp)
+            src/sim_node.cpp src/sim_lockstep.cpp src/sim_free_running.cpp
+            src/scene_setup.cpp src/perception_judge.cpp src/topics.cpp
+            src/camera_node.cpp src/camera_v4l2.cpp)
 target_include_directories(narrate_nodes PUBLIC include PRIVATE src)
-target_link_libraries(narrate_nodes PUBLIC narrate_control_nodes narrate_runner narrate_dds
+target_link_libraries(narrate_nodes PUBLIC narrate_control_nodes narrate_language_nodes
+                      narrate_perception_nodes narrate_sensor_nodes narrate_runner narrate_dds
                       PRIVATE narrate_msgs narrate_stop_signal spdlog::spdlog ${OpenCV_LIBS}
                               narrate_warnings)

@@ -283,21 +283,22 @@ std::string calibration_yaml(const CameraCalibration& c) {
   return s.str();
 }
 
-CameraCalibration read_calibration(const std::string& path) {
-  const YAML::Node root = yaml::load(read_text_file(path), path);
-  yaml::only_keys(root, path,
+CameraCalibration parse_calibration(const std::string& yaml_text, const std::string& where) {
+  const YAML::Node root = yaml::load(yaml_text, where);
+  yaml::only_keys(root, where,
                   {"camera", "date", "board", "frames", "markers", "rejected_markers",
                    "reprojection_error_px", "intrinsics", "extrinsics"});
   CameraCalibration c;
-  c.camera = yaml::text(root, "camera", path);
-  c.date = yaml::text(root, "date", path);
-  c.board = yaml::text(root, "board", path);
-  c.frames = yaml::integer(root, "frames", path);
-  c.markers = yaml::integer(root, "markers", path);
-  c.rejected_markers = root["rejected_markers"] ? yaml::integer(root, "rejected_markers", path) : 0;
-  c.reprojection_px = yaml::number(root, "reprojection_error_px", path);
-  const YAML::Node in = yaml::field(root, "intrinsics", path);
-  const std::string ip = path + ": intrinsics";
+  c.camera = yaml::text(root, "camera", where);
+  c.date = yaml::text(root, "date", where);
+  c.board = yaml::text(root, "board", where);
+  c.frames = yaml::integer(root, "frames", where);
+  c.markers = yaml::integer(root, "markers", where);
+  c.rejected_markers =
+      root["rejected_markers"] ? yaml::integer(root, "rejected_markers", where) : 0;
+  c.reprojection_px = yaml::number(root, "reprojection_error_px", where);
+  const YAML::Node in = yaml::field(root, "intrinsics", where);
+  const std::string ip = where + ": intrinsics";
   yaml::only_keys(in, ip, {"width", "height", "distortion_model", "d", "k", "r", "p"});
   c.info.width = yaml::integer(in, "width", ip);
   c.info.height = yaml::integer(in, "height", ip);
@@ -308,8 +309,8 @@ CameraCalibration read_calibration(const std::string& path) {
   std::copy(r.begin(), r.end(), c.info.r.begin());
   std::copy(p.begin(), p.end(), c.info.p.begin());
   c.info.intrinsics(ip);
-  const YAML::Node ex = yaml::field(root, "extrinsics", path);
-  const std::string ep = path + ": extrinsics";
+  const YAML::Node ex = yaml::field(root, "extrinsics", where);
+  const std::string ep = where + ": extrinsics";
   yaml::only_keys(ex, ep, {"translation", "quaternion", "matrix"});
   const auto t = numbers(ex, "translation", 3, ep), q = numbers(ex, "quaternion", 4, ep);
   const Eigen::Quaterniond quat(q[3], q[0], q[1], q[2]);
@@ -341,6 +342,10 @@ CameraCalibration read_calibration(const std::string& path) {
     }
   }
   return c;
+}
+
+CameraCalibration read_calibration(const std::string& path) {
+  return parse_calibration(read_text_file(path), path);
 }
 
 void write_calibration(const std::string& path, const CameraCalibration& c) {

@@ -55,4 +55,42 @@ DepthImageMm read_depth_image(const std::string& path) {
   return d;
 }
 
+ColorLayout color_layout(const ColorImage& image, const std::string& what) {
+  ColorLayout l;
+  l.bgr = image.encoding == "bgr8";
+  if (!l.bgr && image.encoding != "rgb8")
+    throw InputError(what + " is " + image.encoding + ", not rgb8 or bgr8");
+  if (image.width <= 0 || image.height <= 0)
+    throw InputError(what + " is " + std::to_string(image.width) + " x " +
+                     std::to_string(image.height) + " pixels");
+  l.row = 3 * static_cast<std::size_t>(image.width);
+  l.step = image.step > 0 ? static_cast<std::size_t>(image.step) : l.row;
+  if (l.step < l.row || image.data.size() < l.step * static_cast<std::size_t>(image.height - 1) + l.row)
+    throw InputError(what + " holds fewer bytes than its size says");
+  return l;
+}
+
+std::vector<std::uint8_t> encode_png(const ColorImage& image, const std::string& what) {
+  const ColorLayout l = color_layout(image, what);
+  const bool bgr = l.bgr;
+  const std::size_t step = l.step;
+  // A view of the caller's rows (OpenCV's constructor takes a non-const pointer, never writes).
+  const cv::Mat view(image.height, image.width, CV_8UC3,
+                     const_cast<std::uint8_t*>(image.data.data()), step);
+  cv::Mat ordered;
+  if (bgr)
+    ordered = view;
+  else
+    cv::cvtColor(view, ordered, cv::COLOR_RGB2BGR);
+  std::vector<std::uint8_t> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", ordered, bytes);
+  } catch (const cv::Exception& e) {
+    throw InputError("cannot encode " + what + " as a PNG: " + e.what());
+  }
+  if (!ok) throw InputError("cannot encode " + what + " as a PNG (OpenCV has no PNG encoder)");
+  return bytes;
+}
+
 }  // namespace narrate::perception

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "narrate/core/error.hpp"
+#include "narrate/sim/robot_visuals.hpp"
 
 namespace narrate::sim {
 namespace {
@@ -11,41 +12,6 @@ const RobotPosture* posture_of(const std::vector<RobotPosture>& postures, const 
   for (const auto& p : postures)
     if (p.robot == name) return &p;
   return nullptr;
-}
-
-// Every movable joint's position (movable_joints() order): the arm joints in order, each finger
-// at half the opening.
-std::vector<double> movable_positions(const RobotPlacement& r, const std::vector<double>& arm_q,
-                                      double width) {
-  const RobotDescription& d = r.spec.description;
-  std::vector<double> q;
-  std::size_t next = 0;
-  for (int j : d.movable_joints()) {
-    const auto& fingers = r.spec.finger_joints;
-    if (std::find(fingers.begin(), fingers.end(), d.joints[j].name) != fingers.end()) {
-      q.push_back(width / 2.0);
-    } else {
-      if (next >= arm_q.size())
-        throw InputError("robot '" + r.name + "': " + std::to_string(arm_q.size()) +
-                         " joint positions, but its arm has more joints");
-      q.push_back(arm_q[next++]);
-    }
-  }
-  if (next != arm_q.size())
-    throw InputError("robot '" + r.name + "': " + std::to_string(arm_q.size()) +
-                     " joint positions for " + std::to_string(next) + " arm joints");
-  return q;
-}
-
-void add_robot(const RobotPlacement& r, const std::vector<double>& q,
-               std::vector<VisualShape>& out) {
-  const RobotDescription& d = r.spec.description;
-  for (std::size_t l = 0; l < d.links.size(); ++l) {
-    if (d.links[l].visuals.empty()) continue;
-    const Pose link = r.base * d.link_pose(static_cast<int>(l), q);
-    for (const auto& v : d.links[l].visuals)
-      out.push_back({v.shape, link * v.origin, v.appearance});
-  }
 }
 
 Pose pose_of(const ObjectSpec& o, const std::vector<ObjectState>& objects) {
@@ -73,7 +39,10 @@ std::vector<VisualShape> posed_robot_visuals(const SceneSpec& scene,
   for (const auto& r : scene.robots) {
     const RobotPosture* p = posture_of(postures, r.name);
     const std::vector<double> arm = p ? p->arm_q : (r.q0.empty() ? r.spec.home : r.q0);
-    add_robot(r, movable_positions(r, arm, p ? p->gripper_width : 0.08), out);
+    const std::vector<double> q =
+        movable_positions(r.spec.description, r.spec.finger_joints, arm,
+                          p ? p->gripper_width : 0.08, "robot '" + r.name + "'");
+    for (auto& v : robot_visuals(r.spec.description, r.base, q)) out.push_back(std::move(v));
   }
   return out;
 }

@@ -14,6 +14,7 @@
 #include "narrate/language/cassette.hpp"
 #include "narrate/language/offline_backend.hpp"
 #include "narrate/language/openai_backend.hpp"
+#include "narrate/runner/episode_plan.hpp"
 #include "narrate/runner/in_process.hpp"
 #include "narrate/runner/scene_perception.hpp"
 

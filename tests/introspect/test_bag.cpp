@@ -134,9 +134,9 @@ TEST(Bag, TheCliRecordsForADurationAndSaysWhatTheBagHolds) {
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["messages"], 1);
   EXPECT_EQ(j["partition"], partition);
-  // every run topic, recorded or not: the cell's 2, the pipeline's 14, the cameras' 2 x 3,
-  // perception's 4
-  EXPECT_EQ(j["topics"].size(), 26u);
+  // every run topic, recorded or not: the cell's 2, the pipeline's 14, the cameras' 2 x 4
+  // (colour, depth, info, calibration), perception's 5 (with the cell it looks for)
+  EXPECT_EQ(j["topics"].size(), 29u);
   r = testing::run_narrate("bag info /nonexistent.bag");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("/nonexistent.bag"));

@@ -124,5 +124,26 @@ TEST(SceneEstimator, ABadFrameIsRejectedAndCountedNotRead) {
   EXPECT_EQ(e.stats().rejected_frames, 3);
 }
 
+TEST(ColorImage, ItsLayoutIsReadAndABadOneRefusedByName) {
+  ColorImage img = good_frame().color;
+  img.step = 640 * 3 + 8;  // padded rows
+  img.data.assign(static_cast<std::size_t>(img.step) * 479 + 640 * 3, 7);
+  const ColorLayout l = color_layout(img, "front colour");
+  EXPECT_EQ(l.row, 640u * 3);
+  EXPECT_EQ(l.step, 640u * 3 + 8);
+  EXPECT_FALSE(l.bgr);
+  EXPECT_GT(encode_png(img, "front colour").size(), 8u);
+  img.data.pop_back();
+  EXPECT_THAT(error_of([&] { color_layout(img, "front colour"); }),
+              HasSubstr("front colour holds fewer bytes than its size says"));
+  img.encoding = "mono8";
+  EXPECT_THAT(error_of([&] { encode_png(img, "front colour"); }),
+              HasSubstr("front colour is mono8, not rgb8 or bgr8"));
+  img.encoding = "bgr8";
+  img.width = 0;
+  EXPECT_THAT(error_of([&] { color_layout(img, "front colour"); }),
+              HasSubstr("front colour is 0 x 480 pixels"));
+}
+
 }  // namespace
 }  // namespace narrate::perception

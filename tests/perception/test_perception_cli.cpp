@@ -1,4 +1,4 @@
-// narrate perception markers | estimate | snapshot | calibrate, run as a user would.
+// narrate perception markers | estimate | snapshot | calibrate | cell, run as a user would.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -11,6 +11,7 @@
 #include "cli/run_cli.hpp"
 #include "narrate/perception/calibration.hpp"
 #include "narrate/perception/camera_frame.hpp"
+#include "narrate/perception/cell_json.hpp"
 #include "sim_views.hpp"
 
 namespace narrate::perception {
@@ -121,6 +122,33 @@ TEST(PerceptionCli, CalibrateWritesAFileTheEstimateReadsAndRefusesABadBoard) {
   r = run_narrate("perception calibrate --camera nope");
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("unknown camera 'nope'"));
+}
+
+TEST(PerceptionCli, CellWritesWhatPerceptionLooksForAndTheParticipantRefusesABrokenOne) {
+  const std::string path = ::testing::TempDir() + "cli_cell.json";
+  auto r = run_narrate("perception cell --task clean --seed 2 --out " + path);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const PerceptionCell cell = read_perception_cell(path);
+  std::set<std::string> names;
+  for (const auto& o : cell.objects) names.insert(o.state.name);
+  EXPECT_TRUE(names.count("pan")) << r.err;
+  EXPECT_TRUE(names.count("sponge"));
+  EXPECT_FALSE(cell.cell.markers.entries().empty());
+  // The same file with one object's shape misspelt: the participant refuses it before it joins,
+  // naming the file and the element.
+  std::ifstream in(path);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("\"shape\": \"");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, std::string("\"shape\": \"").size(), "\"shape\": \"x");
+  const std::string broken = ::testing::TempDir() + "cli_cell_broken.json";
+  std::ofstream(broken) << text;
+  r = run_narrate("node perception --task clean --cell " + broken + " --join-timeout 2");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr(broken + ": cell.objects[0].shape"));
+  r = run_narrate("perception cell --task nope");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_THAT(r.err, HasSubstr("nope"));
 }
 
 }  // namespace

@@ -5,11 +5,18 @@
 #include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
+#include <cstdio>
 #include <cstdlib>
 
 #include "narrate/core/error.hpp"
 
 namespace narrate::dds {
+
+std::string seconds_text(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g s", s);
+  return text;
+}
 
 using namespace eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;

@@ -12,9 +12,11 @@
 #include "camera_io.hpp"
 #include "camera_source.hpp"
 #include "convert.hpp"
+#include "description.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
+#include "narrate/perception/calibration.hpp"
 #include "narrate/runner/episode_parts.hpp"
 #include "narrate/runner/scene_perception.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
@@ -88,6 +90,21 @@ int frame_ticks(const CameraOptions& c, const Setup& s) {
   return static_cast<int>(std::lround(period / s.tick));
 }
 
+// The camera's calibration as it latches it on /camera/NAME/calibration: its --calibration
+// file, else (a simulated camera) from the board on the simulated table, before the episode;
+// none for a real camera without a file (perception then needs its own).
+std::optional<std::string> calibration_of(const runner::RunOptions& o, const CameraOptions& c,
+                                          const sim::SceneSpec* scene) {
+  if (auto file = runner::calibration_file_of(o.perception.calibration_files, c.name))
+    return file->text;
+  if (!scene) {
+    spdlog::warn("camera {}: no --calibration file: it publishes no {}", c.name,
+                 camera_topics(c.name).calibration);
+    return std::nullopt;
+  }
+  return runner::sim_camera_calibration_yaml(*scene, c.name, o.seed);
+}
+
 // The simulated camera, in lockstep: at each frame tick the state and the truth of that tick in,
 // the frame out.
 int run_sim_camera(const runner::RunOptions& o, const NodeOptions& n, const CameraOptions& c) {
@@ -96,7 +113,9 @@ int run_sim_camera(const runner::RunOptions& o, const NodeOptions& n, const Came
   const Setup s = setup_of(runner::cell_description(scene), o);
   const int every = frame_ticks(c, s);
   const runner::SimCameras cameras(scene, {c.name}, o.seed, 1.0 / c.rate_hz);
+  const std::optional<std::string> calibration = calibration_of(o, c, &scene);
   dds::Bus bus(bus_options(n, "camera_" + c.name));
+  const LatchedText calibrated(bus, camera_topics(c.name).calibration, *calibration);
   StatesReader states(bus, kStatesMpc, TopicKind::Lockstep);
   ScenesReader truth(bus, kScene, TopicKind::Lockstep);
   StatusReader verdicts(bus, kVerdict, TopicKind::Events);
@@ -128,8 +147,12 @@ int run_sim_camera(const runner::RunOptions& o, const NodeOptions& n, const Came
 
 // A recorded sequence or a device, at `rate` frames per wall second once a reader is there;
 // stamps are wall seconds since the first frame.
-int play(const NodeOptions& n, const CameraOptions& c, FrameSource& source) {
+int play(const runner::RunOptions& o, const NodeOptions& n, const CameraOptions& c,
+         FrameSource& source) {
+  const std::optional<std::string> calibration = calibration_of(o, c, nullptr);
   dds::Bus bus(bus_options(n, "camera_" + c.name));
+  std::optional<LatchedText> calibrated;
+  if (calibration) calibrated.emplace(bus, camera_topics(c.name).calibration, *calibration);
   CameraPort port(bus, c.name, source.has_depth());
   ReadyWriter ready(bus, kReady, TopicKind::Events);
   const std::string who = "camera " + c.name;
@@ -178,7 +201,7 @@ int run_camera_node(const runner::RunOptions& options, const NodeOptions& node,
     throw InputError("--source \"" + camera.source +
                      "\": expected sim, v4l2:/dev/videoN or dir:PATH");
   }
-  return play(node, camera, *source);
+  return play(options, node, camera, *source);
 }
 
 // ---- a recorded sequence ---------------------------------------------------------------------

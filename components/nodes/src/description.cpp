@@ -37,36 +37,66 @@ CellPublisher::CellPublisher(dds::Bus& bus, const episode::CellDescription& cell
   urdf_.write(urdf);
 }
 
-Setup await_setup(dds::Bus& bus, const runner::RunOptions& o, double timeout_s,
-                  const std::string& who) {
-  dds::Reader<msg::CellDescription, msg::CellDescriptionPubSubType> reader(bus, topic::kCell,
-                                                                           dds::TopicKind::Latched);
+LatchedText::LatchedText(dds::Bus& bus, const std::string& topic, const std::string& text)
+    : writer_(bus, topic, dds::TopicKind::Latched) {
+  std_msgs::msg::String m;
+  m.data(text);
+  writer_.write(m);
+}
+
+namespace {
+
+// Waits for usable samples of a latched topic: `take` returns normally for a usable one and
+// throws InputError (logged, the next awaited) for one it refuses.
+template <class Msg, class PubSub>
+void await_latched(dds::Bus& bus, const std::string& topic, const std::string& what,
+                   const std::string& writer, double timeout_s, const std::string& who,
+                   const std::function<void(const Msg&)>& take) {
+  dds::Reader<Msg, PubSub> reader(bus, topic, dds::TopicKind::Latched);
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   const StopSignal& stop = StopSignal::install();
   std::string fault;
   for (;;) {
     const double left =
         std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-    std::optional<msg::CellDescription> m;
+    std::optional<Msg> m;
     try {
-      m = reader.wait_for([](const msg::CellDescription&) { return true; }, {},
-                          "the robot side (its cell description)", std::max(left, 0.0),
-                          [&] { return !stop.requested(); });
+      m = reader.wait_for([](const Msg&) { return true; }, {}, writer + " (its " + what + ")",
+                          std::max(left, 0.0), [&] { return !stop.requested(); });
     } catch (const dds::PeerLost&) {
       if (!fault.empty())
-        throw InputError(fmt::format("{}: no usable cell description within {} s; the last: {}",
-                                     topic::kCell, timeout_s, fault));
+        throw InputError(fmt::format("{}: no usable {} within {} s; the last: {}", topic, what,
+                                     timeout_s, fault));
       throw;
     }
-    if (!m) throw dds::PeerLost(who + ": stopped while waiting for " + topic::kCell);
+    if (!m) throw dds::PeerLost(who + ": stopped while waiting for " + topic);
     try {
-      return setup_of(from_msg(*m), o);
+      take(*m);
+      return;
     } catch (const InputError& e) {
       fault = e.what();
-      spdlog::error("{}: {}: {}; waiting for a usable one, the arms hold", who, topic::kCell,
-                    fault);
+      spdlog::error("{}: {}: {}; waiting for a usable one, the arms hold", who, topic, fault);
     }
   }
+}
+
+}  // namespace
+
+void await_text(dds::Bus& bus, const std::string& topic, const std::string& what,
+                const std::string& writer, double timeout_s, const std::string& who,
+                const std::function<void(const std::string&)>& take) {
+  await_latched<std_msgs::msg::String, std_msgs::msg::StringPubSubType>(
+      bus, topic, what, writer, timeout_s, who,
+      [&](const std_msgs::msg::String& m) { take(m.data()); });
+}
+
+Setup await_setup(dds::Bus& bus, const runner::RunOptions& o, double timeout_s,
+                  const std::string& who) {
+  std::optional<Setup> setup;
+  await_latched<msg::CellDescription, msg::CellDescriptionPubSubType>(
+      bus, topic::kCell, "cell description", "the robot side", timeout_s, who,
+      [&](const msg::CellDescription& m) { setup = setup_of(from_msg(m), o); });
+  return std::move(*setup);
 }
 
 }  // namespace narrate::nodes

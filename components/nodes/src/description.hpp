@@ -5,6 +5,7 @@
 
 #include <narrate_msgs/CellPubSubTypes.h>
 
+#include <functional>
 #include <string>
 
 #include "narrate/dds/bus.hpp"
@@ -29,6 +30,26 @@ class CellPublisher {
   dds::Writer<msg::CellDescription, msg::CellDescriptionPubSubType> cell_;
   dds::Writer<std_msgs::msg::String, std_msgs::msg::StringPubSubType> urdf_;
 };
+
+/// A latched text sample (std_msgs/String), written once and kept for the run, so a participant
+/// that joins late still gets it: /perception/cell, a camera's calibration.
+class LatchedText {
+ public:
+  LatchedText(dds::Bus& bus, const std::string& topic, const std::string& text);
+  LatchedText(const LatchedText&) = delete;
+  LatchedText& operator=(const LatchedText&) = delete;
+
+ private:
+  dds::Writer<std_msgs::msg::String, std_msgs::msg::StringPubSubType> writer_;
+};
+
+/// Waits for the latched text on `topic` (`what` it is and its `writer`, for messages) and hands
+/// it to `take`. A text `take` refuses (InputError) is logged with what is wrong and the next one
+/// is awaited. Throws InputError with the last fault when none usable came within `timeout_s`,
+/// dds::PeerLost when none came at all or a stop was requested.
+void await_text(dds::Bus& bus, const std::string& topic, const std::string& what,
+                const std::string& writer, double timeout_s, const std::string& who,
+                const std::function<void(const std::string&)>& take);
 
 /// Waits for the cell description on /robot/cell and builds the run's setup from it. A
 /// description that cannot be used is logged with what is wrong and where, and the next one is

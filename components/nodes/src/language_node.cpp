@@ -7,13 +7,12 @@
 #include "convert.hpp"
 #include "description.hpp"
 #include "narrate/core/error.hpp"
+#include "narrate/core/tasks.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
-#include "narrate/runner/episode_parts.hpp"
-#include "narrate/runner/scene_perception.hpp"
+#include "narrate/runner/episode_plan.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
-#include "scene_setup.hpp"
 #include "waits.hpp"
 
 namespace narrate::nodes {
@@ -305,7 +304,8 @@ int run_language_node(const runner::RunOptions& options, const NodeOptions& node
   dds::Bus bus(bus_options(node, "language"));
   const Setup s = await_setup(bus, options, node.join_timeout_s, "language");
   // The task's own query unless one is given (the scene's objects come on the scene topic).
-  const std::string query = options.query.empty() ? scene_of(options).query : options.query;
+  const std::string query =
+      options.query.empty() ? default_query(parse_task(options.task)) : options.query;
   const bool estimated = node.scene_estimated;
   LanguageTopics io(bus, estimated ? kEstimated : kScene, options.vision);
   try {

@@ -15,7 +15,8 @@ using namespace topic;
 PerceptionJudge::PerceptionJudge(dds::Bus& bus, const sim::SceneSpec& scene)
     : estimated_(bus, kEstimated, TopicKind::Lockstep),
       status_(bus, kPerceptionStatus, TopicKind::Events),
-      score_(scene) {}
+      scene_(scene),
+      score_(runner::perception_cell_of(scene).objects) {}
 
 void PerceptionJudge::at_mpc_tick(unsigned long long k, double t, std::vector<ObjectState> truth) {
   truth_[k] = Truth{t, std::move(truth)};
@@ -52,6 +53,7 @@ runner::PerceptionFigures PerceptionJudge::figures(unsigned long long last_tick,
     spdlog::warn("sim: {}", e.what());
   }
   score_.fill(f);
+  f.calibration = runner::calibration_lines(scene_, f.cameras);
   f.stale_waits = stale_waits;
   return f;
 }

@@ -38,6 +38,7 @@ class PerceptionJudge {
     std::vector<ObjectState> objects;
   };
   std::map<unsigned long long, Truth> truth_;  // by MPC tick, not yet scored
+  const sim::SceneSpec& scene_;                // the truth the calibrations are judged against
   runner::PerceptionScore score_;
 };
 

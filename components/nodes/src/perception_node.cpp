@@ -7,6 +7,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <set>
 
 #include "camera_io.hpp"
@@ -15,11 +16,11 @@
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
-#include "narrate/runner/scene_perception.hpp"
+#include "narrate/perception/cell_json.hpp"
+#include "narrate/runner/perception_block.hpp"
 #include "narrate/runner/verdict.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
-#include "scene_setup.hpp"
 #include "waits.hpp"
 
 namespace narrate::nodes {
@@ -182,21 +183,71 @@ class PerceptionLoop {
   long rejected_ = 0;  // frames refused at conversion (validation's are the estimator's)
 };
 
+// What the files give of the block's setup (--cell, --calibration), read before anything is
+// awaited: a bad file is refused at once.
+runner::PerceptionSetup setup_from_files(const runner::PerceptionOptions& o) {
+  runner::PerceptionSetup p;
+  if (!o.cell_file.empty()) p.cell = perception::read_perception_cell(o.cell_file);
+  for (const auto& f : o.calibration_files)
+    p.calibrations.push_back(perception::read_calibration(f));
+  return p;
+}
+
+// The block's setup as the cell gives it: the robot as it described itself, what to look for
+// (--cell's file, else the simulator's /perception/cell) and each camera's calibration (its
+// --calibration file, else what the camera latches on /camera/NAME/calibration), in the
+// cameras' order.
+runner::PerceptionSetup await_perception_setup(dds::Bus& bus, const runner::PerceptionOptions& o,
+                                               runner::PerceptionSetup files, const Setup& s,
+                                               double timeout_s) {
+  runner::PerceptionSetup p;
+  p.robot = s.cell;
+  if (!o.cell_file.empty())
+    p.cell = std::move(files.cell);
+  else
+    await_text(bus, kPerceptionCell, "perception cell", "the simulator", timeout_s, "perception",
+               [&](const std::string& text) {
+                 p.cell = perception::parse_perception_cell(text, kPerceptionCell);
+               });
+  for (const auto& camera : o.cameras) {
+    const auto file = std::find_if(files.calibrations.begin(), files.calibrations.end(),
+                                   [&](const auto& c) { return c.camera == camera; });
+    if (file != files.calibrations.end()) {
+      p.calibrations.push_back(*file);
+      continue;
+    }
+    const std::string topic = camera_topics(camera).calibration;
+    await_text(
+        bus, topic, "calibration", "camera " + camera, timeout_s, "perception",
+        [&](const std::string& text) {
+          perception::CameraCalibration c = perception::parse_calibration(text, topic);
+          if (c.camera != camera)
+            throw InputError("the calibration of camera '" + c.camera + "', not '" + camera + "'");
+          p.calibrations.push_back(std::move(c));
+        });
+  }
+  return p;
+}
+
 }  // namespace
 
 int run_perception_node(const runner::RunOptions& options, const NodeOptions& node) {
   StopSignal::install().clear();
+  runner::PerceptionSetup files = setup_from_files(options.perception);
   dds::Bus bus(bus_options(node, "perception"));
   const Setup s = await_setup(bus, options, node.join_timeout_s, "perception");
-  // Calibrated (or read) before its topics match: the simulator does not start meanwhile.
-  runner::ScenePerception perception(scene_of(options), s.arms, options.perception, options.seed,
-                                     s.tick);
+  // Its topics first, so the language participant sees its reader; the simulator does not start
+  // before the announcement below, which comes once the block is set up.
   PerceptionTopics io(bus, options.perception.cameras);
   std::vector<std::string> awaits;
   for (const auto& c : io.cameras) awaits.push_back(c->who());
   try {
     wait_for_peers([&] { return io.lacking(); }, node.join_timeout_s,
                    "simulator, cameras and a reader of " + std::string(kEstimated));
+    // The cameras are up: what they latch (their calibrations) is there by now.
+    runner::ScenePerception perception(
+        await_perception_setup(bus, options.perception, std::move(files), s, node.join_timeout_s),
+        s.arms, options.perception, s.tick);
     announce_ready(io.ready, "perception", awaits, {kEstimated, kMarkers, kPoints});
     return PerceptionLoop(s, perception, io, node.wait_timeout_s).run();
   } catch (const PeerLost& e) {

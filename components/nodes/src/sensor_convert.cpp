@@ -38,8 +38,13 @@ void check_layout(const sensor_msgs::msg::Image& m, std::uint32_t bytes, const s
 
 CameraTopics camera_topics(const std::string& name) {
   const std::string root = "/camera/" + name;
-  return {root + "/color/image_raw", root + "/aligned_depth_to_color/image_raw",
-          root + "/color/camera_info", name + "_color_optical_frame"};
+  CameraTopics t;
+  t.color = root + "/color/image_raw";
+  t.depth = root + "/aligned_depth_to_color/image_raw";
+  t.info = root + "/color/camera_info";
+  t.calibration = root + "/calibration";
+  t.frame = name + "_color_optical_frame";
+  return t;
 }
 
 builtin_interfaces::msg::Time to_time(double t) {

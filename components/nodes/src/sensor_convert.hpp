@@ -20,10 +20,11 @@ namespace narrate::nodes {
 
 /// The three topics of camera `name`, named as the RealSense ROS wrapper names them.
 struct CameraTopics {
-  std::string color;  ///< /camera/NAME/color/image_raw
-  std::string depth;  ///< /camera/NAME/aligned_depth_to_color/image_raw
-  std::string info;   ///< /camera/NAME/color/camera_info
-  std::string frame;  ///< the optical frame id, NAME_color_optical_frame
+  std::string color;        ///< /camera/NAME/color/image_raw
+  std::string depth;        ///< /camera/NAME/aligned_depth_to_color/image_raw
+  std::string info;         ///< /camera/NAME/color/camera_info
+  std::string calibration;  ///< /camera/NAME/calibration: its pose in the world, latched
+  std::string frame;        ///< the optical frame id, NAME_color_optical_frame
 };
 CameraTopics camera_topics(const std::string& name);
 

@@ -7,6 +7,7 @@ namespace narrate::nodes {
 
 Setup setup_of(const episode::CellDescription& cell, const runner::RunOptions& o) {
   Setup s;
+  s.cell = cell;
   s.arms = episode::arm_setups(cell);
   for (const auto& a : s.arms) s.names.push_back(a.name), s.dofs.push_back(a.model.dof());
   s.tick = cell.control_period;

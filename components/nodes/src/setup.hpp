@@ -28,6 +28,7 @@ using StatusWriter = dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubTyp
 
 /// The episode's arms and timing, as every participant builds them from the cell description.
 struct Setup {
+  episode::CellDescription cell;  ///< as the robot side described it
   std::vector<episode::ArmSetup> arms;
   std::vector<std::string> names;  ///< the arms as the dialect names them
   std::vector<int> dofs;

@@ -15,6 +15,7 @@
 #include "narrate/core/error.hpp"
 #include "narrate/nodes/nodes.hpp"
 #include "narrate/nodes/topics.hpp"
+#include "narrate/perception/cell_json.hpp"
 #include "narrate/runner/episode_parts.hpp"
 #include "narrate/runner/mock_cell.hpp"
 #include "narrate/runner/verdict.hpp"
@@ -173,7 +174,7 @@ class SimLoop {
                              why + ")");
     if (now - progress_at_ > std::chrono::duration<double>(timeout_))
       return m_.tracker_lost("the tracker participant sent nothing on " + std::string(kCommand) +
-                             " for " + std::to_string(timeout_) + " s");
+                             " for " + dds::seconds_text(timeout_));
     if (now - asked_at_ > std::chrono::milliseconds(100)) {
       m_.late();
       asked_at_ = now;
@@ -324,6 +325,11 @@ int run_robot_side(runner::RobotWorld& sim, episode::CellDescription cell,
   const Setup s = setup_of(cell, options);
   dds::Bus bus(bus_options(node, "sim"));
   const CellPublisher described(bus, cell);  // latched: every participant builds its arms on it
+  // What perception looks for in the simulated cell (a real cell's is a file: --cell).
+  std::optional<LatchedText> looked_for;
+  if (judged)
+    looked_for.emplace(bus, kPerceptionCell,
+                       perception::perception_cell_json(runner::perception_cell_of(*judged)));
   SimPort port(bus, sim, s, options.progress);
   StatusWriter verdicts(bus, kVerdict, TopicKind::Events);
   StatusReader statuses(bus, kStatus, TopicKind::Events);

@@ -24,6 +24,8 @@ std::vector<TopicSpec> all_topics() {
        "the same, at MPC ticks"},
       {kScene, type::kSceneSample, TopicKind::Lockstep, "sim",
        "object poses and sizes at MPC ticks"},
+      {kPerceptionCell, type::kString, TopicKind::Latched, "sim",
+       "what perception looks for: marker map, object models, fixtures, objects (JSON)"},
   };
   for (const std::string& c : runner::PerceptionOptions{}.cameras) {
     const CameraTopics t = camera_topics(c);
@@ -33,6 +35,8 @@ std::vector<TopicSpec> all_topics() {
                    "depth aligned to the colour image, 16UC1 mm"});
     all.push_back(
         {t.info, type::kCameraInfo, TopicKind::Frames, by, "the colour camera's intrinsics"});
+    all.push_back({t.calibration, type::kString, TopicKind::Latched, by,
+                   "its calibration: intrinsics and optical frame in the world (YAML)"});
   }
   const std::vector<TopicSpec> rest = {
       {kEstimated, type::kSceneSample, TopicKind::Lockstep, "perception",

@@ -101,7 +101,7 @@ class LockstepAnswers final : public Answers {
         if (std::chrono::steady_clock::now() - progress_at >
             std::chrono::duration<double>(timeout_s))
           throw PeerLost("the simulator sent nothing on " + std::string(kStates) + " for " +
-                         std::to_string(timeout_s) + " s");
+                         dds::seconds_text(timeout_s));
         continue;
       }
       if (!error_.empty()) throw InputError(error_);

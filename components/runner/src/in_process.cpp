@@ -57,8 +57,8 @@ RunResult run_episode(const RunOptions& options) {
   std::optional<SimCameras> cameras;
   std::optional<perception::ColorImage> front;  // the front camera's newest image (--vision)
   if (options.perception.enabled) {
-    perception.emplace(sim.scene(), episode_arms(sim.scene()), options.perception, options.seed,
-                       sim.tick_period());
+    perception.emplace(perception_setup_of(sim.scene(), options.perception, options.seed),
+                       episode_arms(sim.scene()), options.perception, sim.tick_period());
     cameras.emplace(sim.scene(), options.perception.cameras, options.seed,
                     options.perception.frame_period_s);
   }
@@ -131,6 +131,7 @@ RunResult run_episode(const RunOptions& options) {
   r.steps_total = ep.executive().steps_total();
   if (perception) {
     r.perception = perception->figures();
+    r.perception->calibration = calibration_lines(sim.scene(), r.perception->cameras);
     r.perception->stale_waits = stale_waits;
     r.perception->planned_on_estimate = options.perception.plan_on_estimate;
   }

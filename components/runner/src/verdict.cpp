@@ -71,6 +71,44 @@ nlohmann::json hardware_json(const HardwareFigures& f) {
           {"reflex", f.reflex}};
 }
 
+namespace {
+
+nlohmann::json cameras_json(const std::vector<CalibratedCamera>& cameras) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& c : cameras)
+    out.push_back({{"camera", c.camera},
+                   {"position_m", c.position},
+                   {"orientation_xyzw", c.orientation},
+                   {"reprojection_px", c.reprojection_px}});
+  return out;
+}
+
+// "cameras" of perception figures; throws InputError naming the entry and key.
+std::vector<CalibratedCamera> cameras_from_json(const nlohmann::json& j) {
+  if (!j.is_array()) throw InputError("perception figures: \"cameras\" is not a list");
+  std::vector<CalibratedCamera> out;
+  for (std::size_t i = 0; i < j.size(); ++i) {
+    const std::string at = "perception figures: cameras[" + std::to_string(i) + "]";
+    try {
+      CalibratedCamera c;
+      c.camera = j[i].at("camera").get<std::string>();
+      const auto p = j[i].at("position_m").get<std::vector<double>>();
+      const auto q = j[i].at("orientation_xyzw").get<std::vector<double>>();
+      if (p.size() != 3 || q.size() != 4)
+        throw InputError(at + ": position_m needs 3 numbers, orientation_xyzw 4");
+      std::copy(p.begin(), p.end(), c.position);
+      std::copy(q.begin(), q.end(), c.orientation);
+      c.reprojection_px = j[i].at("reprojection_px").get<double>();
+      out.push_back(c);
+    } catch (const nlohmann::json::exception& e) {
+      throw InputError(at + ": " + e.what());
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
 nlohmann::json perception_json(const PerceptionFigures& f) {
   return {{"frames", f.frames},
           {"rejected_frames", f.rejected_frames},
@@ -84,6 +122,7 @@ nlohmann::json perception_json(const PerceptionFigures& f) {
           {"yaw_error_deg_max", f.yaw_error_deg_max},
           {"worst_yaw_object", f.worst_yaw_object},
           {"stale_waits", f.stale_waits},
+          {"cameras", cameras_json(f.cameras)},
           {"calibration", f.calibration},
           {"planned_on", f.planned_on_estimate ? "estimated" : "ground_truth"}};
 }
@@ -113,6 +152,7 @@ PerceptionFigures perception_from_json(const nlohmann::json& j) {
   take("worst_yaw_object", f.worst_yaw_object, "string");
   take("stale_waits", f.stale_waits, "number");
   take("calibration", f.calibration, "list of strings");
+  if (j.contains("cameras")) f.cameras = cameras_from_json(j.at("cameras"));
   std::string planned_on = "estimated";
   take("planned_on", planned_on, "string");
   f.planned_on_estimate = planned_on != "ground_truth";

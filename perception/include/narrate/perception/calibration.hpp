@@ -69,6 +69,8 @@ CameraCalibration calibrate_camera(const std::vector<CameraFrame>& frames,
 /// A calibration as YAML (camera, intrinsics, extrinsics as translation + quaternion and 4x4
 /// matrix, reprojection error, frames, markers, board, date).
 std::string calibration_yaml(const CameraCalibration& calibration);
+/// Parses calibration_yaml's text; throws InputError naming `where` and the key.
+CameraCalibration parse_calibration(const std::string& yaml_text, const std::string& where);
 /// Reads a calibration file written by calibration_yaml; throws InputError naming the path and key.
 CameraCalibration read_calibration(const std::string& path);
 /// Writes calibration_yaml to `path`; throws InputError when it cannot.

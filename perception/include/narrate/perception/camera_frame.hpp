@@ -74,5 +74,17 @@ PinholeIntrinsics validate_frame(const CameraFrame& frame);
 ColorImage read_color_image(const std::string& path);
 /// Reads a 16-bit depth PNG (millimetres); throws InputError naming the path.
 DepthImageMm read_depth_image(const std::string& path);
+/// How a colour image's bytes lie: channel order and bytes per row.
+struct ColorLayout {
+  bool bgr = false;      ///< bgr8 (else rgb8)
+  std::size_t step = 0;  ///< bytes per row, padding included
+  std::size_t row = 0;   ///< bytes of pixels per row (3 * width)
+};
+/// The layout of `image`. Throws InputError naming `what` for an encoding other than rgb8 or
+/// bgr8, a size <= 0 or fewer bytes than the size says.
+ColorLayout color_layout(const ColorImage& image, const std::string& what);
+/// A colour image (rgb8 or bgr8, rows padded or not) as PNG bytes. Throws InputError naming
+/// `what` for another encoding or fewer bytes than its size says.
+std::vector<std::uint8_t> encode_png(const ColorImage& image, const std::string& what);
 
 }  // namespace narrate::perception

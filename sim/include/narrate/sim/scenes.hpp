@@ -7,24 +7,19 @@
 #include <string_view>
 #include <vector>
 
+#include "narrate/core/tasks.hpp"
 #include "narrate/sim/camera.hpp"
 #include "narrate/sim/world.hpp"
 
 namespace narrate::sim {
 
-/// The benchmark tasks.
-enum class Task { Stack, Pyramid, L, Clean, MoveWet, CookSteak };
-
-/// "stack", "pyramid", "l", "clean", "wet", "steak" ("move_wet" and "cook_steak" also parse).
-std::string task_name(Task task);
-/// All task names, in the order above.
-std::vector<std::string> task_names();
-/// Parses a task name (case-insensitive, '-' or '_'); throws InputError listing the valid ones.
-Task parse_task(std::string_view name);
-/// The paper's query for the task.
-std::string default_query(Task task);
-/// True for the tasks with two arms.
-bool is_dual_arm(Task task);
+// The task catalogue is core's; the scenes' code names it as sim:: too.
+using narrate::default_query;
+using narrate::is_dual_arm;
+using narrate::parse_task;
+using narrate::Task;
+using narrate::task_name;
+using narrate::task_names;
 
 /// One arm of a scene.
 struct RobotPlacement {

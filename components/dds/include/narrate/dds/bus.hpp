@@ -51,6 +51,9 @@ class PeerLost : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A duration in seconds as a message gives it: "4 s", "0.25 s" (not "4.000000 s").
+std::string seconds_text(double s);
+
 /// One process's DomainParticipant with one publisher and one subscriber in the run's partition.
 class Bus {
  public:
@@ -346,8 +349,7 @@ class Reader : public PeerWatch {
         throw PeerLost(who + " vanished (" + name_ + ": " + why + ")");
       }
       if (std::chrono::steady_clock::now() >= deadline)
-        throw PeerLost(who + " sent nothing on " + name_ + " for " + std::to_string(timeout_s) +
-                       " s");
+        throw PeerLost(who + " sent nothing on " + name_ + " for " + seconds_text(timeout_s));
       if (keep_going && !keep_going()) return std::nullopt;
       reader_->wait_for_unread_message(eprosima::fastrtps::Duration_t(0.02));
     }

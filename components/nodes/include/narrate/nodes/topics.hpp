@@ -19,6 +19,7 @@ constexpr const char* kEstimated = "/scene/estimated";   // perception's estimat
 constexpr const char* kMarkers = "/perception/markers";  // the markers of a frame tick
 constexpr const char* kPoints = "/perception/points";    // the clustered depth points, world
 constexpr const char* kPerceptionStatus = "/perception/status";  // its figures, MPC ticks
+constexpr const char* kPerceptionCell = "/perception/cell";  // what perception looks for, latched
 constexpr const char* kClock = "/clock";
 constexpr const char* kDecision = "/episode/decision";
 constexpr const char* kStatus = "/episode/status";    // the language participant's progress

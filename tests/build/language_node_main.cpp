@@ -1,0 +1,10 @@
+// The language participant on its own: an executable that links only narrate_language_nodes,
+// so BuildGraph.* can see what it needs.
+
+#include "narrate/nodes/nodes.hpp"
+
+int main(int argc, char**) {
+  // Never run (the test only inspects the executable); referenced so it is linked in.
+  if (argc > 1000) return narrate::nodes::run_language_node({}, {});
+  return 0;
+}
