@@ -2,7 +2,9 @@
 // A fake world and fake writers behind the robot side's loops (SimLockstep, FreeRunningRobot):
 // it records what the loop does, and its world steps 1 ms per step.
 
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "narrate/core/error.hpp"
@@ -16,8 +18,9 @@ struct FakePort : RobotSidePort {
   std::vector<bool> gripper_set;  ///< per applied command, the first arm's
   int steps = 0, holds = 0, finished = 0;
   std::vector<std::string> faults;
-  int over_after = 1'000'000;           ///< steps until the world is over
-  unsigned long long bad_tick = ~0ull;  ///< the command of this tick does not fit the arms
+  int over_after = 1'000'000;              ///< steps until the world is over
+  std::set<unsigned long long> bad_ticks;  ///< the commands of these ticks do not fit the arms
+  std::vector<std::pair<unsigned long long, std::string>> drops;  ///< told dropped()
 
   void publish(unsigned long long k, bool mpc_tick) override {
     published.push_back(k);
@@ -25,9 +28,12 @@ struct FakePort : RobotSidePort {
   }
   void publish_again(unsigned long long k) override { again.push_back(k); }
   void apply(const msg::JointCommands& c) override {
-    if (c.tick() == bad_tick) throw InputError("/tracker/command: a non-finite torque");
+    if (bad_ticks.count(c.tick())) throw InputError("/tracker/command: a non-finite torque");
     applied.push_back(c.tick());
     gripper_set.push_back(c.gripper_set()[0]);
+  }
+  void dropped(unsigned long long tick, const std::string& why) override {
+    drops.emplace_back(tick, why);
   }
   void hold_arms() override { ++holds; }
   void step() override { ++steps; }

@@ -176,7 +176,7 @@ TEST(FreeRunning, AGripperCommandIsNeverLostNorSkipped) {
 
 TEST(FreeRunning, ACommandThatDoesNotFitTheArmsIsDroppedAndCounted) {
   Rig r;
-  r.port.bad_tick = 1;
+  r.port.bad_ticks = {1};
   r.answered_cycle();
   r.answered_cycle();
   r.answered_cycle();
@@ -184,6 +184,10 @@ TEST(FreeRunning, ACommandThatDoesNotFitTheArmsIsDroppedAndCounted) {
   const runner::HardwareFigures f = r.robot.figures();
   EXPECT_EQ(f.bad, 1);
   EXPECT_EQ(f.missed, 1);
+  EXPECT_EQ(r.robot.bad_commands(), 1);
+  ASSERT_EQ(r.port.drops.size(), 1u);
+  EXPECT_EQ(r.port.drops[0].first, 1u);
+  EXPECT_THAT(r.port.drops[0].second, HasSubstr("non-finite torque"));
   EXPECT_EQ(r.robot.state(), State::Running);
 }
 

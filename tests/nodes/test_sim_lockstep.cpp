@@ -33,7 +33,8 @@ msg::JointCommands command(unsigned long long tick, bool finished = false,
   return c;
 }
 
-constexpr int kEvery = 5;  // physics ticks per MPC tick, short for the tests
+constexpr int kEvery = 5;   // physics ticks per MPC tick, short for the tests
+constexpr int kMaxBad = 4;  // bad commands in a row before the tracker is taken as gone
 
 // Plays the other participants: the language participant reports every MPC tick, the tracker
 // answers every state it is asked for, until the loop is over or `max_steps` steps are done.
@@ -72,7 +73,7 @@ void play_to(SimLockstep& m, unsigned long long k) {
 // Ticks 0 and 1 done; tick 2 awaits tick 1's answer (a plain tick: no MPC work at it).
 struct AtTickTwo : ::testing::Test {
   FakePort port;
-  SimLockstep m{port, kEvery, true};
+  SimLockstep m{port, kEvery, true, kMaxBad};
   void SetUp() override {
     play_to(m, 2);
     ASSERT_EQ(m.state(), State::AwaitCommand);
@@ -83,7 +84,7 @@ struct AtTickTwo : ::testing::Test {
 
 TEST(SimLockstep, StepKTakesTheAnswerToTickKMinusOneAfterTheLanguageStatus) {
   FakePort port;
-  SimLockstep m(port, kEvery, true);
+  SimLockstep m(port, kEvery, true, kMaxBad);
   ASSERT_EQ(m.state(), State::Publish);
   m.publish();
   EXPECT_THAT(port.mpc_published, ElementsAre(0u));
@@ -134,7 +135,7 @@ TEST_F(AtTickTwo, APlainTicksCommandIsSteppedWhereItCameUpToTheNextMpcTick) {
 
 TEST(SimLockstep, WithAVideoEveryStepIsTheLoopsThreads) {
   FakePort port;
-  SimLockstep m(port, kEvery, false);
+  SimLockstep m(port, kEvery, false, kMaxBad);
   play_to(m, 2);
   ASSERT_EQ(m.state(), State::AwaitCommand);
   EXPECT_TRUE(m.command(command(1))) << "kept for the loop, which is woken";
@@ -183,7 +184,7 @@ TEST_F(AtTickTwo, AVanishedTrackerMakesTheSimulatorHoldTheArmsThenEndTheEpisode)
 
 TEST(SimLockstep, AVanishedLanguageParticipantIsAFaultWhileTheTrackerKeepsAnswering) {
   FakePort port;
-  SimLockstep m(port, kEvery, true);
+  SimLockstep m(port, kEvery, true, kMaxBad);
   play(m, port, 6);
   ASSERT_EQ(m.state(), State::Publish);
   m.publish();
@@ -206,7 +207,7 @@ TEST(SimLockstep, AVanishedLanguageParticipantIsAFaultWhileTheTrackerKeepsAnswer
 
 TEST(SimLockstep, ALanguageErrorEndsTheEpisodeAsBadInput) {
   FakePort port;
-  SimLockstep m(port, kEvery, true);
+  SimLockstep m(port, kEvery, true, kMaxBad);
   m.publish();
   ASSERT_EQ(m.state(), State::AwaitStatus);
   m.status("", "the offline rules do not read \"juggle\"");
@@ -216,22 +217,52 @@ TEST(SimLockstep, ALanguageErrorEndsTheEpisodeAsBadInput) {
   EXPECT_FALSE(m.command(command(0))) << "nothing is taken once over";
 }
 
-TEST(SimLockstep, ACommandThatDoesNotFitTheArmsIsAVanishedTracker) {
+TEST(SimLockstep, ACommandThatDoesNotFitTheArmsIsDroppedCountedAndTheLastGoodOneTaken) {
   FakePort port;
-  port.bad_tick = 3;
-  SimLockstep m(port, kEvery, true);
+  port.bad_ticks = {3};
+  SimLockstep m(port, kEvery, true, kMaxBad);
   play_to(m, 4);  // steps 0..3 done; step 4 needs tick 3's answer
   ASSERT_EQ(m.due(), 3u);
+  const int steps = port.steps;
   EXPECT_TRUE(m.command(command(3)));
-  EXPECT_EQ(port.holds, 1);
-  EXPECT_THAT(m.fault(), HasSubstr("bad command: /tracker/command: a non-finite torque"));
-  EXPECT_THAT(port.applied, ElementsAre(0u, 0u, 1u, 2u)) << "never applied";
+  EXPECT_EQ(port.steps, steps + 1) << "the step was taken";
+  EXPECT_THAT(port.applied, ElementsAre(0u, 0u, 1u, 2u, 2u)) << "tick 2's answer again";
+  ASSERT_EQ(port.drops.size(), 1u);
+  EXPECT_EQ(port.drops[0].first, 3u);
+  EXPECT_THAT(port.drops[0].second, HasSubstr("a non-finite torque"));
+  EXPECT_EQ(m.bad_commands(), 1);
+  EXPECT_EQ(port.holds, 0);
+  EXPECT_EQ(m.fault(), "");
   EXPECT_EQ(m.state(), State::Publish);
+  // The next answer is taken as usual; a repeat of the dropped one is not.
+  m.publish();
+  EXPECT_FALSE(m.command(command(3)));
+  EXPECT_TRUE(m.command(command(4)));
+  EXPECT_EQ(port.applied.back(), 4u);
+}
+
+TEST(SimLockstep, TooManyBadCommandsInARowAreATrackerGoneWrong) {
+  FakePort port;
+  for (unsigned long long t = 3; t < 3 + kMaxBad; ++t) port.bad_ticks.insert(t);
+  SimLockstep m(port, kEvery, true, kMaxBad);
+  play_to(m, 4);
+  for (int i = 0; i < kMaxBad && m.state() != State::Over && port.holds == 0; ++i) {
+    if (m.state() == State::Publish) m.publish();
+    if (m.state() == State::AwaitStatus) m.status("", "");
+    ASSERT_EQ(m.state(), State::AwaitCommand);
+    m.command(command(m.due()));
+  }
+  EXPECT_EQ(port.holds, 1);
+  EXPECT_EQ(m.bad_commands(), kMaxBad);
+  EXPECT_EQ(port.drops.size(), static_cast<std::size_t>(kMaxBad - 1)) << "the last one ends it";
+  EXPECT_THAT(m.fault(), HasSubstr(std::to_string(kMaxBad) +
+                                   " commands in a row did not fit the arms; the last: "
+                                   "/tracker/command: a non-finite torque"));
 }
 
 TEST(SimLockstep, AFaultTheTrackerReportsHoldsThenEndsTheEpisode) {
   FakePort port;
-  SimLockstep m(port, kEvery, true);
+  SimLockstep m(port, kEvery, true, kMaxBad);
   play_to(m, 3);
   ASSERT_EQ(m.state(), State::AwaitCommand);
   m.command(command(m.due(), false, "the MPC participant vanished (/mpc/trajectory: ...)"));
@@ -245,7 +276,7 @@ TEST(SimLockstep, AFaultTheTrackerReportsHoldsThenEndsTheEpisode) {
 TEST(SimLockstep, TheEpisodeIsOverWhenTheWorldIsOverAndSettlesAfterThePlan) {
   FakePort port;
   port.over_after = 40;
-  SimLockstep m(port, kEvery, true);
+  SimLockstep m(port, kEvery, true, kMaxBad);
   play_to(m, 20);
   m.command(command(m.due(), true));  // the executive's plan is done
   EXPECT_TRUE(m.plan_done());
@@ -256,12 +287,12 @@ TEST(SimLockstep, TheEpisodeIsOverWhenTheWorldIsOverAndSettlesAfterThePlan) {
   EXPECT_TRUE(m.fault().empty());
   FakePort done;
   done.over_after = 0;
-  EXPECT_EQ(SimLockstep(done, kEvery, true).state(), State::Over) << "over before tick 0";
+  EXPECT_EQ(SimLockstep(done, kEvery, true, kMaxBad).state(), State::Over) << "over before tick 0";
 }
 
 TEST(SimLockstep, AStopEndsTheLoopInAnyState) {
   FakePort port;
-  SimLockstep m(port, kEvery, true);
+  SimLockstep m(port, kEvery, true, kMaxBad);
   play(m, port, 7);
   m.stop();
   EXPECT_EQ(m.state(), State::Over);

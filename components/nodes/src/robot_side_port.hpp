@@ -24,6 +24,8 @@ class RobotSidePort {
   /// Gives the arms a command's torques and gripper commands; throws InputError (nothing
   /// applied) when it does not fit them.
   virtual void apply(const msg::JointCommands& command) = 0;
+  /// The command answering tick `tick` did not fit the arms (`why`) and was dropped.
+  virtual void dropped(unsigned long long tick, const std::string& why) = 0;
   /// No controller any more: the simulator holds the arms itself.
   virtual void hold_arms() = 0;
   virtual void step() = 0;           ///< one physics tick

@@ -104,8 +104,9 @@ void FreeRunningRobot::apply_newest(double now) {
   }
   try {
     port_.apply(command);
-  } catch (const InputError&) {  // for other arms or joints than the description's
+  } catch (const InputError& e) {  // for other arms or joints than the description's
     ++figures_.bad;
+    port_.dropped(c->tick(), e.what());
     return miss();
   }
   for (auto& g : gripper_) g.set = false;

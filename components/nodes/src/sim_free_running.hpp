@@ -76,6 +76,8 @@ class FreeRunningRobot {
   const msg::JointCommands& last_command() const { return last_; }
   /// The figures so far (the answer latencies' quantiles computed now).
   runner::HardwareFigures figures() const;
+  /// Commands dropped because they did not fit the arms.
+  long long bad_commands() const { return figures_.bad; }
 
   /// Sim seconds the arms hold after a reflex or a fault before the episode ends.
   static constexpr double kFaultHold = kRobotFaultHold;

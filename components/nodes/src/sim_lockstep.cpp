@@ -6,10 +6,11 @@
 
 namespace narrate::nodes {
 
-SimLockstep::SimLockstep(Port& port, int every, bool steps_on_arrival)
+SimLockstep::SimLockstep(Port& port, int every, bool steps_on_arrival, int max_bad)
     : port_(port),
       every_(static_cast<unsigned long long>(every > 0 ? every : 1)),
-      steps_on_arrival_(steps_on_arrival) {
+      steps_on_arrival_(steps_on_arrival),
+      max_bad_(max_bad > 0 ? max_bad : 1) {
   if (port_.over()) state_ = State::Over;
 }
 
@@ -95,15 +96,34 @@ void SimLockstep::stop() {
   state_ = State::Over;
 }
 
-// Steps tick k with `c`; false (the tracker taken as gone) when it does not fit the arms.
+// Steps tick k with `c`; false when it does not fit the arms (dropped: see drop()).
 bool SimLockstep::step_with(const msg::JointCommands& c) {
   try {
     advance(finish(&c));
+    bad_run_ = 0;
     return true;
   } catch (const InputError& e) {
-    tracker_gone("bad command: " + std::string(e.what()));
+    return drop(c, e.what());
+  }
+}
+
+// `c` did not fit the arms: counted, and tick k steps with the last good command (none yet: the
+// arms stay held), or, the max_bad-th in a row, the tracker is taken as gone.
+bool SimLockstep::drop(const msg::JointCommands& c, const std::string& why) {
+  ++bad_;
+  if (++bad_run_ >= max_bad_) {
+    tracker_gone(std::to_string(bad_run_) +
+                 " commands in a row did not fit the arms; the last: " + why);
     return false;
   }
+  port_.dropped(c.tick(), why);
+  const long long answered = static_cast<long long>(c.tick());
+  if (applied_ >= 0)
+    advance(finish(&last_));
+  else
+    advance(finish(nullptr));
+  applied_ = answered;  // answered, if unusably: the next step waits for the next answer
+  return false;
 }
 
 // The rest of tick k with the command `c` (none: the arms are held); false: end the episode.

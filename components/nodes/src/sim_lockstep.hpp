@@ -19,6 +19,11 @@
 //   any           stop() -> Over; a step after which the world is over, or after which a fault
 //                 has held the arms for 0.5 s of sim time -> Over
 //
+// A command that does not fit the arms (another arm or joint count, a non-finite or over-limit
+// torque) is dropped and counted, and its step takes the last good command again, as a real arm
+// does for a missed cycle; `max_bad` such commands in a row are a tracker gone wrong: the
+// simulator holds the arms and the episode ends.
+//
 // A command that comes in AwaitCommand for a plain tick (no MPC work at it or at the tick it
 // answers, nothing wrong) may be stepped in the thread it came in, which then sends the next
 // plain tick's state and stays in AwaitCommand (one thread wake-up less per tick). Every other
@@ -48,7 +53,8 @@ class SimLockstep {
 
   /// `every`: physics ticks per MPC tick; `steps_on_arrival`: a plain tick's command may be
   /// stepped in the thread it comes in (not while a video is rendered: one thread renders).
-  SimLockstep(Port& port, int every, bool steps_on_arrival);
+  /// `max_bad`: commands in a row that do not fit the arms before the tracker is taken as gone.
+  SimLockstep(Port& port, int every, bool steps_on_arrival, int max_bad);
 
   State state() const { return state_; }
   /// The tick to step next.
@@ -85,6 +91,8 @@ class SimLockstep {
   bool stopped() const { return stopped_; }
   /// The executive said the plan is done (carried by the tracker's commands).
   bool plan_done() const { return plan_done_; }
+  /// Commands dropped because they did not fit the arms.
+  long long bad_commands() const { return bad_; }
   /// The last command applied (its tracking figures are the episode's).
   const msg::JointCommands& last_command() const { return last_; }
 
@@ -94,6 +102,7 @@ class SimLockstep {
  private:
   void after_status();
   bool step_with(const msg::JointCommands& c);
+  bool drop(const msg::JointCommands& c, const std::string& why);
   bool finish(const msg::JointCommands* c);
   void advance(bool go_on);
   void tracker_gone(const std::string& why);
@@ -103,6 +112,9 @@ class SimLockstep {
   Port& port_;
   unsigned long long every_;
   bool steps_on_arrival_;
+  int max_bad_;
+  long long bad_ = 0;  // commands dropped
+  int bad_run_ = 0;    // of them in a row
   State state_ = State::Publish;
   unsigned long long k_ = 0;              // the tick to step next
   long long applied_ = -1;                // the tick whose answer the arms were last given

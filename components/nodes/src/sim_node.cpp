@@ -73,6 +73,14 @@ class SimPort final : public SimLockstep::Port {
     states_.write(st_);
   }
   void apply(const msg::JointCommands& c) override { sim_.apply(from_msg(c, setup_.dofs)); }
+  // Said the first time and every 1000th (a tracker gone wrong may send one every tick).
+  void dropped(unsigned long long tick, const std::string& why) override {
+    if (dropped_++ % 1000 != 0) return;
+    const std::string what = "the answer to tick " + std::to_string(tick) + " dropped (" +
+                             std::to_string(dropped_) + " so far): " + why;
+    spdlog::warn("sim: t={:.3f} s: {}", sim_.time(), what);
+    if (say_) say_(runner::progress_line(sim_.time(), what));
+  }
   void hold_arms() override { sim_.hold_arms(); }
   void step() override { sim_.step(); }
   double time() const override { return sim_.time(); }
@@ -92,6 +100,7 @@ class SimPort final : public SimLockstep::Port {
   dds::Writer<msg::Clock, msg::ClockPubSubType> clock_;
   msg::RobotStates st_, prev_;  // the states of ticks k and k - 1, sent again when asked
   PerceptionJudge* judge_ = nullptr;
+  long long dropped_ = 0;  // commands that did not fit the arms
 };
 
 // What the language participant reported, for the verdict.
@@ -283,6 +292,7 @@ runner::RunResult verdict_of(const runner::RobotWorld& sim, const Machine& m,
   r.statistics.tracking_sq = last.tracking_sq();
   r.statistics.tracking_samples = static_cast<int>(last.tracking_samples());
   r.statistics.tracking_max = last.tracking_max();
+  r.bad_commands = m.bad_commands();
   r.statistics.mpc.solves = static_cast<int>(l.mpc_solves());
   r.statistics.mpc.holds = static_cast<int>(l.mpc_holds());
   for (double ms : lang.solve_times_ms) r.statistics.mpc.solve_times.push_back(ms * 1e-3);
@@ -300,6 +310,8 @@ void print_verdict(const runner::RunOptions& options, const runner::RunResult& r
             << options.seed << ", " << r.time_s << " s, end-effector path " << r.ee_distance_m
             << " m" << (r.collision ? ", collision" : "")
             << (r.code_failure ? ", code failure" : "") << "\n";
+  if (r.bad_commands > 0)
+    std::cout << "  " << r.bad_commands << " commands did not fit the arms (dropped)\n";
   for (const auto& reason : r.reasons) std::cout << "  " << reason << "\n";
 }
 
@@ -341,7 +353,8 @@ int run_robot_side(runner::RobotWorld& sim, episode::CellDescription cell,
   if (node.hardware.enabled)
     free_running.emplace(port, s.every, s.tick, node.hardware, options.seed, &FreeRunningLoop::now);
   else
-    lockstep.emplace(port, s.every, options.video_path.empty());  // one thread renders a video
+    lockstep.emplace(port, s.every, options.video_path.empty(),  // one thread renders a video
+                     node.hardware.max_missed);
   dds::Subscription<msg::JointCommands, msg::JointCommandsPubSubType> commands(
       bus, kCommand, TopicKind::Stream, [&](const msg::JointCommands& c) {
         std::lock_guard<std::mutex> lock(mutex);

@@ -44,7 +44,8 @@ nlohmann::json verdict_json(const RunResult& r, const std::string& task, unsigne
       {"real_time_factor", r.real_time_factor},
       {"designer", r.designer},
       {"query", r.query},
-      {"plan", r.plan}};
+      {"plan", r.plan},
+      {"bad_commands", r.bad_commands}};
   if (r.perception) j["perception"] = perception_json(*r.perception);
   if (r.hardware) j["hardware"] = hardware_json(*r.hardware);
   return j;

@@ -28,7 +28,8 @@ struct HardwareOptions {
   double jitter_ms = 0.0;   ///< uniformly +- this much on top of the latency
   double loss = 0.0;        ///< share of commands lost on the way, 0 .. 1
   /// Cycles in a row without a new command before the reflex stop (Franka's
-  /// communication_constraints_violation comes after 20).
+  /// communication_constraints_violation comes after 20). Lockstep runs take the default as the
+  /// number of commands in a row that do not fit the arms before the tracker is taken as gone.
   int max_missed = 20;
 };
 

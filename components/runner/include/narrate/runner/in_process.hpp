@@ -103,6 +103,7 @@ struct RunResult {
   std::string designer;           ///< "plan file", "offline", "openai:...", "replay:..."
   std::string query;              ///< the instruction (and what the judge checked)
   std::vector<std::string> plan;  ///< the sub-tasks as planned (and re-planned)
+  long long bad_commands = 0;     ///< commands that did not fit the arms (dropped, counted)
   std::optional<PerceptionFigures> perception;  ///< with perception in the loop
   std::optional<HardwareFigures> hardware;      ///< with the robot side on its own clock
 };
