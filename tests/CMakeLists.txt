@@ -109,7 +109,7 @@ target_compile_definitions(test_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SO
 
 add_executable(narrate_bench_tracker bench/bench_tracker.cpp)
 target_include_directories(narrate_bench_tracker PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(narrate_bench_tracker PRIVATE narrate_tracker narrate_warnings)
+target_link_libraries(narrate_bench_tracker PRIVATE narrate_tracker narrate_runner narrate_warnings)
 target_compile_definitions(narrate_bench_tracker PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)

@@ -15,6 +15,7 @@
 
 #include "common/panda_model.hpp"
 #include "narrate/episode/stages.hpp"
+#include "narrate/sim/robot_description.hpp"
 #include "narrate/tracker/arm_plant.hpp"
 #include "narrate/tracker/gripper.hpp"
 #include "narrate/tracker/trajectory_tracker.hpp"
@@ -191,6 +192,29 @@ TEST(TrackerRealTime, UpdateAllocatesNothingOnAnyPath) {
   }
   EXPECT_EQ(invalid, 0) << "invalid joint state";
   EXPECT_THAT(tt.update(t, nan_q, plant.qd).reason, HasSubstr("invalid joint state"));
+}
+
+TEST(TrackerRealTime, AnArmWithoutRedundancyTracksWithoutAllocating) {
+  // The UR5e: six joints, so the null space the Panda's seventh joint gives is empty.
+  const sim::RobotSpec ur = sim::robot_spec("ur5e");
+  ChainSpec chain;
+  chain.base_link = ur.description.links[ur.description.root_link].name;
+  chain.tip_link = ur.tcp_link;
+  const RobotModel m = RobotModel::from_urdf(ur.urdf, chain, "ur5e URDF");
+  ASSERT_EQ(m.dof(), 6) << "the premise: no redundancy";
+  const Eigen::VectorXd q0 = Eigen::Map<const Eigen::VectorXd>(ur.home.data(), 6);
+  TrajectoryTracker tt(m);
+  Plant plant{m, q0, Eigen::VectorXd::Zero(6)};
+  double t = 0.0;
+  EXPECT_EQ(run_ticks(tt, plant, t, 100), 0) << "no plan";
+  const Vec3 start = tt.update(t, plant.q, plant.qd).position;
+  long tracking = 0;
+  for (int replan = 0; replan < 10; ++replan) {
+    ASSERT_EQ(tt.set_plan(line_plan(t, start, 0.0, start + Vec3(0.08, 0.05, -0.05), 0.2, 0.2)), "");
+    tracking += run_ticks(tt, plant, t, 50);
+    ASSERT_FALSE(tt.update(t, plant.q, plant.qd).holding);
+  }
+  EXPECT_EQ(tracking, 0) << "tracking";
 }
 
 TEST(TrackerRealTime, TheMockRobotsArmPlantStepsWithoutAllocating) {
