@@ -137,7 +137,35 @@ TEST(Bus, AWaitWithoutAskingAgainTimesOutNamingThePeerAndTopic) {
   } catch (const PeerLost& e) {
     EXPECT_NE(std::string(e.what()).find("the tracker participant"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("/tracker/command"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("for 0.1 s"), std::string::npos) << e.what();
   }
+}
+
+TEST(Bus, AWaitForATickALaterOneOvertookIsGivenUpAndTheLaterOneStaysQueued) {
+  // A participant behind a robot on its own clock: the sample it waits for was overwritten in
+  // the history, a later one is there; the wait must end, and the later one be kept.
+  Bus a(options("a", "overtaken")), b(options("b", "overtaken"));
+  Writer<States, StatesPubSub> out(a, "/robot/state/mpc_tick", TopicKind::Lockstep);
+  Reader<States, StatesPubSub> in(b, "/robot/state/mpc_tick", TopicKind::Lockstep);
+  ASSERT_TRUE(matched(out, in));
+  States st;
+  for (unsigned long long k : {3ull, 5ull}) {
+    st.tick(k);
+    out.write(st);
+  }
+  const auto tick_is = [](unsigned long long k) {
+    return [k](const States& m) { return m.tick() == k; };
+  };
+  bool overtaken = false;
+  const auto four = in.wait_for(
+      tick_is(4), [](const States& m) { return m.tick() < 4; }, "the simulator", kMatchTimeout,
+      [&] { return !(overtaken = in.has([](const States& m) { return m.tick() > 4; })); });
+  EXPECT_FALSE(four.has_value());
+  EXPECT_TRUE(overtaken);
+  EXPECT_FALSE(in.has(tick_is(3))) << "the older one was dropped on the way";
+  const auto five = in.wait_for(tick_is(5), {}, "the simulator", kMatchTimeout);
+  ASSERT_TRUE(five.has_value());
+  EXPECT_EQ(five->tick(), 5u);
 }
 
 TEST(Bus, ASubscriptionHandsEverySampleOverInOrderAsItArrives) {

@@ -37,5 +37,9 @@ template <class T>
 std::function<bool(const T&)> stamped_before(unsigned long long k, double tick_s) {
   return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) < k; };
 }
+template <class T>
+std::function<bool(const T&)> stamped_after(unsigned long long k, double tick_s) {
+  return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) > k; };
+}
 
 }  // namespace narrate::nodes

@@ -126,20 +126,17 @@ class PerceptionLoop {
     for (auto& c : io_.cameras) {
       if (c->gone) continue;
       try {
-        const auto color =
-            c->color.wait_for(stamped_at<Image>(k, s_.tick), stamped_before<Image>(k, s_.tick),
-                              c->who(), timeout_, go_);
-        if (!color) return false;
+        bool overtaken = false;
+        const auto color = part_of<Image>(c->color, k, c->who(), overtaken);
         const auto info =
-            c->info.wait_for(stamped_at<CameraInfo>(k, s_.tick),
-                             stamped_before<CameraInfo>(k, s_.tick), c->who(), timeout_, go_);
-        if (!info) return false;
+            color ? part_of<CameraInfo>(c->info, k, c->who(), overtaken) : std::nullopt;
         std::optional<Image> depth;
-        if (c->has_depth) {
-          depth = c->depth.wait_for(stamped_at<Image>(k, s_.tick),
-                                    stamped_before<Image>(k, s_.tick), c->who(), timeout_, go_);
-          if (!depth) return false;
+        if (info && c->has_depth) depth = part_of<Image>(c->depth, k, c->who(), overtaken);
+        if (overtaken) {
+          left_out(*c, t);
+          continue;
         }
+        if (!color || !info || (c->has_depth && !depth)) return false;
         frames.push_back(frame_from_msgs(c->name, t, *color, depth ? &*depth : nullptr, *info));
       } catch (const PeerLost& e) {
         c->gone = !c->color.lost().empty();
@@ -154,11 +151,34 @@ class PerceptionLoop {
     return true;
   }
 
+  // One part of a camera's frame of tick k (colour, depth, info). nullopt: told to stop, or
+  // (`overtaken` set) a later tick's came first: the robot runs on its own clock, this
+  // participant fell behind, and the camera's history no longer holds tick k's.
+  template <class Msg, class R>
+  std::optional<Msg> part_of(R& reader, unsigned long long k, const std::string& who,
+                             bool& overtaken) {
+    return reader.wait_for(stamped_at<Msg>(k, s_.tick), stamped_before<Msg>(k, s_.tick), who,
+                           timeout_, [&] {
+                             overtaken = reader.has(stamped_after<Msg>(k, s_.tick));
+                             return !overtaken && go_();
+                           });
+  }
+
+  // Said the first time and every 100th.
+  void left_out(const CameraInputs& c, double t) {
+    if (overtaken_++ % 100 != 0) return;
+    spdlog::warn(
+        "perception: t={:.2f} s: {}'s frame was overtaken by a later one before it was read "
+        "(perception is behind the robot's clock); left out ({} so far)",
+        t, c.who(), overtaken_);
+  }
+
   // The figures so far, for the simulator's verdict (it scores the estimate against the truth
   // itself): written before the estimate of the same tick.
   void report(unsigned long long k, double t) {
     runner::PerceptionFigures f = perception_.figures();
     f.rejected_frames += rejected_;
+    f.overtaken_frames = overtaken_;
     msg::EpisodeStatus s;
     s.source("perception");
     s.tick(k);
@@ -180,7 +200,8 @@ class PerceptionLoop {
   PerceptionTopics& io_;
   double timeout_;
   KeepWaiting go_;
-  long rejected_ = 0;  // frames refused at conversion (validation's are the estimator's)
+  long rejected_ = 0;   // frames refused at conversion (validation's are the estimator's)
+  long overtaken_ = 0;  // frames a later one overtook before they were read
 };
 
 // What the files give of the block's setup (--cell, --calibration), read before anything is

@@ -113,6 +113,7 @@ std::vector<CalibratedCamera> cameras_from_json(const nlohmann::json& j) {
 nlohmann::json perception_json(const PerceptionFigures& f) {
   return {{"frames", f.frames},
           {"rejected_frames", f.rejected_frames},
+          {"overtaken_frames", f.overtaken_frames},
           {"latency_ms_median", f.latency_ms_median},
           {"latency_ms_p99", f.latency_ms_p99},
           {"position_error_mm_median", f.error_mm_median},
@@ -142,6 +143,7 @@ PerceptionFigures perception_from_json(const nlohmann::json& j) {
   if (!j.is_object()) throw InputError("perception figures: not a JSON object");
   take("frames", f.frames, "number");
   take("rejected_frames", f.rejected_frames, "number");
+  take("overtaken_frames", f.overtaken_frames, "number");
   take("latency_ms_median", f.latency_ms_median, "number");
   take("latency_ms_p99", f.latency_ms_p99, "number");
   take("position_error_mm_median", f.error_mm_median, "number");

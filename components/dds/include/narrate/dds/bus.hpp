@@ -311,6 +311,13 @@ class Reader : public PeerWatch {
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
 
+  /// True when a sample that `which` takes has arrived and is not yet taken.
+  bool has(const std::function<bool(const T&)>& which) {
+    drain();
+    for (const T& m : queue_)
+      if (which(m)) return true;
+    return false;
+  }
   /// The next sample, if one has arrived.
   std::optional<T> poll() {
     drain();

@@ -38,8 +38,11 @@ struct CalibratedCamera {
 
 /// What perception did over an episode.
 struct PerceptionFigures {
-  long frames = 0;                                       ///< camera frames read (every camera)
-  long rejected_frames = 0;                              ///< frames refused by validation
+  long frames = 0;           ///< camera frames read (every camera)
+  long rejected_frames = 0;  ///< frames refused by validation
+  /// Frames a later one overtook before they were read (the perception participant behind a
+  /// robot on its own clock); left out.
+  long overtaken_frames = 0;
   double latency_ms_median = 0.0, latency_ms_p99 = 0.0;  ///< wall, per camera frame
   /// Position error of the objects observed in a frame and not in a hand, against the truth at
   /// that instant, over the episode, mm (no sample: 0).
