@@ -178,7 +178,8 @@ target_compile_definitions(test_camera_participant PRIVATE NARRATE_BIN="$<TARGET
 add_dependencies(test_camera_participant narrate)
 
 # The simulator participant's lockstep loop, its transitions driven without DDS.
-narrate_test(test_sim_lockstep nodes/test_sim_lockstep.cpp nodes/test_sim_free_running.cpp)
+narrate_test(test_sim_lockstep nodes/test_sim_lockstep.cpp nodes/test_sim_free_running.cpp
+             nodes/test_waits.cpp)
 target_link_libraries(test_sim_lockstep PRIVATE narrate_nodes narrate_msgs)
 target_include_directories(test_sim_lockstep PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
 

@@ -42,4 +42,19 @@ std::function<bool(const T&)> stamped_after(unsigned long long k, double tick_s)
   return [k, tick_s](const T& m) { return tick_of_stamp(m, tick_s) > k; };
 }
 
+/// A camera sample of physics tick k (colour, depth or info) from `reader`. nullopt: `go` said
+/// stop, or (`overtaken` set) a later tick's sample came first: a camera that does not wait for
+/// its reader (a robot on its own clock) and a history of two frames mean tick k's is gone, and
+/// waiting for it would wait for ever. Throws PeerLost as Reader::wait_for does.
+template <class Msg, class R>
+std::optional<Msg> camera_sample(R& reader, unsigned long long k, double tick_s,
+                                 const std::string& who, double timeout_s,
+                                 const std::function<bool()>& go, bool& overtaken) {
+  return reader.wait_for(stamped_at<Msg>(k, tick_s), stamped_before<Msg>(k, tick_s), who, timeout_s,
+                         [&] {
+                           overtaken = reader.has(stamped_after<Msg>(k, tick_s));
+                           return !overtaken && go();
+                         });
+}
+
 }  // namespace narrate::nodes

@@ -151,17 +151,10 @@ class PerceptionLoop {
     return true;
   }
 
-  // One part of a camera's frame of tick k (colour, depth, info). nullopt: told to stop, or
-  // (`overtaken` set) a later tick's came first: the robot runs on its own clock, this
-  // participant fell behind, and the camera's history no longer holds tick k's.
   template <class Msg, class R>
   std::optional<Msg> part_of(R& reader, unsigned long long k, const std::string& who,
                              bool& overtaken) {
-    return reader.wait_for(stamped_at<Msg>(k, s_.tick), stamped_before<Msg>(k, s_.tick), who,
-                           timeout_, [&] {
-                             overtaken = reader.has(stamped_after<Msg>(k, s_.tick));
-                             return !overtaken && go_();
-                           });
+    return camera_sample<Msg>(reader, k, s_.tick, who, timeout_, go_, overtaken);
   }
 
   // Said the first time and every 100th.

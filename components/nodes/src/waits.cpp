@@ -6,12 +6,12 @@ namespace narrate::nodes {
 
 bool KeepWaiting::operator()() {
   if (StopSignal::install().requested()) return false;
-  while (!over_) {
+  while (!*over_) {
     const auto s = verdicts_.poll();
     if (!s) break;
-    over_ = s->source() == "sim" && s->over();
+    *over_ = s->source() == "sim" && s->over();
   }
-  return !over_;
+  return !*over_;
 }
 
 }  // namespace narrate::nodes

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <functional>
+#include <memory>
 #include <optional>
 
 #include "setup.hpp"
@@ -40,15 +41,17 @@ class TwoTicks {
 };
 
 /// The keep-going test of a participant's waits: false once a stop was requested (SIGINT,
-/// SIGTERM) or the simulator ended the episode on /episode/verdict.
+/// SIGTERM) or the simulator ended the episode on /episode/verdict. Copies (a wait takes it as
+/// a std::function) share what was learnt: the verdict is read once, by whichever copy polls.
 class KeepWaiting {
  public:
-  explicit KeepWaiting(StatusReader& verdicts) : verdicts_(verdicts) {}
+  explicit KeepWaiting(StatusReader& verdicts)
+      : verdicts_(verdicts), over_(std::make_shared<bool>(false)) {}
   bool operator()();
 
  private:
   StatusReader& verdicts_;
-  bool over_ = false;
+  std::shared_ptr<bool> over_;
 };
 
 }  // namespace narrate::nodes
