@@ -151,6 +151,7 @@ class PerceptionLoop {
     return true;
   }
 
+  // camera_sample with this loop's tick, timeout and keep-going test.
   template <class Msg, class R>
   std::optional<Msg> part_of(R& reader, unsigned long long k, const std::string& who,
                              bool& overtaken) {
