@@ -95,8 +95,8 @@ int frame_ticks(const CameraOptions& c, const Setup& s) {
 // none for a real camera without a file (perception then needs its own).
 std::optional<std::string> calibration_of(const runner::RunOptions& o, const CameraOptions& c,
                                           const sim::SceneSpec* scene) {
-  if (auto file = runner::calibration_file_of(o.perception.calibration_files, c.name))
-    return file->text;
+  const auto files = runner::calibration_files(o.perception.calibration_files);
+  if (const auto f = files.find(c.name); f != files.end()) return f->second.text;
   if (!scene) {
     spdlog::warn("camera {}: no --calibration file: it publishes no {}", c.name,
                  camera_topics(c.name).calibration);

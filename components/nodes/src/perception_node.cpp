@@ -7,7 +7,8 @@
 
 #include <spdlog/spdlog.h>
 
-#include <algorithm>
+#include <map>
+#include <optional>
 #include <set>
 
 #include "camera_io.hpp"
@@ -200,12 +201,16 @@ class PerceptionLoop {
 
 // What the files give of the block's setup (--cell, --calibration), read before anything is
 // awaited: a bad file is refused at once.
-runner::PerceptionSetup setup_from_files(const runner::PerceptionOptions& o) {
-  runner::PerceptionSetup p;
-  if (!o.cell_file.empty()) p.cell = perception::read_perception_cell(o.cell_file);
-  for (const auto& f : o.calibration_files)
-    p.calibrations.push_back(perception::read_calibration(f));
-  return p;
+struct SetupFiles {
+  std::optional<perception::PerceptionCell> cell;
+  std::map<std::string, runner::CalibrationFile> calibrations;  // by camera
+};
+
+SetupFiles setup_files(const runner::PerceptionOptions& o) {
+  SetupFiles f;
+  if (!o.cell_file.empty()) f.cell = perception::read_perception_cell(o.cell_file);
+  f.calibrations = runner::calibration_files(o.calibration_files);
+  return f;
 }
 
 // The block's setup as the cell gives it: the robot as it described itself, what to look for
@@ -213,22 +218,19 @@ runner::PerceptionSetup setup_from_files(const runner::PerceptionOptions& o) {
 // --calibration file, else what the camera latches on /camera/NAME/calibration), in the
 // cameras' order.
 runner::PerceptionSetup await_perception_setup(dds::Bus& bus, const runner::PerceptionOptions& o,
-                                               runner::PerceptionSetup files, const Setup& s,
-                                               double timeout_s) {
+                                               SetupFiles files, const Setup& s, double timeout_s) {
   runner::PerceptionSetup p;
   p.robot = s.cell;
-  if (!o.cell_file.empty())
-    p.cell = std::move(files.cell);
+  if (files.cell)
+    p.cell = std::move(*files.cell);
   else
     await_text(bus, kPerceptionCell, "perception cell", "the simulator", timeout_s, "perception",
                [&](const std::string& text) {
                  p.cell = perception::parse_perception_cell(text, kPerceptionCell);
                });
   for (const auto& camera : o.cameras) {
-    const auto file = std::find_if(files.calibrations.begin(), files.calibrations.end(),
-                                   [&](const auto& c) { return c.camera == camera; });
-    if (file != files.calibrations.end()) {
-      p.calibrations.push_back(*file);
+    if (const auto f = files.calibrations.find(camera); f != files.calibrations.end()) {
+      p.calibrations.push_back(std::move(f->second.calibration));
       continue;
     }
     const std::string topic = camera_topics(camera).calibration;
@@ -248,7 +250,7 @@ runner::PerceptionSetup await_perception_setup(dds::Bus& bus, const runner::Perc
 
 int run_perception_node(const runner::RunOptions& options, const NodeOptions& node) {
   StopSignal::install().clear();
-  runner::PerceptionSetup files = setup_from_files(options.perception);
+  SetupFiles files = setup_files(options.perception);
   dds::Bus bus(bus_options(node, "perception"));
   const Setup s = await_setup(bus, options, node.join_timeout_s, "perception");
   // Its topics first, so the language participant sees its reader; the simulator does not start

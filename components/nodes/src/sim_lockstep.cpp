@@ -118,10 +118,7 @@ bool SimLockstep::drop(const msg::JointCommands& c, const std::string& why) {
   }
   port_.dropped(c.tick(), why);
   const long long answered = static_cast<long long>(c.tick());
-  if (applied_ >= 0)
-    advance(finish(&last_));
-  else
-    advance(finish(nullptr));
+  advance(finish(applied_ >= 0 ? &last_ : nullptr));
   applied_ = answered;  // answered, if unusably: the next step waits for the next answer
   return false;
 }

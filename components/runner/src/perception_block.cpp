@@ -84,14 +84,14 @@ double truth_yaw(const ObjectState& truth, int symmetry) {
 
 }  // namespace
 
-std::optional<CalibrationFile> calibration_file_of(const std::vector<std::string>& files,
-                                                   const std::string& camera) {
-  for (const auto& path : files) {
+std::map<std::string, CalibrationFile> calibration_files(const std::vector<std::string>& paths) {
+  std::map<std::string, CalibrationFile> out;
+  for (const auto& path : paths) {
     CalibrationFile f{path, read_text_file(path), {}};
     f.calibration = perception::parse_calibration(f.text, path);
-    if (f.calibration.camera == camera) return f;
+    out.emplace(f.calibration.camera, std::move(f));
   }
-  return std::nullopt;
+  return out;
 }
 
 // ---- PerceptionScore -------------------------------------------------------------------------

@@ -107,9 +107,10 @@ PerceptionSetup perception_setup_of(const sim::SceneSpec& scene, const Perceptio
                                     unsigned seed) {
   PerceptionSetup s;
   s.cell = perception_cell_of(scene);
+  const auto files = calibration_files(o.calibration_files);
   for (const auto& camera : o.cameras) {
-    if (auto f = calibration_file_of(o.calibration_files, camera)) {
-      s.calibrations.push_back(std::move(f->calibration));
+    if (const auto f = files.find(camera); f != files.end()) {
+      s.calibrations.push_back(f->second.calibration);
       continue;
     }
     if (!o.calibration_files.empty())

@@ -5,6 +5,12 @@
 #include "narrate/core/error.hpp"
 
 namespace narrate {
+namespace {
+
+constexpr Task kTasks[] = {Task::Stack, Task::Pyramid, Task::L,
+                           Task::Clean, Task::MoveWet, Task::CookSteak};
+
+}  // namespace
 
 std::string task_name(Task task) {
   switch (task) {
@@ -26,8 +32,7 @@ std::string task_name(Task task) {
 
 std::vector<std::string> task_names() {
   std::vector<std::string> out;
-  for (Task t : {Task::Stack, Task::Pyramid, Task::L, Task::Clean, Task::MoveWet, Task::CookSteak})
-    out.push_back(task_name(t));
+  for (Task t : kTasks) out.push_back(task_name(t));
   return out;
 }
 
@@ -35,7 +40,7 @@ Task parse_task(std::string_view name) {
   std::string n;
   for (char c : name)
     n += c == '-' ? '_' : static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  for (Task t : {Task::Stack, Task::Pyramid, Task::L, Task::Clean, Task::MoveWet, Task::CookSteak})
+  for (Task t : kTasks)
     if (task_name(t) == n) return t;
   // The paper's longer names are accepted too.
   if (n == "move_wet") return Task::MoveWet;

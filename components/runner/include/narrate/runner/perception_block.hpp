@@ -41,10 +41,9 @@ struct CalibrationFile {
   perception::CameraCalibration calibration;  ///< the text parsed
 };
 
-/// The file of `camera` among `files`; none when no file is of it. Throws InputError for a file
-/// that cannot be read or parsed.
-std::optional<CalibrationFile> calibration_file_of(const std::vector<std::string>& files,
-                                                   const std::string& camera);
+/// Calibration files by the camera each is of, every file read once (the first file of a
+/// camera wins). Throws InputError for a file that cannot be read or parsed.
+std::map<std::string, CalibrationFile> calibration_files(const std::vector<std::string>& paths);
 
 /// The judge's score of what the planner was told against the truth: the position and yaw
 /// error of every object observed at sim time t (stamped t, by a camera) and not in a hand,
