@@ -5,7 +5,7 @@ JOBS ?= 2
 BUILD_TYPE ?= Release
 GENERATOR := $(shell command -v ninja >/dev/null 2>&1 && echo Ninja || echo "Unix Makefiles")
 
-.PHONY: all deps configure build test demo bench paper-bench format clean
+.PHONY: all deps npm-deps configure build test demo bench paper-bench format clean
 
 all: build
 
@@ -20,7 +20,14 @@ configure: deps
 build: configure
 	cmake --build $(BUILD_DIR) -j$(JOBS)
 
-test: build
+# The tests' independent readers (tests/npm), installed from the committed lock file.
+npm-deps: deps
+	@if [ ! -f tests/npm/node_modules/.package-lock.json ] || \
+	    [ tests/npm/package-lock.json -nt tests/npm/node_modules/.package-lock.json ]; then \
+	  npm ci --prefix tests/npm --no-audit --no-fund; \
+	fi
+
+test: build npm-deps
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j$(JOBS)
 
 demo: build

@@ -19,8 +19,12 @@ packages=(
   libspdlog-dev nlohmann-json3-dev
   # launcher: launch files and docker/compose.yaml are YAML (yaml-cpp keeps line numbers)
   libyaml-cpp-dev
-  # recorder: bags are SQLite files
-  libsqlite3-dev
+  # recorder: MCAP bags compressed with zstd, rosbag2 and older bags in SQLite
+  libzstd-dev libsqlite3-dev
+  # live view: the Foxglove WebSocket server (websocketpp over standalone asio)
+  libwebsocketpp-dev libasio-dev
+  # tests: the independent readers of bags and of the live view are npm packages
+  nodejs npm
   # tests and benchmarks; ip (iproute2) brings up the loopback of a test's own network
   # namespace, a host without multicast
   libgtest-dev libgmock-dev libbenchmark-dev iproute2

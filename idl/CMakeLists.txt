@@ -2,7 +2,7 @@
 # committed. Consumers include e.g. <narrate_msgs/RobotState.h> and <narrate_msgs/RobotStatePubSubTypes.h>.
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
-set(NARRATE_IDL_FILES Common Cell RobotState SceneState Formulation Trajectory Episode Sensor Perception)
+set(NARRATE_IDL_FILES Standard Cell RobotState SceneState Formulation Trajectory Episode Sensor Perception Visualization)
 set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(gen_dir ${gen_root}/narrate_msgs)
 
@@ -21,7 +21,7 @@ add_custom_command(
   OUTPUT ${generated_outputs}
   # fastddsgen needs its output directory to exist before it runs.
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_dir}
-  COMMAND ${FASTDDSGEN} -d ${gen_dir} -I ${CMAKE_CURRENT_SOURCE_DIR} -replace ${idl_paths}
+  COMMAND ${FASTDDSGEN} -typeros2 -d ${gen_dir} -I ${CMAKE_CURRENT_SOURCE_DIR} -replace ${idl_paths}
   DEPENDS ${idl_paths}
   COMMENT "fastddsgen ${NARRATE_IDL_FILES}"
   VERBATIM)
@@ -32,3 +32,21 @@ target_link_libraries(narrate_msgs PUBLIC fastcdr fastrtps)
 set_target_properties(narrate_msgs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # Generated code is not ours to keep warning-clean.
 target_compile_options(narrate_msgs PRIVATE -w)
+
+# The .msg definitions (idl/narrate_msgs/msg: ours, for a ROS 2 workspace; idl/ros2: the standard
+# types we use), embedded for bags' and the live view's schemas. Plain text: no Fast DDS.
+file(GLOB msg_files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/narrate_msgs/msg/*.msg
+     ${CMAKE_CURRENT_SOURCE_DIR}/ros2/*/msg/*.msg)
+set(msg_files_cpp ${CMAKE_CURRENT_BINARY_DIR}/msg_files.cpp)
+add_custom_command(
+  OUTPUT ${msg_files_cpp}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${msg_files_cpp}
+          -DROOTS=${CMAKE_CURRENT_SOURCE_DIR}|${CMAKE_CURRENT_SOURCE_DIR}/ros2
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_msgs.cmake
+  DEPENDS ${msg_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_msgs.cmake
+  COMMENT "embedding the .msg definitions"
+  VERBATIM)
+add_library(narrate_msg_definitions STATIC src/definitions.cpp ${msg_files_cpp})
+target_include_directories(narrate_msg_definitions PUBLIC include PRIVATE src)
+target_link_libraries(narrate_msg_definitions PRIVATE narrate_warnings)
+set_target_properties(narrate_msg_definitions PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -31,8 +31,9 @@ target_compile_definitions(test_urdf PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURC
 narrate_test(test_kkt kkt/test_ma27.cpp)
 target_link_libraries(test_kkt PRIVATE narrate_kkt Eigen3::Eigen spdlog::spdlog)
 
-narrate_test(test_idl idl/test_cdr_roundtrip.cpp)
-target_link_libraries(test_idl PRIVATE narrate_msgs)
+narrate_test(test_idl idl/test_cdr_roundtrip.cpp idl/test_msg_files.cpp)
+target_link_libraries(test_idl PRIVATE narrate_msgs narrate_msg_definitions)
+target_compile_definitions(test_idl PRIVATE NARRATE_IDL_DIR="${PROJECT_SOURCE_DIR}/idl")
 # The scene conversion of the participants (components/nodes/src/convert.cpp) over the wire.
 narrate_test(test_scene_convert idl/test_scene_convert.cpp)
 target_link_libraries(test_scene_convert PRIVATE narrate_nodes narrate_msgs)

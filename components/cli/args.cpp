@@ -4,6 +4,8 @@
 #include <sstream>
 
 #include "cli.hpp"
+#include "narrate/core/error.hpp"
+#include "narrate/launch/launch.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 
 namespace narrate::cli {
@@ -174,8 +176,11 @@ int dds_domain(int flag) {
 }
 
 void check_partition(const std::string& partition) {
-  if (partition.empty() || partition.find_first_of("*?[]") != std::string::npos)
-    throw UsageError{"--partition must be a plain name"};
+  try {
+    launch::check_partition(partition, "--partition");
+  } catch (const InputError& e) {
+    throw UsageError{e.what()};
+  }
 }
 
 void stop_on_signals() { StopSignal::install().clear(); }

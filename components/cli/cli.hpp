@@ -135,7 +135,8 @@ std::string env_string(const char* name, const std::string& fallback);
 /// The DDS domain of a command: `flag` when given (>= 0), else NARRATE_DOMAIN, else 0;
 /// UsageError outside 0 .. 232.
 int dds_domain(int flag);
-/// UsageError unless `partition` is a plain DDS partition name (not empty, no wildcard).
+/// UsageError unless `partition` is a plain DDS partition name (no wildcard; "": the default
+/// partition, ROS 2's).
 void check_partition(const std::string& partition);
 
 /// Ctrl-C and SIGTERM from now on set interrupted() instead of ending the process (a command that

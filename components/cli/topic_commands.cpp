@@ -41,6 +41,8 @@ int topic_list(const std::vector<std::string>& args) {
     for (const auto& t : topics)
       a.push_back({{"name", t.name},
                    {"type", t.type},
+                   {"wire_name", t.wire_name},
+                   {"wire_type", t.wire_type},
                    {"partitions", t.partitions},
                    {"writers", t.writers},
                    {"readers", t.readers}});

@@ -24,9 +24,8 @@
 
 namespace {
 
-namespace msg = narrate::msg;
-using States = msg::RobotStates;
-using Commands = msg::JointCommands;
+using States = narrate_msgs::msg::RobotStates;
+using Commands = narrate_msgs::msg::JointCommands;
 
 narrate::dds::BusOptions bus(const std::string& name, const std::string& partition) {
   narrate::dds::BusOptions b;
@@ -40,14 +39,14 @@ narrate::dds::BusOptions bus(const std::string& name, const std::string& partiti
 // state with a command of the same tick (and a repeated state with the same command again).
 int echo(const std::string& partition, long n) {
   narrate::dds::Bus b(bus("bench_echo", partition));
-  narrate::dds::Writer<Commands, msg::JointCommandsPubSubType> out(b, "/tracker/command",
-                                                                   narrate::dds::TopicKind::Stream);
+  narrate::dds::Writer<Commands, narrate_msgs::msg::JointCommandsPubSubType> out(
+      b, "/tracker/command", narrate::dds::TopicKind::Stream);
   Commands c;
   c.arm_count(1);
   c.joint_count()[0] = 7;
-  c.torques()[0].fill(0.1);
+  std::fill_n(c.torques().begin(), 16, 0.1);
   std::atomic<long> answered{0};
-  narrate::dds::Subscription<States, msg::RobotStatesPubSubType> in(
+  narrate::dds::Subscription<States, narrate_msgs::msg::RobotStatesPubSubType> in(
       b, "/robot/state", narrate::dds::TopicKind::Stream, [&](const States& s) {
         c.tick(s.tick());
         out.write(c);
@@ -96,22 +95,22 @@ int main(int argc, char** argv) {
   std::vector<double> us;
   {
     narrate::dds::Bus b(bus("bench_sim", partition));
-    narrate::dds::Writer<States, msg::RobotStatesPubSubType> out(b, "/robot/state",
-                                                                 narrate::dds::TopicKind::Stream);
+    narrate::dds::Writer<States, narrate_msgs::msg::RobotStatesPubSubType> out(
+        b, "/robot/state", narrate::dds::TopicKind::Stream);
     std::mutex m;
     std::condition_variable finished;
     long k = 0;
     States s;
     s.arm_count(1);
     s.joint_count()[0] = 7;
-    s.joint_positions()[0].fill(0.2);
+    std::fill_n(s.joint_positions().begin(), 16, 0.2);
     auto t0 = std::chrono::steady_clock::now();
     const auto send = [&] {
       s.tick(static_cast<unsigned long long>(k));
       t0 = std::chrono::steady_clock::now();
       out.write(s);
     };
-    narrate::dds::Subscription<Commands, msg::JointCommandsPubSubType> in(
+    narrate::dds::Subscription<Commands, narrate_msgs::msg::JointCommandsPubSubType> in(
         b, "/tracker/command", narrate::dds::TopicKind::Stream, [&](const Commands& c) {
           std::lock_guard<std::mutex> lock(m);
           if (static_cast<long>(c.tick()) != k) return;

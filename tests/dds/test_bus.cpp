@@ -20,10 +20,10 @@
 namespace narrate::dds {
 namespace {
 
-using States = msg::RobotStates;
-using Commands = msg::JointCommands;
-using StatesPubSub = msg::RobotStatesPubSubType;
-using CommandsPubSub = msg::JointCommandsPubSubType;
+using States = narrate_msgs::msg::RobotStates;
+using Commands = narrate_msgs::msg::JointCommands;
+using StatesPubSub = narrate_msgs::msg::RobotStatesPubSubType;
+using CommandsPubSub = narrate_msgs::msg::JointCommandsPubSubType;
 
 BusOptions options(const std::string& name, const std::string& test) {
   BusOptions o;
@@ -208,3 +208,34 @@ TEST(Bus, ASubscriptionNoticesItsWriterLeaving) {
 
 }  // namespace
 }  // namespace narrate::dds
+
+namespace ros_names {
+
+// ROS 2's names on the wire, as rmw_fastrtps gives them (so ros2 topic list/echo sees a run).
+TEST(RosNames, TopicsTravelUnderRtAndComeBack) {
+  EXPECT_EQ(narrate::dds::dds_topic_name("/robot/state"), "rt/robot/state");
+  EXPECT_EQ(narrate::dds::ros_topic_name("rt/robot/state"), "/robot/state");
+  EXPECT_EQ(narrate::dds::ros_topic_name("robot/state"), "");  // another DDS application's
+  EXPECT_EQ(narrate::dds::ros_topic_name("rq/x/get_parametersRequest"), "");  // a service
+  EXPECT_THROW(narrate::dds::dds_topic_name("robot/state"), std::invalid_argument);
+}
+
+TEST(RosNames, TypesTravelUnderTheirDdsNamesAndComeBack) {
+  EXPECT_EQ(narrate::dds::dds_type_name("sensor_msgs/msg/Image"), "sensor_msgs::msg::dds_::Image_");
+  EXPECT_EQ(narrate::dds::ros_type_name("sensor_msgs::msg::dds_::Image_"), "sensor_msgs/msg/Image");
+  EXPECT_EQ(narrate::dds::ros_type_name("narrate::msg::Plan"), "");  // not a ROS 2 wire name
+  EXPECT_THROW(narrate::dds::dds_type_name("Image"), std::invalid_argument);
+}
+
+// A writer in the run's partition names its topic by its ROS 2 name; on the wire it is rt/.
+TEST(RosNames, AWriterSaysItsTopicByItsRos2Name) {
+  narrate::dds::BusOptions o;
+  o.partition = "ros-names-" + std::to_string(::getpid());
+  narrate::dds::Bus bus(o);
+  narrate::dds::Writer<narrate_msgs::msg::Clock, narrate_msgs::msg::ClockPubSubType> w(
+      bus, "/clock", narrate::dds::TopicKind::Sampled);
+  EXPECT_EQ(w.topic(), "/clock");
+  EXPECT_NE(bus.participant().find_topic("rt/clock", eprosima::fastrtps::Duration_t(0)), nullptr);
+}
+
+}  // namespace ros_names

@@ -15,7 +15,10 @@
 
 namespace {
 
-using namespace narrate::msg;
+using namespace narrate_msgs::msg;
+using geometry_msgs::msg::Point;
+using geometry_msgs::msg::Vector3;
+using std_msgs::msg::Header;
 
 template <class T, class PubSub>
 T round_trip(T& original) {
@@ -29,16 +32,17 @@ T round_trip(T& original) {
   return copy;
 }
 
-FrameHeader header(int sec) {
-  FrameHeader h;
+Header header(int sec) {
+  Header h;
   h.stamp().sec(sec);
   h.stamp().nanosec(250000000u);
   h.frame_id("world");
   return h;
 }
 
-Vector3 v3(double x, double y, double z) {
-  Vector3 v;
+template <class V = Vector3>
+V v3(double x, double y, double z) {
+  V v;
   v.x(x);
   v.y(y);
   v.z(z);
@@ -52,7 +56,7 @@ TEST(IdlCdr, RobotState) {
   s.joint_positions({0.1, -0.2, 0.3, -1.5, 0.0, 1.6, 0.8, 0.04, 0.04});
   s.joint_velocities(std::vector<double>(9, 0.5));
   s.joint_torques(std::vector<double>(9, -2.0));
-  s.ee_pose().position(v3(0.5, 0.1, 0.3));
+  s.ee_pose().position(v3<Point>(0.5, 0.1, 0.3));
   s.ee_pose().orientation().w(1.0);
   s.ee_linear_velocity(v3(0.01, 0.0, -0.02));
   s.ee_yaw(0.7);
@@ -249,12 +253,16 @@ TEST(IdlCdr, MarkerDetections) {
   EXPECT_EQ((round_trip<MarkerDetections, MarkerDetectionsPubSubType>(m)), m);
 }
 
-TEST(IdlCdr, RosTypesRegisterUnderTheirIdlNames) {
-  EXPECT_EQ(std::string(sensor_msgs::msg::ImagePubSubType().getName()), "sensor_msgs::msg::Image");
+// Types travel by the names rmw_fastrtps gives them, so that ROS 2 nodes match our topics.
+TEST(IdlCdr, TypesRegisterUnderTheirRos2WireNames) {
+  EXPECT_EQ(std::string(sensor_msgs::msg::ImagePubSubType().getName()),
+            "sensor_msgs::msg::dds_::Image_");
   EXPECT_EQ(std::string(sensor_msgs::msg::CameraInfoPubSubType().getName()),
-            "sensor_msgs::msg::CameraInfo");
+            "sensor_msgs::msg::dds_::CameraInfo_");
   EXPECT_EQ(std::string(sensor_msgs::msg::PointCloud2PubSubType().getName()),
-            "sensor_msgs::msg::PointCloud2");
+            "sensor_msgs::msg::dds_::PointCloud2_");
+  EXPECT_EQ(std::string(RobotStatePubSubType().getName()), "narrate_msgs::msg::dds_::RobotState_");
+  EXPECT_EQ(std::string(TrajectoryPubSubType().getName()), "narrate_msgs::msg::dds_::Trajectory_");
 }
 
 }  // namespace

@@ -39,8 +39,9 @@ void expect_same_objects(const std::vector<ObjectState>& a, const std::vector<Ob
 
 TEST(SceneConversion, ObjectsRoundTripThroughTheSceneSample) {
   const SceneState s = testing::geometry_scene();
-  msg::SceneSample m = nodes::to_msg(7, s.objects);
-  const msg::SceneSample wire = over_the_wire<msg::SceneSample, msg::SceneSamplePubSubType>(m);
+  narrate_msgs::msg::SceneSample m = nodes::to_msg(7, s.objects);
+  const narrate_msgs::msg::SceneSample wire =
+      over_the_wire<narrate_msgs::msg::SceneSample, narrate_msgs::msg::SceneSamplePubSubType>(m);
   expect_same_objects(s.objects, nodes::from_msg(wire));
 }
 
@@ -48,9 +49,9 @@ TEST(SceneConversion, TheDecisionCarriesTheSceneItWasMadeOn) {
   const SceneState s = testing::geometry_scene();
   episode::Decision d;
   d.arms.resize(s.arms.size());
-  msg::Decision m = nodes::to_msg(50, s.t, d, s);
-  const SceneState back =
-      nodes::scene_from_msg(over_the_wire<msg::Decision, msg::DecisionPubSubType>(m));
+  narrate_msgs::msg::Decision m = nodes::to_msg(50, s.t, d, s);
+  const SceneState back = nodes::scene_from_msg(
+      over_the_wire<narrate_msgs::msg::Decision, narrate_msgs::msg::DecisionPubSubType>(m));
   expect_same_objects(s.objects, back.objects);
   ASSERT_EQ(back.arms.size(), s.arms.size());
   EXPECT_EQ(back.arms[1].position, s.arms[1].position);

@@ -45,8 +45,8 @@ double q_of(unsigned long long k, int j) { return 1e-3 * static_cast<double>(k) 
 TEST(Bag, RecordsInfoAndPlaysBackTheSamplesAsTheyCame) {
   const std::string path = temp_path("roundtrip"), from = unique("from"), to = unique("to");
   dds::Bus source(bus_in(from, "test_source"));
-  dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states(source, "/robot/state",
-                                                                   dds::TopicKind::Stream);
+  dds::Writer<narrate_msgs::msg::RobotStates, narrate_msgs::msg::RobotStatesPubSubType> states(
+      source, "/robot/state", dds::TopicKind::Stream);
   introspect::RecordOptions o;
   o.where.partition = from;
   o.topics = {"/robot/state"};
@@ -56,11 +56,11 @@ TEST(Bag, RecordsInfoAndPlaysBackTheSamplesAsTheyCame) {
   // Best effort, volatile: written every 3 ms until the recorder has what it wants.
   for (unsigned long long k = 0;
        recorded.wait_for(std::chrono::milliseconds(3)) != std::future_status::ready; ++k) {
-    msg::RobotStates s;
+    narrate_msgs::msg::RobotStates s;
     s.tick(k);
     s.arm_count(1);
     s.joint_count()[0] = 7;
-    for (int j = 0; j < 7; ++j) s.joint_positions()[0][j] = q_of(k, j);
+    for (int j = 0; j < 7; ++j) s.joint_positions()[j] = q_of(k, j);
     states.write(s);
   }
   ASSERT_EQ(recorded.get(), 30);
@@ -70,27 +70,28 @@ TEST(Bag, RecordsInfoAndPlaysBackTheSamplesAsTheyCame) {
   EXPECT_EQ(info.messages, 30);
   ASSERT_EQ(info.topics.size(), 1u);
   EXPECT_EQ(info.topics[0].name, "/robot/state");
-  EXPECT_EQ(info.topics[0].type, "narrate::msg::RobotStates");
+  EXPECT_EQ(info.topics[0].type, "narrate_msgs/msg/RobotStates");
   EXPECT_EQ(info.topics[0].messages, 30);
   EXPECT_GT(info.duration_s, 0.05);  // 30 samples 3 ms apart
 
   // Played into another partition at the recorded pace: a reader there gets the same samples
   // in the same order.
   dds::Bus sink(bus_in(to, "test_sink"));
-  dds::Reader<msg::RobotStates, msg::RobotStatesPubSubType> got(sink, "/robot/state",
-                                                                dds::TopicKind::Stream);
+  dds::Reader<narrate_msgs::msg::RobotStates, narrate_msgs::msg::RobotStatesPubSubType> got(
+      sink, "/robot/state", dds::TopicKind::Stream);
   introspect::Where w;
   w.partition = to;
   auto played = std::async(std::launch::async,
                            [&] { return introspect::play_bag(path, w, 1.0, 1.0, {}, {}); });
   long long prev = -1;
   for (int i = 0; i < 30; ++i) {
-    const auto s = got.wait_for([](const msg::RobotStates&) { return true; }, {}, "the bag", 5.0);
+    const auto s = got.wait_for([](const narrate_msgs::msg::RobotStates&) { return true; }, {},
+                                "the bag", 5.0);
     ASSERT_TRUE(s);
     EXPECT_GT(static_cast<long long>(s->tick()), prev);
     prev = static_cast<long long>(s->tick());
     EXPECT_EQ(s->joint_count()[0], 7u);
-    for (int j = 0; j < 7; ++j) EXPECT_EQ(s->joint_positions()[0][j], q_of(s->tick(), j));
+    for (int j = 0; j < 7; ++j) EXPECT_EQ(s->joint_positions()[j], q_of(s->tick(), j));
   }
   EXPECT_EQ(played.get(), 30);
   std::filesystem::remove(path);
@@ -120,9 +121,9 @@ TEST(Bag, BadFilesAndPathsAreInputErrorsNamingThem) {
 TEST(Bag, TheCliRecordsForADurationAndSaysWhatTheBagHolds) {
   const std::string path = temp_path("cli"), partition = unique("cli");
   dds::Bus source(bus_in(partition, "test_source"));
-  dds::Writer<msg::Plan, msg::PlanPubSubType> plans(source, "/language/plan",
-                                                    dds::TopicKind::Latched);
-  msg::Plan p;
+  dds::Writer<narrate_msgs::msg::Plan, narrate_msgs::msg::PlanPubSubType> plans(
+      source, "/language/plan", dds::TopicKind::Latched);
+  narrate_msgs::msg::Plan p;
   p.instruction("clean the pan with the sponge");
   plans.write(p);
   testing::CliRun r =

@@ -39,8 +39,10 @@ dds::BusOptions bus_in(const std::string& partition, const std::string& name) {
 TEST(TopicList, SeesTopicsWithTheirTypePartitionAndParticipants) {
   const std::string partition = unique_partition("list");
   dds::Bus bus(bus_in(partition, "test_planner"));
-  dds::Writer<msg::Plan, msg::PlanPubSubType> plans(bus, "/language/plan", dds::TopicKind::Latched);
-  dds::Reader<msg::Clock, msg::ClockPubSubType> clock(bus, "/clock", dds::TopicKind::Sampled);
+  dds::Writer<narrate_msgs::msg::Plan, narrate_msgs::msg::PlanPubSubType> plans(
+      bus, "/language/plan", dds::TopicKind::Latched);
+  dds::Reader<narrate_msgs::msg::Clock, narrate_msgs::msg::ClockPubSubType> clock(
+      bus, "/clock", dds::TopicKind::Sampled);
   const auto seen = introspect::discover_topics({0, partition}, 1.5);
   const auto find = [&](const std::string& name) -> const introspect::SeenTopic* {
     for (const auto& t : seen)
@@ -49,7 +51,10 @@ TEST(TopicList, SeesTopicsWithTheirTypePartitionAndParticipants) {
   };
   const introspect::SeenTopic* plan = find("/language/plan");
   ASSERT_NE(plan, nullptr);
-  EXPECT_EQ(plan->type, "narrate::msg::Plan");
+  // ROS 2's names, and on the wire rmw_fastrtps's, so that ROS 2 tools see the topic.
+  EXPECT_EQ(plan->type, "narrate_msgs/msg/Plan");
+  EXPECT_EQ(plan->wire_name, "rt/language/plan");
+  EXPECT_EQ(plan->wire_type, "narrate_msgs::msg::dds_::Plan_");
   EXPECT_THAT(plan->partitions, Contains(partition));
   EXPECT_THAT(plan->writers, Contains("test_planner"));
   EXPECT_TRUE(plan->readers.empty());
@@ -64,8 +69,9 @@ TEST(TopicList, SeesTopicsWithTheirTypePartitionAndParticipants) {
 TEST(TopicEcho, PrintsTheLatchedPlanAsJson) {
   const std::string partition = unique_partition("echo-plan");
   dds::Bus bus(bus_in(partition, "test_planner"));
-  dds::Writer<msg::Plan, msg::PlanPubSubType> plans(bus, "/language/plan", dds::TopicKind::Latched);
-  msg::Plan p;
+  dds::Writer<narrate_msgs::msg::Plan, narrate_msgs::msg::PlanPubSubType> plans(
+      bus, "/language/plan", dds::TopicKind::Latched);
+  narrate_msgs::msg::Plan p;
   p.instruction("stack all cubes on top of the blue one");
   p.designer("offline");
   p.tasks({"open_gripper()", "move the gripper 10 cm above the red cube"});
@@ -107,8 +113,8 @@ struct Printed {
 TEST(TopicEcho, PrintsAStreamSampleBySampleWithTheArmsItHas) {
   const std::string partition = unique_partition("echo-states");
   dds::Bus bus(bus_in(partition, "test_sim"));
-  dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType> states(bus, "/robot/state",
-                                                                   dds::TopicKind::Stream);
+  dds::Writer<narrate_msgs::msg::RobotStates, narrate_msgs::msg::RobotStatesPubSubType> states(
+      bus, "/robot/state", dds::TopicKind::Stream);
   Printed printed;
   auto echoed = std::async(std::launch::async, [&] {
     return introspect::echo_topic({0, partition}, "/robot/state", 3, 20.0,
@@ -120,12 +126,12 @@ TEST(TopicEcho, PrintsAStreamSampleBySampleWithTheArmsItHas) {
   ASSERT_TRUE(states.wait_matched(1, 20.0)) << "the echo's reader never matched";
   unsigned long long k = 0;
   for (; printed.count() < 3 && k < 2000; ++k) {
-    msg::RobotStates s;
+    narrate_msgs::msg::RobotStates s;
     s.tick(k);
     s.t(k * 0.001);
     s.arm_count(1);
     s.joint_count()[0] = 9;
-    for (int j = 0; j < 9; ++j) s.joint_positions()[0][j] = 0.1 * j;
+    for (int j = 0; j < 9; ++j) s.joint_positions()[j] = 0.1 * j;
     s.gripper_width()[0] = 0.08;
     const std::size_t before = printed.count();
     states.write(s);
@@ -159,7 +165,8 @@ TEST(TopicEcho, AnUnknownTopicIsBadInputNamingTheRunTopics) {
 TEST(TopicCli, ListsAsJsonAndRejectsBadFlags) {
   const std::string partition = unique_partition("cli");
   dds::Bus bus(bus_in(partition, "test_cli_writer"));
-  dds::Writer<msg::Plan, msg::PlanPubSubType> plans(bus, "/language/plan", dds::TopicKind::Latched);
+  dds::Writer<narrate_msgs::msg::Plan, narrate_msgs::msg::PlanPubSubType> plans(
+      bus, "/language/plan", dds::TopicKind::Latched);
   testing::CliRun r = testing::run_narrate("topic list --json --wait 1.5 --partition " + partition);
   ASSERT_EQ(r.code, 0) << r.err;
   const json a = json::parse(r.out);

@@ -281,6 +281,8 @@ TEST(LaunchSettings, AutoPartitionIsUniqueAndValid) {
   EXPECT_NE(a.partition, "auto");
   EXPECT_NE(a.partition, b.partition);
   EXPECT_NO_THROW(narrate::launch::check_partition(a.partition, "auto"));
+  // DDS's default partition, ROS 2's: its tools see such a run.
+  EXPECT_NO_THROW(narrate::launch::check_partition("", "--partition"));
 }
 
 TEST(LaunchProcesses, AppendSharedSettingsAndJsonToTheEpisodeNode) {

@@ -27,7 +27,7 @@ struct FakePort : RobotSidePort {
     if (mpc_tick) mpc_published.push_back(k);
   }
   void publish_again(unsigned long long k) override { again.push_back(k); }
-  void apply(const msg::JointCommands& c) override {
+  void apply(const narrate_msgs::msg::JointCommands& c) override {
     if (bad_ticks.count(c.tick())) throw InputError("/tracker/command: a non-finite torque");
     applied.push_back(c.tick());
     gripper_set.push_back(c.gripper_set()[0]);

@@ -39,11 +39,11 @@ Eigen::VectorXd random_q(const tracker::RobotModel& m, std::mt19937& rng) {
 }
 
 CellDescription over_the_wire(const CellDescription& cell) {
-  msg::CellDescription m = nodes::to_msg(cell);
-  msg::CellDescriptionPubSubType type;
+  narrate_msgs::msg::CellDescription m = nodes::to_msg(cell);
+  narrate_msgs::msg::CellDescriptionPubSubType type;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
   EXPECT_TRUE(type.serialize(&m, &payload));
-  msg::CellDescription back;
+  narrate_msgs::msg::CellDescription back;
   EXPECT_TRUE(type.deserialize(&payload, &back));
   return nodes::from_msg(back);
 }

@@ -28,6 +28,7 @@ extern "C" {  // glibc 2.36's <sys/pidfd.h> lacks its own extern "C"
 #include <narrate_msgs/CellPubSubTypes.h>
 #include <narrate_msgs/EpisodePubSubTypes.h>
 #include <narrate_msgs/FormulationPubSubTypes.h>
+#include <narrate_msgs/StandardPubSubTypes.h>
 
 #include "cli/run_cli.hpp"
 #include "language/fake_openai_server.hpp"
@@ -172,27 +173,28 @@ TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
   // A participant from elsewhere (a recorder, a dashboard) joins the run's partition.
   const std::string partition = unique_partition("observer");
   dds::Bus bus(in_partition(partition, "test_observer"));
-  dds::Reader<msg::Formulation, msg::FormulationPubSubType> formulations(
-      bus, "/language/formulation", dds::TopicKind::Latched);
-  dds::Reader<msg::Plan, msg::PlanPubSubType> plans(bus, "/language/plan", dds::TopicKind::Latched);
+  dds::Reader<narrate_msgs::msg::Formulation, narrate_msgs::msg::FormulationPubSubType>
+      formulations(bus, "/language/formulation", dds::TopicKind::Latched);
+  dds::Reader<narrate_msgs::msg::Plan, narrate_msgs::msg::PlanPubSubType> plans(
+      bus, "/language/plan", dds::TopicKind::Latched);
   dds::Reader<std_msgs::msg::String, std_msgs::msg::StringPubSubType> urdf(
       bus, "/robot_description", dds::TopicKind::Latched);
-  dds::Reader<msg::CellDescription, msg::CellDescriptionPubSubType> cell(bus, "/robot/cell",
-                                                                         dds::TopicKind::Latched);
+  dds::Reader<narrate_msgs::msg::CellDescription, narrate_msgs::msg::CellDescriptionPubSubType>
+      cell(bus, "/robot/cell", dds::TopicKind::Latched);
   // At wall-clock speed for 6 s: a whole Stack episode takes under 3 s in lockstep, which can
   // end before a participant that joins as it starts has matched every writer.
   const std::string file = stack_launch_file("observed", "--real-time, --time-limit, '6'");
   auto run = std::async(std::launch::async, [&] {
     return testing::run_narrate("launch " + file + " --seed 5 --json --partition " + partition);
   });
-  const auto plan =
-      plans.wait_for([](const msg::Plan&) { return true; }, {}, "the language participant", 120.0);
+  const auto plan = plans.wait_for([](const narrate_msgs::msg::Plan&) { return true; }, {},
+                                   "the language participant", 120.0);
   ASSERT_TRUE(plan);
   EXPECT_EQ(plan->instruction(), "stack all cubes on top of the blue one");
   EXPECT_GT(plan->tasks().size(), 10u);
-  const auto f =
-      formulations.wait_for([](const msg::Formulation& m) { return m.formulation_id() >= 2; }, {},
-                            "the language participant", 120.0);
+  const auto f = formulations.wait_for(
+      [](const narrate_msgs::msg::Formulation& m) { return m.formulation_id() >= 2; }, {},
+      "the language participant", 120.0);
   ASSERT_TRUE(f);
   EXPECT_FALSE(f->objective().empty());
   EXPECT_FALSE(f->task_text().empty());
@@ -200,8 +202,8 @@ TEST(Participants, AnObserverJoinsTheRunAndSeesPlanAndFormulations) {
   EXPECT_EQ(f->x0().size(), 1u);
   EXPECT_EQ(f->tick() % 50, 0u) << "it applies from an MPC tick on";
   // The robot side's description, latched: a participant that joins late still gets it.
-  const auto d =
-      cell.wait_for([](const msg::CellDescription&) { return true; }, {}, "the simulator", 30.0);
+  const auto d = cell.wait_for([](const narrate_msgs::msg::CellDescription&) { return true; }, {},
+                               "the simulator", 30.0);
   ASSERT_TRUE(d);
   EXPECT_EQ(d->source(), "sim");
   ASSERT_EQ(d->arms().size(), 1u);
@@ -356,8 +358,8 @@ Started start_episode(const std::string& what, const std::vector<std::string>& s
   e.dir = ::testing::TempDir() + "narrate_" + what + "_" + std::to_string(getpid());
   const std::string partition = unique_partition(what);
   dds::Bus bus(in_partition(partition, "test_watcher"));
-  dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> statuses(bus, "/episode/status",
-                                                                         dds::TopicKind::Events);
+  dds::Reader<narrate_msgs::msg::EpisodeStatus, narrate_msgs::msg::EpisodeStatusPubSubType>
+      statuses(bus, "/episode/status", dds::TopicKind::Events);
   const std::vector<std::string> common = {"--task", "stack",       "--seed",
                                            "1",      "--partition", partition};
   auto with = [&](std::string kind, std::vector<std::string> extra = {}) {
@@ -375,7 +377,7 @@ Started start_episode(const std::string& what, const std::vector<std::string>& s
   try {
     s.under_way = statuses
                       .wait_for(
-                          [](const msg::EpisodeStatus& m) {
+                          [](const narrate_msgs::msg::EpisodeStatus& m) {
                             return m.source() == "language" && m.steps_done() >= 1;
                           },
                           {}, "the language participant", 90.0)
@@ -533,9 +535,10 @@ TEST(Participants, TheUnchangedPipelineDrivesTheMockRobot) {
 
 bool recorder_joined(const std::string& partition) {
   dds::Bus bus(in_partition(partition, "test_recorder_probe"));
-  dds::Writer<msg::Clock, msg::ClockPubSubType> first(bus, "/clock", dds::TopicKind::Sampled);
-  dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> last(bus, "/episode/verdict",
-                                                                     dds::TopicKind::Events);
+  dds::Writer<narrate_msgs::msg::Clock, narrate_msgs::msg::ClockPubSubType> first(
+      bus, "/clock", dds::TopicKind::Sampled);
+  dds::Writer<narrate_msgs::msg::EpisodeStatus, narrate_msgs::msg::EpisodeStatusPubSubType> last(
+      bus, "/episode/verdict", dds::TopicKind::Events);
   return first.wait_matched(1, 60.0) && last.wait_matched(1, 60.0);
 }
 
@@ -672,8 +675,8 @@ TEST(Participants, ACameraThatStopsMakesTheEstimatesStaleAndTheArmsHold) {
   const std::string dir = ::testing::TempDir() + "narrate_camera_stops_" + std::to_string(getpid());
   const std::string partition = unique_partition("camera-stops");
   dds::Bus bus(in_partition(partition, "test_watcher"));
-  dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType> statuses(bus, "/episode/status",
-                                                                         dds::TopicKind::Events);
+  dds::Reader<narrate_msgs::msg::EpisodeStatus, narrate_msgs::msg::EpisodeStatusPubSubType>
+      statuses(bus, "/episode/status", dds::TopicKind::Events);
   const std::vector<std::string> common = {"--task", "stack",       "--seed",
                                            "1",      "--partition", partition};
   auto node = [&](const std::string& kind, const std::string& log, std::vector<std::string> extra) {
@@ -688,22 +691,24 @@ TEST(Participants, ACameraThatStopsMakesTheEstimatesStaleAndTheArmsHold) {
   const pid_t language = node("language", "language", {"--scene", "estimated"});
   const pid_t mpc = node("mpc", "mpc", {"--scene", "estimated"});
   const pid_t tracker = node("tracker", "tracker", {});
-  const auto status_where = [&](const std::function<bool(const msg::EpisodeStatus&)>& what) {
-    try {
-      return statuses.wait_for(what, {}, "the language participant", 120.0).has_value();
-    } catch (const dds::PeerLost&) {
-      return false;
-    }
-  };
-  const bool under_way = status_where(
-      [](const msg::EpisodeStatus& m) { return m.source() == "language" && m.steps_done() >= 1; });
+  const auto status_where =
+      [&](const std::function<bool(const narrate_msgs::msg::EpisodeStatus&)>& what) {
+        try {
+          return statuses.wait_for(what, {}, "the language participant", 120.0).has_value();
+        } catch (const dds::PeerLost&) {
+          return false;
+        }
+      };
+  const bool under_way = status_where([](const narrate_msgs::msg::EpisodeStatus& m) {
+    return m.source() == "language" && m.steps_done() >= 1;
+  });
   ASSERT_TRUE(under_way) << read_file(dir + "_sim.log.err")
                          << read_file(dir + "_perception.log.err");
   const bool camera_was_running = waitpid(camera, nullptr, WNOHANG) == 0;
   kill(camera, SIGKILL);
   waitpid(camera, nullptr, 0);
   std::string held;
-  const bool holds = status_where([&](const msg::EpisodeStatus& m) {
+  const bool holds = status_where([&](const narrate_msgs::msg::EpisodeStatus& m) {
     for (const auto& e : m.events())
       if (e.find("holding: the estimate of") != std::string::npos &&
           e.find("is stale") != std::string::npos)
@@ -752,12 +757,12 @@ TEST(Participants, TheSimulatorWaitsForWhomTheParticipantsAwait) {
 TEST(Participants, AParticipantRefusesAnUnusableCellDescriptionAndSaysWhy) {
   const std::string partition = unique_partition("bad_cell");
   dds::Bus bus(in_partition(partition, "test_robot"));
-  dds::Writer<msg::CellDescription, msg::CellDescriptionPubSubType> writer(bus, "/robot/cell",
-                                                                           dds::TopicKind::Latched);
-  msg::CellDescription cell;
+  dds::Writer<narrate_msgs::msg::CellDescription, narrate_msgs::msg::CellDescriptionPubSubType>
+      writer(bus, "/robot/cell", dds::TopicKind::Latched);
+  narrate_msgs::msg::CellDescription cell;
   cell.source("test_robot");
   cell.control_period(0.001);
-  msg::ArmDescription arm;
+  narrate_msgs::msg::ArmDescription arm;
   arm.model("franka");
   arm.urdf("<robot name='franka'>\n<link name='base'>\n</robot>");
   arm.tool_link("hand");

@@ -23,8 +23,8 @@ using State = FreeRunningRobot::State;
 
 using testing::FakePort;
 
-msg::JointCommands command(unsigned long long tick, bool gripper = false) {
-  msg::JointCommands c;
+narrate_msgs::msg::JointCommands command(unsigned long long tick, bool gripper = false) {
+  narrate_msgs::msg::JointCommands c;
   c.tick(tick);
   c.arm_count(1);
   c.gripper_set()[0] = gripper;

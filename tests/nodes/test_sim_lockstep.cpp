@@ -24,9 +24,9 @@ using State = SimLockstep::State;
 
 using testing::FakePort;
 
-msg::JointCommands command(unsigned long long tick, bool finished = false,
-                           const std::string& fault = "") {
-  msg::JointCommands c;
+narrate_msgs::msg::JointCommands command(unsigned long long tick, bool finished = false,
+                                         const std::string& fault = "") {
+  narrate_msgs::msg::JointCommands c;
   c.tick(tick);
   c.finished(finished);
   set_fault(c, fault);

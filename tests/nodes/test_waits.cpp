@@ -34,7 +34,7 @@ TEST(KeepWaiting, EveryCopySeesTheVerdictWhicheverReadIt) {
   ASSERT_TRUE(in.wait_writers(1, kHangGuard));
   KeepWaiting go(in);
   ASSERT_TRUE(go()) << "the premise: no verdict yet";
-  msg::EpisodeStatus v;
+  narrate_msgs::msg::EpisodeStatus v;
   v.source("sim");
   v.over(true);
   verdicts.write(v);

@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "narrate/core/error.hpp"
+#include "narrate/dds/ros_names.hpp"
 
 namespace narrate::dds {
 
@@ -91,11 +92,12 @@ Bus::Bus(BusOptions options) : options_(std::move(options)) {
   if (!participant_)
     throw std::runtime_error("DDS: cannot create a participant in domain " +
                              std::to_string(options_.domain));
+  // "" is DDS's default partition, the one ROS 2 nodes are in.
   PublisherQos pub = PUBLISHER_QOS_DEFAULT;
-  pub.partition().push_back(options_.partition.c_str());
+  if (!options_.partition.empty()) pub.partition().push_back(options_.partition.c_str());
   publisher_ = participant_->create_publisher(pub);
   SubscriberQos sub = SUBSCRIBER_QOS_DEFAULT;
-  sub.partition().push_back(options_.partition.c_str());
+  if (!options_.partition.empty()) sub.partition().push_back(options_.partition.c_str());
   subscriber_ = participant_->create_subscriber(sub);
   if (!publisher_ || !subscriber_)
     throw std::runtime_error("DDS: cannot create a publisher/subscriber");
@@ -108,10 +110,11 @@ Bus::~Bus() {
 }
 
 Topic& Bus::topic(const std::string& name, TypeSupport type) {
+  const std::string wire = dds_topic_name(name);  // as ROS 2 names it, so its tools see it
   for (Topic* t : topics_)
-    if (t->get_name() == name) return *t;
+    if (t->get_name() == wire) return *t;
   if (!participant_->find_type(type.get_type_name())) type.register_type(participant_);
-  Topic* t = participant_->create_topic(name, type.get_type_name(), TOPIC_QOS_DEFAULT);
+  Topic* t = participant_->create_topic(wire, type.get_type_name(), TOPIC_QOS_DEFAULT);
   if (!t) throw std::runtime_error("DDS: cannot create topic " + name);
   topics_.push_back(t);
   return *t;

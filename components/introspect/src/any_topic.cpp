@@ -61,6 +61,9 @@ struct TypeOps {
 
 template <class T, class PubSub>
 TypeOps ops(const char* type) {
+  // The table's ROS 2 name is the one the generated type travels by (fastddsgen -typeros2).
+  if (PubSub().getName() != dds::dds_type_name(type))
+    throw std::logic_error(std::string("the type table names ") + PubSub().getName() + " " + type);
   return {type,
           [](dds::Bus& bus, const nodes::TopicSpec& t, dds::TopicKind kind,
              std::function<void(const AnySample&)> on_sample) -> std::shared_ptr<void> {
@@ -76,23 +79,33 @@ TypeOps ops(const char* type) {
 const TypeOps& ops_of(const std::string& type) {
   static const std::vector<TypeOps> all = {
       ops<std_msgs::msg::String, std_msgs::msg::StringPubSubType>(nodes::type::kString),
-      ops<msg::CellDescription, msg::CellDescriptionPubSubType>(nodes::type::kCell),
-      ops<msg::Clock, msg::ClockPubSubType>("narrate::msg::Clock"),
-      ops<msg::RobotStates, msg::RobotStatesPubSubType>("narrate::msg::RobotStates"),
-      ops<msg::JointCommands, msg::JointCommandsPubSubType>("narrate::msg::JointCommands"),
-      ops<msg::SceneSample, msg::SceneSamplePubSubType>("narrate::msg::SceneSample"),
-      ops<msg::Decision, msg::DecisionPubSubType>("narrate::msg::Decision"),
-      ops<msg::Trajectory, msg::TrajectoryPubSubType>("narrate::msg::Trajectory"),
-      ops<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>("narrate::msg::EpisodeStatus"),
-      ops<msg::UserMessage, msg::UserMessagePubSubType>("narrate::msg::UserMessage"),
-      ops<msg::Plan, msg::PlanPubSubType>("narrate::msg::Plan"),
-      ops<msg::Formulation, msg::FormulationPubSubType>("narrate::msg::Formulation"),
+      ops<narrate_msgs::msg::CellDescription, narrate_msgs::msg::CellDescriptionPubSubType>(
+          nodes::type::kCell),
+      ops<narrate_msgs::msg::Clock, narrate_msgs::msg::ClockPubSubType>("narrate_msgs/msg/Clock"),
+      ops<narrate_msgs::msg::RobotStates, narrate_msgs::msg::RobotStatesPubSubType>(
+          "narrate_msgs/msg/RobotStates"),
+      ops<narrate_msgs::msg::JointCommands, narrate_msgs::msg::JointCommandsPubSubType>(
+          "narrate_msgs/msg/JointCommands"),
+      ops<narrate_msgs::msg::SceneSample, narrate_msgs::msg::SceneSamplePubSubType>(
+          "narrate_msgs/msg/SceneSample"),
+      ops<narrate_msgs::msg::Decision, narrate_msgs::msg::DecisionPubSubType>(
+          "narrate_msgs/msg/Decision"),
+      ops<narrate_msgs::msg::Trajectory, narrate_msgs::msg::TrajectoryPubSubType>(
+          "narrate_msgs/msg/Trajectory"),
+      ops<narrate_msgs::msg::EpisodeStatus, narrate_msgs::msg::EpisodeStatusPubSubType>(
+          "narrate_msgs/msg/EpisodeStatus"),
+      ops<narrate_msgs::msg::UserMessage, narrate_msgs::msg::UserMessagePubSubType>(
+          "narrate_msgs/msg/UserMessage"),
+      ops<narrate_msgs::msg::Plan, narrate_msgs::msg::PlanPubSubType>("narrate_msgs/msg/Plan"),
+      ops<narrate_msgs::msg::Formulation, narrate_msgs::msg::FormulationPubSubType>(
+          "narrate_msgs/msg/Formulation"),
       ops<sensor_msgs::msg::Image, sensor_msgs::msg::ImagePubSubType>(nodes::type::kImage),
       ops<sensor_msgs::msg::CameraInfo, sensor_msgs::msg::CameraInfoPubSubType>(
           nodes::type::kCameraInfo),
       ops<sensor_msgs::msg::PointCloud2, sensor_msgs::msg::PointCloud2PubSubType>(
           nodes::type::kPointCloud2),
-      ops<msg::MarkerDetections, msg::MarkerDetectionsPubSubType>(nodes::type::kMarkers),
+      ops<narrate_msgs::msg::MarkerDetections, narrate_msgs::msg::MarkerDetectionsPubSubType>(
+          nodes::type::kMarkers),
   };
   for (const TypeOps& o : all)
     if (type == o.type) return o;

@@ -33,8 +33,12 @@ class Collector : public eprosima::fastdds::dds::DomainParticipantListener {
     for (const auto& [guid, e] : endpoints_) {
       if (!partition_.empty() && !e.partitions.count(partition_)) continue;
       SeenTopic& t = by_name[e.topic];
-      t.name = e.topic;
-      t.type = e.type;
+      const std::string ros_name = dds::ros_topic_name(e.topic);
+      const std::string ros_type = dds::ros_type_name(e.type);
+      t.name = ros_name.empty() ? e.topic : ros_name;
+      t.type = ros_type.empty() ? e.type : ros_type;
+      t.wire_name = e.topic;
+      t.wire_type = e.type;
       t.partitions.insert(e.partitions.begin(), e.partitions.end());
       const auto p = names_.find(e.participant);
       const std::string who = p != names_.end() && !p->second.empty() ? p->second : e.participant;

@@ -8,27 +8,38 @@ namespace {
 
 using nlohmann::json;
 
-json vec3(const msg::Vector3& v) { return json::array({v.x(), v.y(), v.z()}); }
-json quat(const msg::Quaternion& q) { return json::array({q.x(), q.y(), q.z(), q.w()}); }
-double stamp(const msg::FrameHeader& h) { return h.stamp().sec() + h.stamp().nanosec() * 1e-9; }
+// A Vector3 or a Point.
+template <class V>
+json vec3(const V& v) {
+  return json::array({v.x(), v.y(), v.z()});
+}
+json quat(const geometry_msgs::msg::Quaternion& q) {
+  return json::array({q.x(), q.y(), q.z(), q.w()});
+}
+double stamp(const std_msgs::msg::Header& h) {
+  return h.stamp().sec() + h.stamp().nanosec() * 1e-9;
+}
 
 template <class Seq>
 json list(const Seq& s) {
   return json(std::vector<typename Seq::value_type>(s.begin(), s.end()));
 }
 
-// Per arm: the first `n` of a fixed row (the rest is padding).
-template <class Row>
-json row(const Row& r, std::size_t n) {
-  return json(std::vector<double>(r.begin(), r.begin() + static_cast<long>(std::min(n, r.size()))));
+// Arm `arm`'s first `n` joints of a joint array (16 per arm, as the IDL lays them out; the rest
+// is padding).
+template <class Joints>
+json row(const Joints& r, std::size_t arm, std::size_t n) {
+  constexpr std::size_t kPerArm = 16;
+  const auto first = r.begin() + static_cast<long>(kPerArm * arm);
+  return json(std::vector<double>(first, first + static_cast<long>(std::min(n, kPerArm))));
 }
 
-json box(const msg::BoxShape& b) {
+json box(const narrate_msgs::msg::BoxShape& b) {
   return {{"centre", vec3(b.centre())}, {"half_extents", vec3(b.half_extents())}};
 }
 
-json object(const msg::ObjectState& o) {
-  const msg::ObjectGeometry& g = o.geometry();
+json object(const narrate_msgs::msg::ObjectState& o) {
+  const narrate_msgs::msg::ObjectGeometry& g = o.geometry();
   return {{"name", o.name()},
           {"position", vec3(o.position())},
           {"orientation", quat(o.orientation())},
@@ -45,7 +56,7 @@ json object(const msg::ObjectState& o) {
             {"basin", box(g.basin())}}}};
 }
 
-json objects(const std::vector<msg::ObjectState>& v) {
+json objects(const std::vector<narrate_msgs::msg::ObjectState>& v) {
   json a = json::array();
   for (const auto& o : v) a.push_back(object(o));
   return a;
@@ -55,7 +66,7 @@ json objects(const std::vector<msg::ObjectState>& v) {
 
 json to_json(const std_msgs::msg::String& m) { return {{"data", m.data()}}; }
 
-json to_json(const msg::CellDescription& m) {
+json to_json(const narrate_msgs::msg::CellDescription& m) {
   json arms = json::array();
   for (const auto& a : m.arms()) {
     json joints = json::array();
@@ -88,23 +99,23 @@ json to_json(const msg::CellDescription& m) {
           {"arms", arms}};
 }
 
-json to_json(const msg::Clock& m) { return {{"tick", m.tick()}, {"t", m.t()}}; }
+json to_json(const narrate_msgs::msg::Clock& m) { return {{"tick", m.tick()}, {"t", m.t()}}; }
 
-json to_json(const msg::RobotStates& m) {
+json to_json(const narrate_msgs::msg::RobotStates& m) {
   json arms = json::array();
   for (std::size_t i = 0; i < std::min<std::size_t>(m.arm_count(), 2); ++i) {
     const std::size_t n = m.joint_count()[i];
-    arms.push_back({{"joint_positions", row(m.joint_positions()[i], n)},
-                    {"joint_velocities", row(m.joint_velocities()[i], n)},
+    arms.push_back({{"joint_positions", row(m.joint_positions(), i, n)},
+                    {"joint_velocities", row(m.joint_velocities(), i, n)},
                     {"gripper_width", m.gripper_width()[i]}});
   }
   return {{"tick", m.tick()}, {"t", m.t()}, {"arms", arms}};
 }
 
-json to_json(const msg::JointCommands& m) {
+json to_json(const narrate_msgs::msg::JointCommands& m) {
   json arms = json::array();
   for (std::size_t i = 0; i < std::min<std::size_t>(m.arm_count(), 2); ++i) {
-    json a = {{"torques", row(m.torques()[i], m.joint_count()[i])}};
+    json a = {{"torques", row(m.torques(), i, m.joint_count()[i])}};
     if (m.gripper_set()[i])
       a["gripper"] = {{"width", m.gripper_width()[i]}, {"force", m.gripper_force()[i]}};
     arms.push_back(a);
@@ -120,14 +131,15 @@ json to_json(const msg::JointCommands& m) {
           {"fault", fault}};
 }
 
-json to_json(const msg::SceneSample& m) {
+json to_json(const narrate_msgs::msg::SceneSample& m) {
   return {{"stamp", stamp(m.header())},
           {"tick", m.tick()},
-          {"source", m.source() == msg::SOURCE_GROUND_TRUTH ? "ground_truth" : "estimated"},
+          {"source",
+           m.source() == narrate_msgs::msg::SOURCE_GROUND_TRUTH ? "ground_truth" : "estimated"},
           {"objects", objects(m.objects())}};
 }
 
-json to_json(const msg::Decision& m) {
+json to_json(const narrate_msgs::msg::Decision& m) {
   json arms = json::array();
   for (const auto& a : m.arms()) {
     json j = {{"arm", a.arm()}, {"hold", a.hold()}, {"reason", a.reason()}};
@@ -150,7 +162,7 @@ json to_json(const msg::Decision& m) {
   return j;
 }
 
-json to_json(const msg::Trajectory& m) {
+json to_json(const narrate_msgs::msg::Trajectory& m) {
   static const char* kStatus[] = {"optimal", "acceptable", "max_iterations", "infeasible",
                                   "failed"};
   json arms = json::array();
@@ -180,7 +192,7 @@ json to_json(const msg::Trajectory& m) {
           {"message", m.message()}};
 }
 
-json to_json(const msg::EpisodeStatus& m) {
+json to_json(const narrate_msgs::msg::EpisodeStatus& m) {
   json j = {{"source", m.source()},
             {"tick", m.tick()},
             {"t", m.t()},
@@ -210,20 +222,20 @@ json to_json(const msg::EpisodeStatus& m) {
   return j;
 }
 
-json to_json(const msg::UserMessage& m) {
+json to_json(const narrate_msgs::msg::UserMessage& m) {
   return {{"stamp", stamp(m.header())},
           {"to", m.to_task_planner() ? "task_planner" : "optimization_designer"},
           {"text", m.text()}};
 }
 
-json to_json(const msg::Plan& m) {
+json to_json(const narrate_msgs::msg::Plan& m) {
   return {{"stamp", stamp(m.header())},
           {"instruction", m.instruction()},
           {"designer", m.designer()},
           {"tasks", list(m.tasks())}};
 }
 
-json to_json(const msg::Formulation& m) {
+json to_json(const narrate_msgs::msg::Formulation& m) {
   json x0 = json::array();
   for (const auto& v : m.x0()) x0.push_back(vec3(v));
   return {{"stamp", stamp(m.header())},
@@ -285,7 +297,7 @@ json to_json(const sensor_msgs::msg::PointCloud2& m) {
           {"data_bytes", m.data().size()}};
 }
 
-json to_json(const msg::MarkerDetections& m) {
+json to_json(const narrate_msgs::msg::MarkerDetections& m) {
   json markers = json::array();
   for (const auto& d : m.markers())
     markers.push_back({{"camera", d.camera()},

@@ -7,6 +7,7 @@
 #include <narrate_msgs/FormulationPubSubTypes.h>
 #include <narrate_msgs/PerceptionPubSubTypes.h>
 #include <narrate_msgs/SensorPubSubTypes.h>
+#include <narrate_msgs/StandardPubSubTypes.h>
 #include <narrate_msgs/TrajectoryPubSubTypes.h>
 
 #include <nlohmann/json.hpp>
@@ -15,20 +16,20 @@ namespace narrate::introspect {
 
 nlohmann::json to_json(const std_msgs::msg::String& m);
 /// Each arm's URDF as its byte count: /robot_description prints the whole text.
-nlohmann::json to_json(const msg::CellDescription& m);
-nlohmann::json to_json(const msg::Clock& m);
-nlohmann::json to_json(const msg::RobotStates& m);
-nlohmann::json to_json(const msg::JointCommands& m);
-nlohmann::json to_json(const msg::SceneSample& m);
-nlohmann::json to_json(const msg::Decision& m);
-nlohmann::json to_json(const msg::Trajectory& m);
-nlohmann::json to_json(const msg::EpisodeStatus& m);
-nlohmann::json to_json(const msg::UserMessage& m);
-nlohmann::json to_json(const msg::Plan& m);
-nlohmann::json to_json(const msg::Formulation& m);
+nlohmann::json to_json(const narrate_msgs::msg::CellDescription& m);
+nlohmann::json to_json(const narrate_msgs::msg::Clock& m);
+nlohmann::json to_json(const narrate_msgs::msg::RobotStates& m);
+nlohmann::json to_json(const narrate_msgs::msg::JointCommands& m);
+nlohmann::json to_json(const narrate_msgs::msg::SceneSample& m);
+nlohmann::json to_json(const narrate_msgs::msg::Decision& m);
+nlohmann::json to_json(const narrate_msgs::msg::Trajectory& m);
+nlohmann::json to_json(const narrate_msgs::msg::EpisodeStatus& m);
+nlohmann::json to_json(const narrate_msgs::msg::UserMessage& m);
+nlohmann::json to_json(const narrate_msgs::msg::Plan& m);
+nlohmann::json to_json(const narrate_msgs::msg::Formulation& m);
 nlohmann::json to_json(const sensor_msgs::msg::Image& m);  ///< data as its byte count
 nlohmann::json to_json(const sensor_msgs::msg::CameraInfo& m);
 nlohmann::json to_json(const sensor_msgs::msg::PointCloud2& m);  ///< data as its byte count
-nlohmann::json to_json(const msg::MarkerDetections& m);
+nlohmann::json to_json(const narrate_msgs::msg::MarkerDetections& m);
 
 }  // namespace narrate::introspect

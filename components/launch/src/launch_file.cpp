@@ -271,15 +271,16 @@ void check_domain(long domain, const std::string& what) {
 }
 
 void check_partition(const std::string& partition, const std::string& what) {
-  const bool ok = !partition.empty() && partition.size() <= 200 &&
-                  std::all_of(partition.begin(), partition.end(), [](char c) {
-                    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-                           (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.' || c == '/';
-                  });
+  // "" is DDS's default partition, the one ROS 2 nodes are in: ros2 topic echo sees the run.
+  const bool ok =
+      partition.size() <= 200 && std::all_of(partition.begin(), partition.end(), [](char c) {
+        return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+               c == '_' || c == '-' || c == '.' || c == '/';
+      });
   if (!ok)
     throw InputError(what + ": partition \"" + partition +
-                     "\" must be 1-200 letters, digits, '_', '-', '.' or '/' (no wildcards: they "
-                     "would match other runs' partitions)");
+                     "\" must be up to 200 letters, digits, '_', '-', '.' or '/' (\"\": DDS's "
+                     "default partition; no wildcards: they would match other runs' partitions)");
 }
 
 std::string unique_partition() {

@@ -20,7 +20,8 @@ using InfoReader =
     dds::Reader<sensor_msgs::msg::CameraInfo, sensor_msgs::msg::CameraInfoPubSubType>;
 using CloudWriter =
     dds::Writer<sensor_msgs::msg::PointCloud2, sensor_msgs::msg::PointCloud2PubSubType>;
-using MarkersWriter = dds::Writer<msg::MarkerDetections, msg::MarkerDetectionsPubSubType>;
+using MarkersWriter =
+    dds::Writer<narrate_msgs::msg::MarkerDetections, narrate_msgs::msg::MarkerDetectionsPubSubType>;
 
 /// The tick of a camera sample: its stamp (sim time) in physics ticks of `tick_s`.
 template <class T>

@@ -128,11 +128,12 @@ int run_sim_camera(const runner::RunOptions& o, const NodeOptions& n, const Came
                    n.join_timeout_s, "simulator");
     announce_ready(ready, who, {}, port.topics());
     for (unsigned long long k = 0;; k += static_cast<unsigned long long>(every)) {
-      const auto st =
-          states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
-                          "the simulator", n.wait_timeout_s, go);
+      const auto st = states.wait_for(at_tick<narrate_msgs::msg::RobotStates>(k),
+                                      before_tick<narrate_msgs::msg::RobotStates>(k),
+                                      "the simulator", n.wait_timeout_s, go);
       if (!st) break;
-      const auto sc = truth.wait_for(at_tick<msg::SceneSample>(k), before_tick<msg::SceneSample>(k),
+      const auto sc = truth.wait_for(at_tick<narrate_msgs::msg::SceneSample>(k),
+                                     before_tick<narrate_msgs::msg::SceneSample>(k),
                                      "the simulator", n.wait_timeout_s, go);
       if (!sc) break;
       const auto frames = cameras.capture(st->t(), from_msg(*st, s.names, s.dofs), from_msg(*sc));

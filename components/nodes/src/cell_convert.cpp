@@ -17,8 +17,8 @@ void check_bound(std::size_t n, std::size_t bound, const std::string& what) {
                      "carries at most " + std::to_string(bound));
 }
 
-msg::JointDescription joint_msg(const episode::JointDescription& j) {
-  msg::JointDescription m;
+narrate_msgs::msg::JointDescription joint_msg(const episode::JointDescription& j) {
+  narrate_msgs::msg::JointDescription m;
   m.name(j.name);
   m.lower(j.lower);
   m.upper(j.upper);
@@ -27,18 +27,18 @@ msg::JointDescription joint_msg(const episode::JointDescription& j) {
   return m;
 }
 
-msg::ArmDescription arm_msg(const episode::ArmDescription& a) {
+narrate_msgs::msg::ArmDescription arm_msg(const episode::ArmDescription& a) {
   const std::string who = a.name.empty() ? "the arm" : "arm '" + a.name + "'";
   check_bound(a.joints.size(), kMaxJointsPerArm, "joints on " + who);
   check_bound(a.home.size(), kMaxJointsPerArm, "home values on " + who);
   check_bound(a.finger_joints.size(), kMaxFingers, "finger joints on " + who);
-  msg::ArmDescription m;
+  narrate_msgs::msg::ArmDescription m;
   m.name(a.name);
   m.model(a.model);
   m.urdf(a.urdf);
   m.base_link(a.base_link);
   m.tool_link(a.tool_link);
-  m.base().position(to_msg(a.base_position));
+  m.base().position(point_msg(a.base_position));
   m.base().orientation().x(a.base_orientation.x());
   m.base().orientation().y(a.base_orientation.y());
   m.base().orientation().z(a.base_orientation.z());
@@ -54,7 +54,7 @@ msg::ArmDescription arm_msg(const episode::ArmDescription& a) {
   return m;
 }
 
-episode::ArmDescription arm_of(const msg::ArmDescription& m) {
+episode::ArmDescription arm_of(const narrate_msgs::msg::ArmDescription& m) {
   episode::ArmDescription a;
   a.name = m.name();
   a.model = m.model();
@@ -62,7 +62,7 @@ episode::ArmDescription arm_of(const msg::ArmDescription& m) {
   a.base_link = m.base_link();
   a.tool_link = m.tool_link();
   a.base_position = from_msg(m.base().position());
-  const msg::Quaternion& q = m.base().orientation();
+  const geometry_msgs::msg::Quaternion& q = m.base().orientation();
   a.base_orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
   for (const auto& j : m.joints())
     a.joints.push_back({j.name(), j.lower(), j.upper(), j.velocity(), j.effort()});
@@ -77,9 +77,9 @@ episode::ArmDescription arm_of(const msg::ArmDescription& m) {
 
 }  // namespace
 
-msg::CellDescription to_msg(const episode::CellDescription& cell) {
+narrate_msgs::msg::CellDescription to_msg(const episode::CellDescription& cell) {
   check_bound(cell.arms.size(), kMaxArms, "arms");
-  msg::CellDescription m;
+  narrate_msgs::msg::CellDescription m;
   m.source(cell.source);
   m.control_period(cell.control_period);
   m.lockstep(cell.lockstep);
@@ -87,7 +87,7 @@ msg::CellDescription to_msg(const episode::CellDescription& cell) {
   return m;
 }
 
-episode::CellDescription from_msg(const msg::CellDescription& m) {
+episode::CellDescription from_msg(const narrate_msgs::msg::CellDescription& m) {
   episode::CellDescription cell;
   cell.source = m.source();
   cell.control_period = m.control_period();

@@ -9,7 +9,7 @@
 namespace narrate::nodes {
 
 /// Throws InputError when the cell exceeds the IDL's bounds (arms, joints, fingers).
-msg::CellDescription to_msg(const episode::CellDescription& cell);
-episode::CellDescription from_msg(const msg::CellDescription& m);
+narrate_msgs::msg::CellDescription to_msg(const episode::CellDescription& cell);
+episode::CellDescription from_msg(const narrate_msgs::msg::CellDescription& m);
 
 }  // namespace narrate::nodes

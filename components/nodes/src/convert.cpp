@@ -8,19 +8,29 @@
 
 namespace narrate::nodes {
 
-msg::Vector3 to_msg(const Vec3& v) {
-  msg::Vector3 m;
+geometry_msgs::msg::Vector3 to_msg(const Vec3& v) {
+  geometry_msgs::msg::Vector3 m;
   m.x(v.x());
   m.y(v.y());
   m.z(v.z());
   return m;
 }
 
-Vec3 from_msg(const msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+Vec3 from_msg(const geometry_msgs::msg::Vector3& v) { return {v.x(), v.y(), v.z()}; }
+
+geometry_msgs::msg::Point point_msg(const Vec3& v) {
+  geometry_msgs::msg::Point m;
+  m.x(v.x());
+  m.y(v.y());
+  m.z(v.z());
+  return m;
+}
+
+Vec3 from_msg(const geometry_msgs::msg::Point& p) { return {p.x(), p.y(), p.z()}; }
 
 namespace {
 
-void stamp(msg::FrameHeader& h, double t) {
+void stamp(std_msgs::msg::Header& h, double t) {
   const double sec = std::floor(t);
   h.stamp().sec(static_cast<int32_t>(sec));
   h.stamp().nanosec(static_cast<uint32_t>(std::lround((t - sec) * 1e9)) % 1000000000u);
@@ -41,10 +51,11 @@ void check_arms(std::size_t arms, const char* topic) {
 
 }  // namespace
 
-msg::RobotStates to_msg(unsigned long long tick, double t, const std::vector<std::string>& arms,
-                        const std::vector<episode::ArmInput>& in) {
+narrate_msgs::msg::RobotStates to_msg(unsigned long long tick, double t,
+                                      const std::vector<std::string>& arms,
+                                      const std::vector<episode::ArmInput>& in) {
   check_arms(in.size(), "/robot/state");
-  msg::RobotStates s;
+  narrate_msgs::msg::RobotStates s;
   s.tick(tick);
   s.t(t);
   s.arm_count(static_cast<uint32_t>(std::min(arms.size(), in.size())));
@@ -55,15 +66,15 @@ msg::RobotStates to_msg(unsigned long long tick, double t, const std::vector<std
                        " joints; at most " + std::to_string(kMaxJoints));
     s.joint_count()[i] = static_cast<uint32_t>(n);
     for (std::size_t j = 0; j < n; ++j) {
-      s.joint_positions()[i][j] = in[i].q[static_cast<Eigen::Index>(j)];
-      s.joint_velocities()[i][j] = in[i].qd[static_cast<Eigen::Index>(j)];
+      s.joint_positions()[kMaxJoints * i + j] = in[i].q[static_cast<Eigen::Index>(j)];
+      s.joint_velocities()[kMaxJoints * i + j] = in[i].qd[static_cast<Eigen::Index>(j)];
     }
     s.gripper_width()[i] = in[i].gripper_width;
   }
   return s;
 }
 
-std::vector<episode::ArmInput> from_msg(const msg::RobotStates& s,
+std::vector<episode::ArmInput> from_msg(const narrate_msgs::msg::RobotStates& s,
                                         const std::vector<std::string>& arms,
                                         const std::vector<int>& dofs) {
   if (s.arm_count() != arms.size())
@@ -78,9 +89,9 @@ std::vector<episode::ArmInput> from_msg(const msg::RobotStates& s,
                        "\" has " + std::to_string(n) + " joints, expected " +
                        std::to_string(dofs[i]));
     // Non-finite values pass through: the tracker refuses them and holds (as in one process).
-    in[i].q = Eigen::Map<const Eigen::VectorXd>(s.joint_positions()[i].data(),
+    in[i].q = Eigen::Map<const Eigen::VectorXd>(s.joint_positions().data() + kMaxJoints * i,
                                                 static_cast<Eigen::Index>(n));
-    in[i].qd = Eigen::Map<const Eigen::VectorXd>(s.joint_velocities()[i].data(),
+    in[i].qd = Eigen::Map<const Eigen::VectorXd>(s.joint_velocities().data() + kMaxJoints * i,
                                                  static_cast<Eigen::Index>(n));
     in[i].gripper_width = s.gripper_width()[i];
   }
@@ -89,19 +100,19 @@ std::vector<episode::ArmInput> from_msg(const msg::RobotStates& s,
 
 namespace {
 
-msg::BoxShape box_to_msg(const Box& b) {
-  msg::BoxShape m;
+narrate_msgs::msg::BoxShape box_to_msg(const Box& b) {
+  narrate_msgs::msg::BoxShape m;
   m.centre(to_msg(b.centre));
   m.half_extents(to_msg(b.half_extents));
   return m;
 }
 
-Box box_from_msg(const msg::BoxShape& m) {
+Box box_from_msg(const narrate_msgs::msg::BoxShape& m) {
   return {from_msg(m.centre()), from_msg(m.half_extents())};
 }
 
-msg::ObjectGeometry geometry_to_msg(const ObjectGeometry& g) {
-  msg::ObjectGeometry m;
+narrate_msgs::msg::ObjectGeometry geometry_to_msg(const ObjectGeometry& g) {
+  narrate_msgs::msg::ObjectGeometry m;
   m.box(box_to_msg(g.box));
   m.rim_height(g.rim_height);
   m.floor_height(g.floor_height);
@@ -111,7 +122,7 @@ msg::ObjectGeometry geometry_to_msg(const ObjectGeometry& g) {
   return m;
 }
 
-ObjectGeometry geometry_from_msg(const msg::ObjectGeometry& m) {
+ObjectGeometry geometry_from_msg(const narrate_msgs::msg::ObjectGeometry& m) {
   ObjectGeometry g;
   g.box = box_from_msg(m.box());
   g.rim_height = m.rim_height();
@@ -124,13 +135,14 @@ ObjectGeometry geometry_from_msg(const msg::ObjectGeometry& m) {
 
 }  // namespace
 
-msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>& objects,
-                        bool estimated) {
-  msg::SceneSample s;
+narrate_msgs::msg::SceneSample to_msg(unsigned long long tick,
+                                      const std::vector<ObjectState>& objects, bool estimated) {
+  narrate_msgs::msg::SceneSample s;
   s.tick(tick);
-  s.source(estimated ? msg::SOURCE_ESTIMATED : msg::SOURCE_GROUND_TRUTH);
+  s.source(estimated ? narrate_msgs::msg::SOURCE_ESTIMATED
+                     : narrate_msgs::msg::SOURCE_GROUND_TRUTH);
   for (const auto& o : objects) {
-    msg::ObjectState m;
+    narrate_msgs::msg::ObjectState m;
     m.name(o.name);
     m.position(to_msg(o.position));
     m.orientation().x(o.orientation[0]);
@@ -153,7 +165,7 @@ msg::SceneSample to_msg(unsigned long long tick, const std::vector<ObjectState>&
 
 namespace {
 
-ObjectState object_from_msg(const msg::ObjectState& m) {
+ObjectState object_from_msg(const narrate_msgs::msg::ObjectState& m) {
   ObjectState o;
   o.name = m.name();
   o.position = from_msg(m.position());
@@ -173,15 +185,15 @@ ObjectState object_from_msg(const msg::ObjectState& m) {
 
 }  // namespace
 
-std::vector<ObjectState> from_msg(const msg::SceneSample& s) {
+std::vector<ObjectState> from_msg(const narrate_msgs::msg::SceneSample& s) {
   std::vector<ObjectState> out;
   for (const auto& m : s.objects()) out.push_back(object_from_msg(m));
   return out;
 }
 
-msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision& d,
-                     const SceneState& scene) {
-  msg::Decision m;
+narrate_msgs::msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision& d,
+                                   const SceneState& scene) {
+  narrate_msgs::msg::Decision m;
   stamp(m.header(), t);
   m.tick(tick);
   m.t(t);
@@ -190,7 +202,7 @@ msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision&
   m.solve(d.solve);
   m.formulation_id(static_cast<uint32_t>(d.formulation_id));
   for (std::size_t i = 0; i < d.arms.size(); ++i) {
-    msg::ArmDecision a;
+    narrate_msgs::msg::ArmDecision a;
     a.arm(i < scene.arms.size() ? scene.arms[i].name : "");
     a.hold(d.arms[i].hold);
     a.reason(d.arms[i].reason);
@@ -203,7 +215,7 @@ msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision&
   }
   m.finished(d.finished);
   for (const auto& a : scene.arms) {
-    msg::ObservedArm o;
+    narrate_msgs::msg::ObservedArm o;
     o.arm(a.name);
     o.position(to_msg(a.position));
     o.psi(a.psi);
@@ -215,7 +227,7 @@ msg::Decision to_msg(unsigned long long tick, double t, const episode::Decision&
   return m;
 }
 
-episode::Decision decision_from_msg(const msg::Decision& m) {
+episode::Decision decision_from_msg(const narrate_msgs::msg::Decision& m) {
   episode::Decision d;
   d.solve = m.solve();
   d.formulation_id = static_cast<int>(m.formulation_id());
@@ -230,7 +242,7 @@ episode::Decision decision_from_msg(const msg::Decision& m) {
   return d;
 }
 
-SceneState scene_from_msg(const msg::Decision& m) {
+SceneState scene_from_msg(const narrate_msgs::msg::Decision& m) {
   SceneState s;
   s.t = m.t();
   for (const auto& o : m.observed()) {
@@ -246,9 +258,10 @@ SceneState scene_from_msg(const msg::Decision& m) {
   return s;
 }
 
-msg::Formulation to_msg(unsigned long long tick, double t, const episode::FormulationChange& f,
-                        const std::vector<std::string>& arms) {
-  msg::Formulation m;
+narrate_msgs::msg::Formulation to_msg(unsigned long long tick, double t,
+                                      const episode::FormulationChange& f,
+                                      const std::vector<std::string>& arms) {
+  narrate_msgs::msg::Formulation m;
   stamp(m.header(), t);
   m.tick(tick);
   m.formulation_id(static_cast<uint32_t>(f.id));
@@ -261,7 +274,7 @@ msg::Formulation to_msg(unsigned long long tick, double t, const episode::Formul
   return m;
 }
 
-episode::FormulationChange formulation_from_msg(const msg::Formulation& m,
+episode::FormulationChange formulation_from_msg(const narrate_msgs::msg::Formulation& m,
                                                 const std::vector<std::string>& arms) {
   if (m.x0().size() != arms.size())
     throw InputError("/language/formulation tick " + std::to_string(m.tick()) + ": " +
@@ -277,14 +290,15 @@ episode::FormulationChange formulation_from_msg(const msg::Formulation& m,
   return f;  // uncompiled: the MPC participant's planning stage compiles it
 }
 
-msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,
-                       const std::vector<std::string>& arms, const mpc::MpcSolution& s) {
-  msg::Trajectory m;
+narrate_msgs::msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,
+                                     const std::vector<std::string>& arms,
+                                     const mpc::MpcSolution& s) {
+  narrate_msgs::msg::Trajectory m;
   m.tick(tick);
   m.formulation_id(static_cast<uint32_t>(formulation_id));
   m.dt(dt);
   for (std::size_t i = 0; i < s.arms.size(); ++i) {
-    msg::ArmTrajectory a;
+    narrate_msgs::msg::ArmTrajectory a;
     a.arm(i < arms.size() ? arms[i] : "");
     for (const auto& p : s.arms[i].positions) a.positions().push_back(to_msg(p));
     a.yaws(s.arms[i].yaws);
@@ -294,7 +308,7 @@ msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,
   }
   m.objective(s.objective);
   m.objective_delta(s.objective_delta);
-  m.status(static_cast<msg::SolveStatus>(static_cast<uint32_t>(s.status)));
+  m.status(static_cast<narrate_msgs::msg::SolveStatus>(static_cast<uint32_t>(s.status)));
   m.iterations(static_cast<uint32_t>(s.iterations));
   m.solve_time_s(s.solve_time_s);
   m.hold(s.hold);
@@ -304,7 +318,7 @@ msg::Trajectory to_msg(unsigned long long tick, int formulation_id, double dt,
   return m;
 }
 
-mpc::MpcSolution from_msg(const msg::Trajectory& m) {
+mpc::MpcSolution from_msg(const narrate_msgs::msg::Trajectory& m) {
   mpc::MpcSolution s;
   for (const auto& a : m.arms()) {
     mpc::ArmPlan p;
@@ -326,10 +340,11 @@ mpc::MpcSolution from_msg(const msg::Trajectory& m) {
   return s;
 }
 
-msg::JointCommands to_msg(unsigned long long tick, const std::vector<std::string>& arms,
-                          const std::vector<episode::ArmOutput>& out) {
+narrate_msgs::msg::JointCommands to_msg(unsigned long long tick,
+                                        const std::vector<std::string>& arms,
+                                        const std::vector<episode::ArmOutput>& out) {
   check_arms(out.size(), "/tracker/command");
-  msg::JointCommands m;
+  narrate_msgs::msg::JointCommands m;
   m.tick(tick);
   m.arm_count(static_cast<uint32_t>(out.size()));
   for (std::size_t i = 0; i < out.size(); ++i) {
@@ -339,7 +354,7 @@ msg::JointCommands to_msg(unsigned long long tick, const std::vector<std::string
                        " joints");
     m.joint_count()[i] = static_cast<uint32_t>(n);
     for (std::size_t j = 0; j < n; ++j)
-      m.torques()[i][j] = out[i].torque[static_cast<Eigen::Index>(j)];
+      m.torques()[kMaxJoints * i + j] = out[i].torque[static_cast<Eigen::Index>(j)];
     m.gripper_set()[i] = out[i].gripper.has_value();
     if (out[i].gripper) {
       m.gripper_width()[i] = out[i].gripper->width;
@@ -349,7 +364,7 @@ msg::JointCommands to_msg(unsigned long long tick, const std::vector<std::string
   return m;
 }
 
-std::vector<episode::ArmOutput> from_msg(const msg::JointCommands& m,
+std::vector<episode::ArmOutput> from_msg(const narrate_msgs::msg::JointCommands& m,
                                          const std::vector<int>& dofs) {
   if (m.arm_count() != dofs.size())
     throw InputError("/tracker/command tick " + std::to_string(m.tick()) + ": " +
@@ -362,8 +377,8 @@ std::vector<episode::ArmOutput> from_msg(const msg::JointCommands& m,
       throw InputError("/tracker/command tick " + std::to_string(m.tick()) + ": arm " +
                        std::to_string(i) + " has " + std::to_string(n) + " torques, expected " +
                        std::to_string(dofs[i]));
-    out[i].torque =
-        Eigen::Map<const Eigen::VectorXd>(m.torques()[i].data(), static_cast<Eigen::Index>(n));
+    out[i].torque = Eigen::Map<const Eigen::VectorXd>(m.torques().data() + kMaxJoints * i,
+                                                      static_cast<Eigen::Index>(n));
     if (!out[i].torque.allFinite())
       throw InputError("/tracker/command tick " + std::to_string(m.tick()) + ": arm " +
                        std::to_string(i) + " has a non-finite torque");
@@ -373,12 +388,12 @@ std::vector<episode::ArmOutput> from_msg(const msg::JointCommands& m,
   return out;
 }
 
-std::string fault_of(const msg::JointCommands& m) {
+std::string fault_of(const narrate_msgs::msg::JointCommands& m) {
   const auto& f = m.fault();
   return std::string(f.data(), strnlen(f.data(), f.size()));
 }
 
-void set_fault(msg::JointCommands& m, const std::string& fault) {
+void set_fault(narrate_msgs::msg::JointCommands& m, const std::string& fault) {
   m.fault().fill('\0');
   std::copy_n(fault.begin(), std::min(fault.size(), m.fault().size() - 1), m.fault().begin());
 }

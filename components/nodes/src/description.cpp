@@ -32,7 +32,7 @@ CellPublisher::CellPublisher(dds::Bus& bus, const episode::CellDescription& cell
       urdf_(bus, topic::kRobotDescription, dds::TopicKind::Latched) {
   std_msgs::msg::String urdf;
   urdf.data(cell_urdf(cell));
-  msg::CellDescription m = to_msg(cell);
+  narrate_msgs::msg::CellDescription m = to_msg(cell);
   cell_.write(m);
   urdf_.write(urdf);
 }
@@ -93,9 +93,9 @@ void await_text(dds::Bus& bus, const std::string& topic, const std::string& what
 Setup await_setup(dds::Bus& bus, const runner::RunOptions& o, double timeout_s,
                   const std::string& who) {
   std::optional<Setup> setup;
-  await_latched<msg::CellDescription, msg::CellDescriptionPubSubType>(
+  await_latched<narrate_msgs::msg::CellDescription, narrate_msgs::msg::CellDescriptionPubSubType>(
       bus, topic::kCell, "cell description", "the robot side", timeout_s, who,
-      [&](const msg::CellDescription& m) { setup = setup_of(from_msg(m), o); });
+      [&](const narrate_msgs::msg::CellDescription& m) { setup = setup_of(from_msg(m), o); });
   return std::move(*setup);
 }
 

@@ -4,6 +4,7 @@
 // and perception participants wait for it and build their arms from it.
 
 #include <narrate_msgs/CellPubSubTypes.h>
+#include <narrate_msgs/StandardPubSubTypes.h>
 
 #include <functional>
 #include <string>
@@ -27,7 +28,8 @@ class CellPublisher {
   CellPublisher& operator=(const CellPublisher&) = delete;
 
  private:
-  dds::Writer<msg::CellDescription, msg::CellDescriptionPubSubType> cell_;
+  dds::Writer<narrate_msgs::msg::CellDescription, narrate_msgs::msg::CellDescriptionPubSubType>
+      cell_;
   dds::Writer<std_msgs::msg::String, std_msgs::msg::StringPubSubType> urdf_;
 };
 

@@ -29,11 +29,13 @@ struct LanguageTopics {
   TrajectoryReader trajectories;
   StatusReader verdicts;
   FeedbackReader feedback;
-  dds::Writer<msg::Decision, msg::DecisionPubSubType> decisions;
-  dds::Writer<msg::Formulation, msg::FormulationPubSubType> formulations;
+  dds::Writer<narrate_msgs::msg::Decision, narrate_msgs::msg::DecisionPubSubType> decisions;
+  dds::Writer<narrate_msgs::msg::Formulation, narrate_msgs::msg::FormulationPubSubType>
+      formulations;
   StatusWriter status;
-  dds::Writer<msg::Plan, msg::PlanPubSubType> plans;
-  dds::Writer<msg::UserMessage, msg::UserMessagePubSubType> instructions;
+  dds::Writer<narrate_msgs::msg::Plan, narrate_msgs::msg::PlanPubSubType> plans;
+  dds::Writer<narrate_msgs::msg::UserMessage, narrate_msgs::msg::UserMessagePubSubType>
+      instructions;
   ReadyWriter ready;
   std::optional<ImageReader> front;  // the front camera's colour image (--vision)
   // `scene`: /scene/ground_truth, or /scene/estimated (perception's).
@@ -124,9 +126,9 @@ class LanguageLoop {
       if (!st) return kNodeOk;
       const unsigned long long k = st->tick();
       next = k + static_cast<unsigned long long>(s_.every);
-      const auto sc =
-          io_.scenes.wait_for(at_tick<msg::SceneSample>(k), before_tick<msg::SceneSample>(k),
-                              scene_writer_, timeout_, go_);
+      const auto sc = io_.scenes.wait_for(at_tick<narrate_msgs::msg::SceneSample>(k),
+                                          before_tick<narrate_msgs::msg::SceneSample>(k),
+                                          scene_writer_, timeout_, go_);
       if (!sc) return kNodeOk;
       const auto inputs = from_msg(*st, s_.names, s_.dofs);
       if (k == 0 && !start(st->t(), inputs, from_msg(*sc))) return kNodeBadInput;
@@ -144,9 +146,10 @@ class LanguageLoop {
 
   // The state of MPC tick `k` or, when the robot runs on its own clock and this participant
   // fell behind, the newest MPC tick's that came (in lockstep no later one can have come).
-  std::optional<msg::RobotStates> newest_state(unsigned long long k) {
-    auto st = io_.states.wait_for([k](const msg::RobotStates& s) { return s.tick() >= k; },
-                                  before_tick<msg::RobotStates>(k), "the simulator", timeout_, go_);
+  std::optional<narrate_msgs::msg::RobotStates> newest_state(unsigned long long k) {
+    auto st = io_.states.wait_for(
+        [k](const narrate_msgs::msg::RobotStates& s) { return s.tick() >= k; },
+        before_tick<narrate_msgs::msg::RobotStates>(k), "the simulator", timeout_, go_);
     while (st)
       if (auto newer = io_.states.poll())
         st = std::move(newer);
@@ -162,7 +165,7 @@ class LanguageLoop {
     try {
       planned_ = plan_.start(query_, decision_.observe(t, inputs, std::move(objects)), ex());
     } catch (const std::exception& e) {
-      msg::EpisodeStatus out;
+      narrate_msgs::msg::EpisodeStatus out;
       out.source("language");
       out.tick(0);
       out.t(t);
@@ -173,7 +176,7 @@ class LanguageLoop {
       return false;
     }
     if (!planned_) ex().set_plan({}, std::make_shared<episode::ScriptedDesigner>());
-    msg::UserMessage instruction;
+    narrate_msgs::msg::UserMessage instruction;
     instruction.to_task_planner(true);
     instruction.text(query_);
     io_.instructions.write(instruction);
@@ -186,8 +189,8 @@ class LanguageLoop {
     if (!expect_ || !mpc_fault_.empty()) return true;
     try {
       const auto tick = static_cast<unsigned long long>(prev_);
-      const auto tr = io_.trajectories.wait_for(at_tick<msg::Trajectory>(tick),
-                                                before_tick<msg::Trajectory>(tick),
+      const auto tr = io_.trajectories.wait_for(at_tick<narrate_msgs::msg::Trajectory>(tick),
+                                                before_tick<narrate_msgs::msg::Trajectory>(tick),
                                                 "the MPC participant", timeout_, go_);
       if (!tr) return false;
       last_ = from_msg(*tr);
@@ -242,7 +245,7 @@ class LanguageLoop {
       pending_.push_back(runner::progress_line(e.t, episode::describe(e, ex().steps_total())));
       stale_waits_ += runner::is_stale_wait(e);
     }
-    msg::EpisodeStatus out;
+    narrate_msgs::msg::EpisodeStatus out;
     out.source("language");
     out.tick(k);
     out.t(t);
@@ -267,7 +270,7 @@ class LanguageLoop {
 
   void publish_plan() {
     if (plan_.plan().size() == plan_sent_) return;
-    msg::Plan p;
+    narrate_msgs::msg::Plan p;
     p.instruction(query_);
     p.designer(plan_.designer());
     p.tasks(plan_.plan());

@@ -31,15 +31,15 @@ mpc::MpcSolution refused(unsigned long long tick, const std::string& why) {
 // Plans at one decision: with its new formulation (waited for on /language/formulation and
 // compiled here) when it has one. nullopt: no solve asked for, or the wait was told to stop (the
 // next wait for a decision is told so too).
-std::optional<mpc::MpcSolution> plan_at(const msg::Decision& m, const Setup& s,
+std::optional<mpc::MpcSolution> plan_at(const narrate_msgs::msg::Decision& m, const Setup& s,
                                         episode::PlanningStage& planning,
                                         FormulationReader& formulations, double timeout_s,
                                         KeepWaiting& go) {
   episode::Decision d = decision_from_msg(m);
   try {
     if (m.formulation_set()) {
-      const auto f = formulations.wait_for(at_tick<msg::Formulation>(m.tick()),
-                                           before_tick<msg::Formulation>(m.tick()),
+      const auto f = formulations.wait_for(at_tick<narrate_msgs::msg::Formulation>(m.tick()),
+                                           before_tick<narrate_msgs::msg::Formulation>(m.tick()),
                                            "the language participant", timeout_s, go);
       if (!f) return std::nullopt;
       if (f->formulation_id() != m.new_formulation_id())
@@ -67,8 +67,8 @@ int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
   DecisionReader decisions(bus, kDecision, TopicKind::Lockstep);
   FormulationReader formulations(bus, kFormulation, TopicKind::Lockstep);
   StatusReader verdicts(bus, kVerdict, TopicKind::Events);
-  dds::Writer<msg::Trajectory, msg::TrajectoryPubSubType> trajectories(bus, kTrajectory,
-                                                                       TopicKind::Lockstep);
+  dds::Writer<narrate_msgs::msg::Trajectory, narrate_msgs::msg::TrajectoryPubSubType> trajectories(
+      bus, kTrajectory, TopicKind::Lockstep);
   ReadyWriter ready(bus, kReady, TopicKind::Events);
   KeepWaiting go(verdicts);
   try {
@@ -82,7 +82,7 @@ int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
         node.join_timeout_s, "tracker and language participants");
     announce_ready(ready, "mpc");
     for (;;) {
-      const auto m = decisions.wait_for([](const msg::Decision&) { return true; }, {},
+      const auto m = decisions.wait_for([](const narrate_msgs::msg::Decision&) { return true; }, {},
                                         "the language participant", node.wait_timeout_s, go);
       if (!m) break;
       const auto sol = plan_at(*m, s, planning, formulations, node.wait_timeout_s, go);

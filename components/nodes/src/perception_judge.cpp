@@ -23,7 +23,7 @@ void PerceptionJudge::at_mpc_tick(unsigned long long k, double t, std::vector<Ob
   while (auto s = estimated_.poll()) score(*s);
 }
 
-void PerceptionJudge::score(const msg::SceneSample& s) {
+void PerceptionJudge::score(const narrate_msgs::msg::SceneSample& s) {
   const auto it = truth_.find(s.tick());
   if (it == truth_.end()) return;  // scored already (a sample sent again)
   score_.add(it->second.t, from_msg(s), it->second.objects);
@@ -36,14 +36,14 @@ runner::PerceptionFigures PerceptionJudge::figures(unsigned long long last_tick,
   try {
     // Every estimate up to the last tick, in order (none is dropped on the way).
     while (truth_.count(last_tick)) {
-      const auto s = estimated_.wait_for([](const msg::SceneSample&) { return true; }, {},
-                                         "the perception participant", timeout_s);
+      const auto s = estimated_.wait_for([](const narrate_msgs::msg::SceneSample&) { return true; },
+                                         {}, "the perception participant", timeout_s);
       if (s) score(*s);
     }
-    const auto st =
-        status_.wait_for([last_tick](const msg::EpisodeStatus& e) { return e.tick() == last_tick; },
-                         [last_tick](const msg::EpisodeStatus& e) { return e.tick() < last_tick; },
-                         "the perception participant", timeout_s);
+    const auto st = status_.wait_for(
+        [last_tick](const narrate_msgs::msg::EpisodeStatus& e) { return e.tick() == last_tick; },
+        [last_tick](const narrate_msgs::msg::EpisodeStatus& e) { return e.tick() < last_tick; },
+        "the perception participant", timeout_s);
     if (st) f = runner::perception_from_json(nlohmann::json::parse(st->verdict_json()));
   } catch (const dds::PeerLost& e) {
     spdlog::warn("sim: perception figures up to tick {} incomplete: {}", last_tick, e.what());

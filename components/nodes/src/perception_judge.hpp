@@ -29,7 +29,7 @@ class PerceptionJudge {
                                     long stale_waits);
 
  private:
-  void score(const msg::SceneSample& s);
+  void score(const narrate_msgs::msg::SceneSample& s);
 
   ScenesReader estimated_;
   StatusReader status_;

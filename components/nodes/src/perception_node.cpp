@@ -57,7 +57,7 @@ struct PerceptionTopics {
   StatesReader states;
   StatusReader verdicts, ready_in;
   std::vector<std::unique_ptr<CameraInputs>> cameras;
-  dds::Writer<msg::SceneSample, msg::SceneSamplePubSubType> estimated;
+  dds::Writer<narrate_msgs::msg::SceneSample, narrate_msgs::msg::SceneSamplePubSubType> estimated;
   StatusWriter status;
   MarkersWriter markers;
   CloudWriter points;
@@ -101,9 +101,9 @@ class PerceptionLoop {
 
   int run() {
     for (unsigned long long k = 0;; k += static_cast<unsigned long long>(s_.every)) {
-      const auto st =
-          io_.states.wait_for(at_tick<msg::RobotStates>(k), before_tick<msg::RobotStates>(k),
-                              "the simulator", timeout_, go_);
+      const auto st = io_.states.wait_for(at_tick<narrate_msgs::msg::RobotStates>(k),
+                                          before_tick<narrate_msgs::msg::RobotStates>(k),
+                                          "the simulator", timeout_, go_);
       if (!st) return kNodeOk;
       const double t = st->t();
       const auto arms = from_msg(*st, s_.names, s_.dofs);
@@ -174,7 +174,7 @@ class PerceptionLoop {
     runner::PerceptionFigures f = perception_.figures();
     f.rejected_frames += rejected_;
     f.overtaken_frames = overtaken_;
-    msg::EpisodeStatus s;
+    narrate_msgs::msg::EpisodeStatus s;
     s.source("perception");
     s.tick(k);
     s.t(t);

@@ -36,7 +36,7 @@ void wait_for_peers(const std::function<Lacking()>& lacking, double timeout_s,
 void announce_ready(ReadyWriter& ready, const std::string& who,
                     const std::vector<std::string>& awaits,
                     const std::vector<std::string>& writes) {
-  msg::EpisodeStatus r;
+  narrate_msgs::msg::EpisodeStatus r;
   r.source(who);
   r.awaits(awaits);
   r.writes(writes);

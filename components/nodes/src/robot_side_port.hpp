@@ -23,7 +23,7 @@ class RobotSidePort {
   virtual void publish_again(unsigned long long k) = 0;
   /// Gives the arms a command's torques and gripper commands; throws InputError (nothing
   /// applied) when it does not fit them.
-  virtual void apply(const msg::JointCommands& command) = 0;
+  virtual void apply(const narrate_msgs::msg::JointCommands& command) = 0;
   /// The command answering tick `tick` did not fit the arms (`why`) and was dropped.
   virtual void dropped(unsigned long long tick, const std::string& why) = 0;
   /// No controller any more: the simulator holds the arms itself.

@@ -229,15 +229,15 @@ sensor_msgs::msg::PointCloud2 points_to_msg(
   return m;
 }
 
-msg::MarkerDetections markers_to_msg(unsigned long long tick,
-                                     const std::vector<perception::FrameObservations>& observations,
-                                     const std_msgs::msg::Header& header) {
-  msg::MarkerDetections m;
+narrate_msgs::msg::MarkerDetections markers_to_msg(
+    unsigned long long tick, const std::vector<perception::FrameObservations>& observations,
+    const std_msgs::msg::Header& header) {
+  narrate_msgs::msg::MarkerDetections m;
   m.header(header);
   m.tick(tick);
   for (const auto& o : observations) {
     for (const auto& det : o.detections) {
-      msg::MarkerDetection d;
+      narrate_msgs::msg::MarkerDetection d;
       d.camera(o.camera);
       d.id(det.id);
       for (int i = 0; i < 4; ++i)

@@ -63,8 +63,8 @@ sensor_msgs::msg::PointCloud2 points_to_msg(
     const std_msgs::msg::Header& header);
 
 /// Every marker the cameras found (mapped ones with their pose in the camera's optical frame).
-msg::MarkerDetections markers_to_msg(unsigned long long tick,
-                                     const std::vector<perception::FrameObservations>& observations,
-                                     const std_msgs::msg::Header& header);
+narrate_msgs::msg::MarkerDetections markers_to_msg(
+    unsigned long long tick, const std::vector<perception::FrameObservations>& observations,
+    const std_msgs::msg::Header& header);
 
 }  // namespace narrate::nodes

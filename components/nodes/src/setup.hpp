@@ -16,15 +16,24 @@
 
 namespace narrate::nodes {
 
-using StatesReader = dds::Reader<msg::RobotStates, msg::RobotStatesPubSubType>;
-using ScenesReader = dds::Reader<msg::SceneSample, msg::SceneSamplePubSubType>;
-using DecisionReader = dds::Reader<msg::Decision, msg::DecisionPubSubType>;
-using FormulationReader = dds::Reader<msg::Formulation, msg::FormulationPubSubType>;
-using TrajectoryReader = dds::Reader<msg::Trajectory, msg::TrajectoryPubSubType>;
-using StatusReader = dds::Reader<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
-using FeedbackReader = dds::Reader<msg::UserMessage, msg::UserMessagePubSubType>;
-using StatesWriter = dds::Writer<msg::RobotStates, msg::RobotStatesPubSubType>;
-using StatusWriter = dds::Writer<msg::EpisodeStatus, msg::EpisodeStatusPubSubType>;
+using StatesReader =
+    dds::Reader<narrate_msgs::msg::RobotStates, narrate_msgs::msg::RobotStatesPubSubType>;
+using ScenesReader =
+    dds::Reader<narrate_msgs::msg::SceneSample, narrate_msgs::msg::SceneSamplePubSubType>;
+using DecisionReader =
+    dds::Reader<narrate_msgs::msg::Decision, narrate_msgs::msg::DecisionPubSubType>;
+using FormulationReader =
+    dds::Reader<narrate_msgs::msg::Formulation, narrate_msgs::msg::FormulationPubSubType>;
+using TrajectoryReader =
+    dds::Reader<narrate_msgs::msg::Trajectory, narrate_msgs::msg::TrajectoryPubSubType>;
+using StatusReader =
+    dds::Reader<narrate_msgs::msg::EpisodeStatus, narrate_msgs::msg::EpisodeStatusPubSubType>;
+using FeedbackReader =
+    dds::Reader<narrate_msgs::msg::UserMessage, narrate_msgs::msg::UserMessagePubSubType>;
+using StatesWriter =
+    dds::Writer<narrate_msgs::msg::RobotStates, narrate_msgs::msg::RobotStatesPubSubType>;
+using StatusWriter =
+    dds::Writer<narrate_msgs::msg::EpisodeStatus, narrate_msgs::msg::EpisodeStatusPubSubType>;
 
 /// The episode's arms and timing, as every participant builds them from the cell description.
 struct Setup {

@@ -31,7 +31,7 @@ void FreeRunningRobot::start() {
   next_cycle_ = published_at_[0] + period_;
 }
 
-void FreeRunningRobot::command(const msg::JointCommands& c) {
+void FreeRunningRobot::command(const narrate_msgs::msg::JointCommands& c) {
   if (state_ == State::Over) return;
   const double now = clock_();
   ++figures_.answers;
@@ -61,7 +61,7 @@ void FreeRunningRobot::command(const msg::JointCommands& c) {
 
 // The newest command (by the tick it answers) that has come through the link by `now`, newer
 // than the last applied; the older ones that came are dropped. nullptr when none.
-const msg::JointCommands* FreeRunningRobot::newest_arrived(double now) {
+const narrate_msgs::msg::JointCommands* FreeRunningRobot::newest_arrived(double now) {
   std::size_t best = kInFlight;
   for (std::size_t i = 0; i < in_flight_count_; ++i)
     if (in_flight_[i].due <= now &&
@@ -94,9 +94,9 @@ void FreeRunningRobot::cycle() {
 // Running: the newest command that came, with the gripper commands kept since the last one; a
 // cycle without one is a miss, and max_missed of them in a row the reflex.
 void FreeRunningRobot::apply_newest(double now) {
-  const msg::JointCommands* c = newest_arrived(now);
+  const narrate_msgs::msg::JointCommands* c = newest_arrived(now);
   if (!c) return miss();
-  msg::JointCommands& command = taken_;
+  narrate_msgs::msg::JointCommands& command = taken_;
   for (std::size_t a = 0; a < 2; ++a) {
     command.gripper_set()[a] = gripper_[a].set;
     command.gripper_width()[a] = gripper_[a].width;

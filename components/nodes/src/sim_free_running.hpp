@@ -59,7 +59,7 @@ class FreeRunningRobot {
   /// One cycle: the newest command through the link (or a miss), a step, the next state.
   void cycle();
   /// The middleware's thread: a command came; the link may lose it or hold it back.
-  void command(const msg::JointCommands& c);
+  void command(const narrate_msgs::msg::JointCommands& c);
   /// The language participant's status, with its fault and its error (bad input: the end).
   void status(const std::string& fault, const std::string& error);
   /// The tracker or the language participant vanished: the arms hold, the episode ends.
@@ -73,7 +73,7 @@ class FreeRunningRobot {
   bool plan_done() const { return plan_done_; }
   /// The arms hold for a reflex of the robot's own, not for a peer that vanished.
   bool reflexed() const { return figures_.reflexes > 0; }
-  const msg::JointCommands& last_command() const { return last_; }
+  const narrate_msgs::msg::JointCommands& last_command() const { return last_; }
   /// The figures so far (the answer latencies' quantiles computed now).
   runner::HardwareFigures figures() const;
   /// Commands dropped because they did not fit the arms.
@@ -85,7 +85,7 @@ class FreeRunningRobot {
  private:
   // A command on its way through the link, and when it arrives at the arm.
   struct InFlight {
-    msg::JointCommands command;
+    narrate_msgs::msg::JointCommands command;
     double due = 0.0;
   };
   // An arm's gripper command not yet given to the arm.
@@ -97,7 +97,7 @@ class FreeRunningRobot {
   static constexpr std::size_t kStamps = 1024;  // publication times of recent ticks
   static constexpr double kBin = 1e-5;          // answer latency histogram: 10 us bins ...
   static constexpr std::size_t kBins = 10000;   // ... up to 100 ms
-  const msg::JointCommands* newest_arrived(double now);
+  const narrate_msgs::msg::JointCommands* newest_arrived(double now);
   void apply_newest(double now);
   void miss();
   void hold(const std::string& why);
@@ -122,8 +122,8 @@ class FreeRunningRobot {
   std::array<std::uint32_t, kBins + 1> answer_bins_{};
   double answer_max_ = 0.0;
   std::array<GripperPending, 2> gripper_{};
-  msg::JointCommands taken_;  // the command this cycle applies
-  msg::JointCommands last_;
+  narrate_msgs::msg::JointCommands taken_;  // the command this cycle applies
+  narrate_msgs::msg::JointCommands last_;
   runner::HardwareFigures figures_;
   bool plan_done_ = false, stopped_ = false;
   std::string fault_, bad_input_;

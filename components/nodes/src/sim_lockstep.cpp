@@ -59,7 +59,7 @@ void SimLockstep::after_status() {
   take_command();
 }
 
-bool SimLockstep::command(const msg::JointCommands& c) {
+bool SimLockstep::command(const narrate_msgs::msg::JointCommands& c) {
   if (state_ == State::Over) return false;
   const unsigned long long d = due();
   // A repeat (applied already, or older than the one the step needs), or one the tracker cannot
@@ -80,9 +80,9 @@ bool SimLockstep::command(const msg::JointCommands& c) {
 }
 
 bool SimLockstep::take_command() {
-  const msg::JointCommands* c = pending_.find(due());
+  const narrate_msgs::msg::JointCommands* c = pending_.find(due());
   if (!c) return false;
-  const msg::JointCommands command = *c;
+  const narrate_msgs::msg::JointCommands command = *c;
   step_with(command);
   return true;
 }
@@ -97,7 +97,7 @@ void SimLockstep::stop() {
 }
 
 // Steps tick k with `c`; false when it does not fit the arms (dropped: see drop()).
-bool SimLockstep::step_with(const msg::JointCommands& c) {
+bool SimLockstep::step_with(const narrate_msgs::msg::JointCommands& c) {
   try {
     advance(finish(&c));
     bad_run_ = 0;
@@ -109,7 +109,7 @@ bool SimLockstep::step_with(const msg::JointCommands& c) {
 
 // `c` did not fit the arms: counted, and tick k steps with the last good command (none yet: the
 // arms stay held), or, the max_bad-th in a row, the tracker is taken as gone.
-bool SimLockstep::drop(const msg::JointCommands& c, const std::string& why) {
+bool SimLockstep::drop(const narrate_msgs::msg::JointCommands& c, const std::string& why) {
   ++bad_;
   if (++bad_run_ >= max_bad_) {
     tracker_gone(std::to_string(bad_run_) +
@@ -124,7 +124,7 @@ bool SimLockstep::drop(const msg::JointCommands& c, const std::string& why) {
 }
 
 // The rest of tick k with the command `c` (none: the arms are held); false: end the episode.
-bool SimLockstep::finish(const msg::JointCommands* c) {
+bool SimLockstep::finish(const narrate_msgs::msg::JointCommands* c) {
   if (c) {
     port_.apply(*c);  // throws before anything changed when it does not fit
     if (c != &last_) last_ = *c;

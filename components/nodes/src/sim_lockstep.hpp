@@ -74,7 +74,7 @@ class SimLockstep {
   /// Any state: a command came. A repeat, or one for a tick not yet due, is dropped. True when
   /// the loop's thread should look (it has work); false when nothing changed for it, or the
   /// command was stepped here and the next plain tick's state sent.
-  bool command(const msg::JointCommands& c);
+  bool command(const narrate_msgs::msg::JointCommands& c);
   /// AwaitCommand: steps with the due command when it is here; false when it must be waited for.
   bool take_command();
   /// AwaitCommand: the command is late; the states it may answer are sent again.
@@ -94,16 +94,16 @@ class SimLockstep {
   /// Commands dropped because they did not fit the arms.
   long long bad_commands() const { return bad_; }
   /// The last command applied (its tracking figures are the episode's).
-  const msg::JointCommands& last_command() const { return last_; }
+  const narrate_msgs::msg::JointCommands& last_command() const { return last_; }
 
   /// Sim seconds the arms hold after a fault before the episode ends.
   static constexpr double kFaultHold = kRobotFaultHold;
 
  private:
   void after_status();
-  bool step_with(const msg::JointCommands& c);
-  bool drop(const msg::JointCommands& c, const std::string& why);
-  bool finish(const msg::JointCommands* c);
+  bool step_with(const narrate_msgs::msg::JointCommands& c);
+  bool drop(const narrate_msgs::msg::JointCommands& c, const std::string& why);
+  bool finish(const narrate_msgs::msg::JointCommands* c);
   void advance(bool go_on);
   void tracker_gone(const std::string& why);
   bool plain() const;
@@ -116,11 +116,11 @@ class SimLockstep {
   long long bad_ = 0;  // commands dropped
   int bad_run_ = 0;    // of them in a row
   State state_ = State::Publish;
-  unsigned long long k_ = 0;              // the tick to step next
-  long long applied_ = -1;                // the tick whose answer the arms were last given
-  long long heard_ = -1;                  // the last MPC tick whose language status was taken
-  TwoTicks<msg::JointCommands> pending_;  // commands that came before their turn
-  msg::JointCommands last_;
+  unsigned long long k_ = 0;  // the tick to step next
+  long long applied_ = -1;    // the tick whose answer the arms were last given
+  long long heard_ = -1;      // the last MPC tick whose language status was taken
+  TwoTicks<narrate_msgs::msg::JointCommands> pending_;  // commands that came before their turn
+  narrate_msgs::msg::JointCommands last_;
   bool tracker_alive_ = true, language_alive_ = true;
   bool plan_done_ = false, stopped_ = false;
   std::string fault_, bad_input_;

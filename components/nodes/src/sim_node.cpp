@@ -58,7 +58,7 @@ class SimPort final : public SimLockstep::Port {
       auto sc = to_msg(k, sim_.objects());
       scenes_.write(sc);
       if (judge_) judge_->at_mpc_tick(k, sim_.time(), sim_.objects());
-      msg::Clock c;
+      narrate_msgs::msg::Clock c;
       c.tick(k);
       c.t(sim_.time());
       clock_.write(c);
@@ -72,7 +72,9 @@ class SimPort final : public SimLockstep::Port {
     if (k > 0) states_.write(prev_);
     states_.write(st_);
   }
-  void apply(const msg::JointCommands& c) override { sim_.apply(from_msg(c, setup_.dofs)); }
+  void apply(const narrate_msgs::msg::JointCommands& c) override {
+    sim_.apply(from_msg(c, setup_.dofs));
+  }
   // Said the first time and every 1000th (a tracker gone wrong may send one every tick).
   void dropped(unsigned long long tick, const std::string& why) override {
     if (dropped_++ % 1000 != 0) return;
@@ -96,16 +98,17 @@ class SimPort final : public SimLockstep::Port {
   const Setup& setup_;
   const std::function<void(const std::string&)>& say_;
   StatesWriter states_, states_mpc_;
-  dds::Writer<msg::SceneSample, msg::SceneSamplePubSubType> scenes_;
-  dds::Writer<msg::Clock, msg::ClockPubSubType> clock_;
-  msg::RobotStates st_, prev_;  // the states of ticks k and k - 1, sent again when asked
+  dds::Writer<narrate_msgs::msg::SceneSample, narrate_msgs::msg::SceneSamplePubSubType> scenes_;
+  dds::Writer<narrate_msgs::msg::Clock, narrate_msgs::msg::ClockPubSubType> clock_;
+  narrate_msgs::msg::RobotStates st_,
+      prev_;  // the states of ticks k and k - 1, sent again when asked
   PerceptionJudge* judge_ = nullptr;
   long long dropped_ = 0;  // commands that did not fit the arms
 };
 
 // What the language participant reported, for the verdict.
 struct LanguageReport {
-  msg::EpisodeStatus last;
+  narrate_msgs::msg::EpisodeStatus last;
   std::vector<double> solve_times_ms;
 };
 
@@ -147,12 +150,16 @@ class SimLoop {
   void await_status(std::unique_lock<std::mutex>& lock) {
     const unsigned long long m = m_.status_tick();
     lock.unlock();  // a command that comes meanwhile waits its turn in the state machine
-    std::optional<msg::EpisodeStatus> got;
+    std::optional<narrate_msgs::msg::EpisodeStatus> got;
     std::string lost;
     try {
       got = statuses_.wait_for(
-          [m](const msg::EpisodeStatus& e) { return e.source() == "language" && e.tick() == m; },
-          [m](const msg::EpisodeStatus& e) { return e.source() != "language" || e.tick() < m; },
+          [m](const narrate_msgs::msg::EpisodeStatus& e) {
+            return e.source() == "language" && e.tick() == m;
+          },
+          [m](const narrate_msgs::msg::EpisodeStatus& e) {
+            return e.source() != "language" || e.tick() < m;
+          },
           "the language participant", timeout_, [&] { return !stop_.requested(); });
     } catch (const PeerLost& e) {
       lost = e.what();
@@ -279,7 +286,7 @@ class FreeRunningLoop {
 template <class Machine>
 runner::RunResult verdict_of(const runner::RobotWorld& sim, const Machine& m,
                              const LanguageReport& lang) {
-  const msg::EpisodeStatus& l = lang.last;
+  const narrate_msgs::msg::EpisodeStatus& l = lang.last;
   runner::RunResult r = sim.result(l.code_failure(), m.plan_done());
   if (!m.plan_done() && !r.reasons.empty())
     r.reasons.back() += " at step " + std::to_string(l.steps_done() + 1);
@@ -288,7 +295,7 @@ runner::RunResult verdict_of(const runner::RobotWorld& sim, const Machine& m,
   r.plan.assign(l.plan().begin(), l.plan().end());
   r.steps_done = static_cast<int>(l.steps_done());
   r.steps_total = static_cast<int>(l.steps_total());
-  const msg::JointCommands& last = m.last_command();
+  const narrate_msgs::msg::JointCommands& last = m.last_command();
   r.statistics.tracking_sq = last.tracking_sq();
   r.statistics.tracking_samples = static_cast<int>(last.tracking_samples());
   r.statistics.tracking_max = last.tracking_max();
@@ -355,8 +362,8 @@ int run_robot_side(runner::RobotWorld& sim, episode::CellDescription cell,
   else
     lockstep.emplace(port, s.every, options.video_path.empty(),  // one thread renders a video
                      node.hardware.max_missed);
-  dds::Subscription<msg::JointCommands, msg::JointCommandsPubSubType> commands(
-      bus, kCommand, TopicKind::Stream, [&](const msg::JointCommands& c) {
+  dds::Subscription<narrate_msgs::msg::JointCommands, narrate_msgs::msg::JointCommandsPubSubType>
+      commands(bus, kCommand, TopicKind::Stream, [&](const narrate_msgs::msg::JointCommands& c) {
         std::lock_guard<std::mutex> lock(mutex);
         if (free_running)
           free_running->command(c);
@@ -410,7 +417,7 @@ int run_robot_side(runner::RobotWorld& sim, episode::CellDescription cell,
         std::find(awaits.begin(), awaits.end(), "perception") != awaits.end();
   }
   const nlohmann::json verdict = runner::verdict_json(r, options.task, options.seed);
-  msg::EpisodeStatus end;
+  narrate_msgs::msg::EpisodeStatus end;
   end.source("sim");
   end.tick(e.tick);
   end.t(sim.time());

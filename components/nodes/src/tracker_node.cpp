@@ -23,14 +23,16 @@ namespace {
 using dds::PeerLost;
 using dds::TopicKind;
 using namespace topic;
-using CommandsWriter = dds::Writer<msg::JointCommands, msg::JointCommandsPubSubType>;
+using CommandsWriter =
+    dds::Writer<narrate_msgs::msg::JointCommands, narrate_msgs::msg::JointCommandsPubSubType>;
 
 // The command answering state `st` as tick `tick`'s: the trackers' torques, whether the plan is
 // done, the tracking figures so far and the fault the arms hold for. Throws InputError for a
 // state that does not fit the arms.
-msg::JointCommands answer_of(unsigned long long tick, const msg::RobotStates& st, const Setup& s,
-                             episode::TrackingStage& tracking, bool finished,
-                             const std::string& fault) {
+narrate_msgs::msg::JointCommands answer_of(unsigned long long tick,
+                                           const narrate_msgs::msg::RobotStates& st, const Setup& s,
+                                           episode::TrackingStage& tracking, bool finished,
+                                           const std::string& fault) {
   auto out = to_msg(tick, s.names, tracking.update(st.t(), from_msg(st, s.names, s.dofs)));
   out.finished(finished);
   const auto& stats = tracking.statistics();
@@ -46,7 +48,7 @@ class Answers {
  public:
   virtual ~Answers() = default;
   /// The middleware's thread: a state came. Never throws.
-  virtual void on_state(const msg::RobotStates& st) = 0;
+  virtual void on_state(const narrate_msgs::msg::RobotStates& st) = 0;
   /// The participant's thread: applies the decisions and the plans until the episode ends.
   /// Throws PeerLost when the simulator vanishes or falls silent, InputError for a state that
   /// does not fit the arms.
@@ -67,12 +69,12 @@ class LockstepAnswers final : public Answers {
         tracking_(tracking),
         commands_(commands) {}
 
-  void on_state(const msg::RobotStates& st) override {
+  void on_state(const narrate_msgs::msg::RobotStates& st) override {
     std::lock_guard<std::mutex> lock(mutex_);
     try {
       if (st.tick() < k_) {  // the simulator asks again: its command was lost
-        if (const msg::JointCommands* a = answers_.find(st.tick())) {
-          msg::JointCommands again = *a;
+        if (const narrate_msgs::msg::JointCommands* a = answers_.find(st.tick())) {
+          narrate_msgs::msg::JointCommands again = *a;
           commands_.write(again);
         }
       } else if (st.tick() <= k_ + 1) {
@@ -105,7 +107,7 @@ class LockstepAnswers final : public Answers {
         continue;
       }
       if (!error_.empty()) throw InputError(error_);
-      const msg::RobotStates st = *mpc_state_;
+      const narrate_msgs::msg::RobotStates st = *mpc_state_;
       lock.unlock();
       if (!plan_tick(st, decisions, trajectories, go, timeout_s)) return;
     }
@@ -114,7 +116,7 @@ class LockstepAnswers final : public Answers {
  private:
   // An MPC tick: the decision (and the plan, when the MPC solves) for it, then its answer.
   // False: told to stop while waiting.
-  bool plan_tick(const msg::RobotStates& st, DecisionReader& decisions,
+  bool plan_tick(const narrate_msgs::msg::RobotStates& st, DecisionReader& decisions,
                  TrajectoryReader& trajectories, KeepWaiting& go, double timeout_s) {
     const unsigned long long tick = st.tick();
     std::optional<episode::Decision> d;
@@ -122,15 +124,15 @@ class LockstepAnswers final : public Answers {
     std::optional<mpc::MpcSolution> sol;
     std::string lost;
     try {
-      const auto dm =
-          decisions.wait_for(at_tick<msg::Decision>(tick), before_tick<msg::Decision>(tick),
-                             "the language participant", timeout_s, go);
+      const auto dm = decisions.wait_for(at_tick<narrate_msgs::msg::Decision>(tick),
+                                         before_tick<narrate_msgs::msg::Decision>(tick),
+                                         "the language participant", timeout_s, go);
       if (!dm) return false;
       d = decision_from_msg(*dm);
       scene = scene_from_msg(*dm);
       if (d->solve) {
-        const auto tm = trajectories.wait_for(at_tick<msg::Trajectory>(tick),
-                                              before_tick<msg::Trajectory>(tick),
+        const auto tm = trajectories.wait_for(at_tick<narrate_msgs::msg::Trajectory>(tick),
+                                              before_tick<narrate_msgs::msg::Trajectory>(tick),
                                               "the MPC participant", timeout_s, go);
         if (!tm) return false;
         sol = from_msg(*tm);
@@ -158,7 +160,7 @@ class LockstepAnswers final : public Answers {
   }
 
   // Answers the state of tick k (with the mutex held).
-  void answer(const msg::RobotStates& st) {
+  void answer(const narrate_msgs::msg::RobotStates& st) {
     auto out = answer_of(k_, st, s_, tracking_, finished_, fault_);
     commands_.write(out);
     answers_.put(out);
@@ -167,9 +169,9 @@ class LockstepAnswers final : public Answers {
 
   // Answers the states whose turn it is, up to an MPC tick's (with the mutex held).
   void answer_ready() {
-    for (const msg::RobotStates* next = early_.find(k_); next && !mpc_state_ && error_.empty();
-         next = early_.find(k_)) {
-      const msg::RobotStates st = *next;
+    for (const narrate_msgs::msg::RobotStates* next = early_.find(k_);
+         next && !mpc_state_ && error_.empty(); next = early_.find(k_)) {
+      const narrate_msgs::msg::RobotStates st = *next;
       early_.erase(k_);
       if (k_ % every_ == 0 && fault_.empty()) {
         mpc_state_ = st;
@@ -186,10 +188,11 @@ class LockstepAnswers final : public Answers {
   CommandsWriter& commands_;
   std::mutex mutex_;
   std::condition_variable wake_;
-  unsigned long long k_ = 0;                   // the tick to answer next
-  TwoTicks<msg::RobotStates> early_;           // states that came before their turn
-  std::optional<msg::RobotStates> mpc_state_;  // an MPC tick's state, for the participant's thread
-  TwoTicks<msg::JointCommands> answers_;       // the last two, sent again if asked
+  unsigned long long k_ = 0;                        // the tick to answer next
+  TwoTicks<narrate_msgs::msg::RobotStates> early_;  // states that came before their turn
+  std::optional<narrate_msgs::msg::RobotStates>
+      mpc_state_;  // an MPC tick's state, for the participant's thread
+  TwoTicks<narrate_msgs::msg::JointCommands> answers_;  // the last two, sent again if asked
   bool finished_ = false;
   std::string fault_, error_;
 };
@@ -204,7 +207,7 @@ class FreeRunningAnswers final : public Answers {
   FreeRunningAnswers(const Setup& s, episode::TrackingStage& tracking, CommandsWriter& commands)
       : s_(s), tracking_(tracking), commands_(commands) {}
 
-  void on_state(const msg::RobotStates& st) override {
+  void on_state(const narrate_msgs::msg::RobotStates& st) override {
     std::lock_guard<std::mutex> lock(mutex_);
     if (!error_.empty() || static_cast<long long>(st.tick()) <= answered_) return;
     try {
@@ -220,19 +223,20 @@ class FreeRunningAnswers final : public Answers {
            KeepWaiting& go, double timeout_s) override {
     auto keep_going = [&] { return go() && states.lost().empty() && error().empty(); };
     for (unsigned long long next = 0;;) {
-      std::optional<msg::Decision> dm;
-      std::optional<msg::Trajectory> tm;
+      std::optional<narrate_msgs::msg::Decision> dm;
+      std::optional<narrate_msgs::msg::Trajectory> tm;
       try {
-        dm = decisions.wait_for([next](const msg::Decision& d) { return d.tick() >= next; }, {},
-                                "the language participant", timeout_s, keep_going);
+        dm = decisions.wait_for(
+            [next](const narrate_msgs::msg::Decision& d) { return d.tick() >= next; }, {},
+            "the language participant", timeout_s, keep_going);
         while (dm) {  // the newest that came
           auto newer = decisions.poll();
           if (!newer) break;
           dm = std::move(newer);
         }
         if (dm && dm->solve())
-          tm = trajectories.wait_for(at_tick<msg::Trajectory>(dm->tick()),
-                                     before_tick<msg::Trajectory>(dm->tick()),
+          tm = trajectories.wait_for(at_tick<narrate_msgs::msg::Trajectory>(dm->tick()),
+                                     before_tick<narrate_msgs::msg::Trajectory>(dm->tick()),
                                      "the MPC participant", timeout_s, keep_going);
       } catch (const PeerLost& e) {
         hold(e.what());
@@ -249,7 +253,7 @@ class FreeRunningAnswers final : public Answers {
     std::lock_guard<std::mutex> lock(mutex_);
     return error_;
   }
-  void apply(const msg::Decision& dm, const msg::Trajectory* tm) {
+  void apply(const narrate_msgs::msg::Decision& dm, const narrate_msgs::msg::Trajectory* tm) {
     const episode::Decision d = decision_from_msg(dm);
     const SceneState scene = scene_from_msg(dm);
     const std::optional<mpc::MpcSolution> sol =
@@ -305,8 +309,9 @@ int run_tracker_node(const runner::RunOptions& options, const NodeOptions& node)
     answers = std::make_unique<LockstepAnswers>(s, tracking, commands);
   else
     answers = std::make_unique<FreeRunningAnswers>(s, tracking, commands);
-  dds::Subscription<msg::RobotStates, msg::RobotStatesPubSubType> states(
-      bus, kStates, TopicKind::Stream, [&](const msg::RobotStates& st) { answers->on_state(st); });
+  dds::Subscription<narrate_msgs::msg::RobotStates, narrate_msgs::msg::RobotStatesPubSubType>
+      states(bus, kStates, TopicKind::Stream,
+             [&](const narrate_msgs::msg::RobotStates& st) { answers->on_state(st); });
   KeepWaiting go(verdicts);
   try {
     wait_for_peers(

@@ -26,6 +26,7 @@
 #include <string>
 #include <thread>
 
+#include "narrate/dds/ros_names.hpp"
 #include "narrate/dds/topic_kind.hpp"
 
 namespace narrate::dds {
@@ -66,7 +67,8 @@ class Bus {
   eprosima::fastdds::dds::DomainParticipant& participant() { return *participant_; }
   eprosima::fastdds::dds::Publisher& publisher() { return *publisher_; }
   eprosima::fastdds::dds::Subscriber& subscriber() { return *subscriber_; }
-  /// The topic (created once per name), registering its type on first use.
+  /// The topic of ROS 2 name `name` ("/robot/state", "rt/robot/state" on the wire), created once
+  /// per name, registering its type on first use.
   eprosima::fastdds::dds::Topic& topic(const std::string& name,
                                        eprosima::fastdds::dds::TypeSupport type);
   eprosima::fastdds::dds::DataWriterQos writer_qos(TopicKind kind) const;
@@ -142,15 +144,14 @@ class Writer : public ReaderWatch {
     // again). Fast DDS refused one right after a reader's process was killed (the simulator
     // then ended with "write failed"): the run goes on, and the peers notice the dead one
     // through liveliness.
-    if (!ok && !stream_)
-      throw std::runtime_error("DDS: write failed on " + writer_->get_topic()->get_name());
+    if (!ok && !stream_) throw std::runtime_error("DDS: write failed on " + topic());
   }
   /// Waits until every sample written so far was acknowledged by the matched readers.
   void flush(double timeout_s) {
     writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(timeout_s));
   }
-  /// The topic it writes.
-  std::string topic() const { return writer_->get_topic()->get_name(); }
+  /// The topic it writes (its ROS 2 name).
+  std::string topic() const { return ros_topic_name(writer_->get_topic()->get_name()); }
   /// Readers matched so far.
   int matched() const {
     eprosima::fastdds::dds::PublicationMatchedStatus s;

@@ -12,8 +12,10 @@ namespace narrate::introspect {
 
 /// A topic seen in the domain: its type and the participants on either side.
 struct SeenTopic {
-  std::string name;
-  std::string type;
+  std::string name;       ///< its ROS 2 name ("/robot/state"), else its DDS name
+  std::string type;       ///< its ROS 2 type ("sensor_msgs/msg/Image"), else its DDS type
+  std::string wire_name;  ///< as DDS names it ("rt/robot/state")
+  std::string wire_type;  ///< ("sensor_msgs::msg::dds_::Image_")
   std::set<std::string> partitions;  ///< of its writers and readers ("" is the default one)
   std::set<std::string> writers;     ///< participant names
   std::set<std::string> readers;

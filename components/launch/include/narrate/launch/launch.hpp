@@ -94,7 +94,8 @@ LaunchSettings resolve_settings(const LaunchFile& file, const LaunchOverrides& o
 std::string unique_partition();
 
 /// Throws InputError unless `partition` is a usable literal DDS partition name (letters, digits,
-/// `_ . - /`; no wildcards, which would match other runs' partitions). `what` names the source.
+/// `_ . - /`; no wildcards, which would match other runs' partitions; "" is DDS's default
+/// partition, the one ROS 2 nodes are in). `what` names the source.
 void check_partition(const std::string& partition, const std::string& what);
 /// Throws InputError unless 0 <= domain <= kMaxDomain. `what` names the source.
 void check_domain(long domain, const std::string& what);

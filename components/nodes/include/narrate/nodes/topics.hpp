@@ -33,22 +33,22 @@ constexpr const char* kFormulation = "/language/formulation";
 constexpr const char* kInstruction = "/language/instruction";
 }  // namespace topic
 
-/// The IDL types of the topics, as Fast DDS registers them (the ROS 2 wire names differ from
-/// the sensor_msgs ones only here).
+/// The types of the topics by their ROS 2 names (as `ros2 topic list -t` and bags name them);
+/// dds::dds_type_name() gives the name they have on the wire.
 namespace type {
-constexpr const char* kString = "std_msgs::msg::String";
-constexpr const char* kCell = "narrate::msg::CellDescription";
-constexpr const char* kImage = "sensor_msgs::msg::Image";
-constexpr const char* kCameraInfo = "sensor_msgs::msg::CameraInfo";
-constexpr const char* kPointCloud2 = "sensor_msgs::msg::PointCloud2";
-constexpr const char* kMarkers = "narrate::msg::MarkerDetections";
-constexpr const char* kSceneSample = "narrate::msg::SceneSample";
+constexpr const char* kString = "std_msgs/msg/String";
+constexpr const char* kCell = "narrate_msgs/msg/CellDescription";
+constexpr const char* kImage = "sensor_msgs/msg/Image";
+constexpr const char* kCameraInfo = "sensor_msgs/msg/CameraInfo";
+constexpr const char* kPointCloud2 = "sensor_msgs/msg/PointCloud2";
+constexpr const char* kMarkers = "narrate_msgs/msg/MarkerDetections";
+constexpr const char* kSceneSample = "narrate_msgs/msg/SceneSample";
 }  // namespace type
 
 /// One topic of a run.
 struct TopicSpec {
   std::string name;
-  std::string type;  ///< the IDL type, as Fast DDS registers it ("narrate::msg::Plan")
+  std::string type;  ///< its ROS 2 type ("narrate_msgs/msg/Plan")
   dds::TopicKind kind;
   std::string writers;  ///< the participants that write it
   std::string about;    ///< what a sample is

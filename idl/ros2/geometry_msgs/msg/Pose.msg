@@ -1,0 +1,3 @@
+# A position and orientation.
+Point position
+Quaternion orientation

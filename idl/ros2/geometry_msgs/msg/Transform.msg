@@ -1,0 +1,3 @@
+# A frame in its parent: translation (m) and rotation.
+Vector3 translation
+Quaternion rotation

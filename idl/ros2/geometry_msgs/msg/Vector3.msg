@@ -1,0 +1,4 @@
+# A direction or a rate (m, m/s, N).
+float64 x
+float64 y
+float64 z

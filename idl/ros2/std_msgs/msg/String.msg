@@ -1,0 +1,2 @@
+# One string.
+string data

@@ -1,0 +1,2 @@
+# Markers drawn together.
+Marker[] markers
