@@ -2,6 +2,7 @@
 add_subdirectory(runner)
 add_subdirectory(stop_signal)  # the one SIGINT/SIGTERM handler
 add_subdirectory(dds)    # Fast DDS for the participants
+add_subdirectory(mcap)  # MCAP bags: writer and reader (the spec, libzstd)
 add_subdirectory(nodes)  # narrate node sim|language|mpc|tracker
 add_subdirectory(launch)  # narrate launch: launch files and the process Supervisor
 add_subdirectory(introspect)  # narrate topic list|echo

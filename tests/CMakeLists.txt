@@ -246,3 +246,12 @@ add_test(NAME BuildGraph.TheControlParticipantsHoldNoSimulatorCode
 add_test(NAME BuildGraph.TheCheckSeesSimulatorCodeInTheFullBinary
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/build/check_links.sh sym "narrate::sim::make_scene"
                  $<TARGET_FILE:narrate>)
+
+# MCAP bags (components/mcap): round trips, files cut off or damaged, and the official readers
+# (tests/npm/read_mcap.mjs: @mcap/core, @foxglove/rosmsg2-serialization) on what we write.
+find_program(NODE_EXECUTABLE node REQUIRED)
+narrate_test(test_mcap mcap/test_mcap.cpp)
+target_link_libraries(test_mcap PRIVATE narrate_mcap nlohmann_json::nlohmann_json)
+target_include_directories(test_mcap PRIVATE ${PROJECT_SOURCE_DIR}/components/mcap/src)
+target_compile_definitions(test_mcap PRIVATE NARRATE_NODE="${NODE_EXECUTABLE}"
+                                             NARRATE_NPM_DIR="${PROJECT_SOURCE_DIR}/tests/npm")
