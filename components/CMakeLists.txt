@@ -6,6 +6,7 @@ add_subdirectory(mcap)  # MCAP bags: writer and reader (the spec, libzstd)
 add_subdirectory(nodes)  # narrate node sim|language|mpc|tracker
 add_subdirectory(launch)  # narrate launch: launch files and the process Supervisor
 add_subdirectory(introspect)  # narrate topic list|echo
+add_subdirectory(viz)  # narrate viz: the Foxglove WebSocket server
 add_executable(narrate cli/main.cpp cli/args.cpp cli/general_commands.cpp cli/od_commands.cpp
                        cli/mpc_commands.cpp cli/sim_commands.cpp cli/run_commands.cpp
                        cli/bench_commands.cpp cli/bench_results.cpp)

@@ -255,3 +255,13 @@ target_link_libraries(test_mcap PRIVATE narrate_mcap nlohmann_json::nlohmann_jso
 target_include_directories(test_mcap PRIVATE ${PROJECT_SOURCE_DIR}/components/mcap/src)
 target_compile_definitions(test_mcap PRIVATE NARRATE_NODE="${NODE_EXECUTABLE}"
                                              NARRATE_NPM_DIR="${PROJECT_SOURCE_DIR}/tests/npm")
+
+# The Foxglove WebSocket server (components/viz) against the official client
+# (tests/npm/viz_client.mjs: @foxglove/ws-protocol, @foxglove/rosmsg2-serialization) and raw sockets:
+# what it advertises and sends, bad and stalled clients, shutdown.
+find_program(NODE_EXECUTABLE node REQUIRED)
+narrate_test(test_viz_server viz/test_viz_server.cpp)
+target_link_libraries(test_viz_server PRIVATE narrate_viz nlohmann_json::nlohmann_json)
+target_include_directories(test_viz_server PRIVATE ${PROJECT_SOURCE_DIR}/components/viz/src)
+target_compile_definitions(test_viz_server PRIVATE NARRATE_NODE="${NODE_EXECUTABLE}"
+                                                   NARRATE_NPM_DIR="${PROJECT_SOURCE_DIR}/tests/npm")
