@@ -21,8 +21,8 @@ target_link_libraries(narrate PRIVATE narrate_launch)
 # narrate node (components/nodes):
 target_sources(narrate PRIVATE cli/node_commands.cpp)
 target_link_libraries(narrate PRIVATE narrate_nodes)
-# narrate topic, narrate bag (components/introspect):
-target_sources(narrate PRIVATE cli/topic_commands.cpp cli/bag_commands.cpp)
+# narrate topic, narrate bag, narrate viz (components/introspect):
+target_sources(narrate PRIVATE cli/topic_commands.cpp cli/bag_commands.cpp cli/viz_commands.cpp)
 target_link_libraries(narrate PRIVATE narrate_introspect)
 # narrate perception (perception/, the simulated cell):
 target_sources(narrate PRIVATE cli/perception_commands.cpp)

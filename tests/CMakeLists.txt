@@ -188,10 +188,15 @@ target_include_directories(test_sim_lockstep PRIVATE ${PROJECT_SOURCE_DIR}/compo
 narrate_test(test_stop_signal nodes/test_stop_signal.cpp)
 target_link_libraries(test_stop_signal PRIVATE narrate_stop_signal)
 
-# narrate topic list|echo, narrate bag: discovery, JSON echo, record and play of run topics.
-narrate_test(test_topics introspect/test_topics.cpp introspect/test_bag.cpp)
-target_link_libraries(test_topics PRIVATE narrate_introspect narrate_dds nlohmann_json::nlohmann_json)
-target_compile_definitions(test_topics PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+# narrate topic list|echo, narrate bag, narrate viz: discovery, JSON echo, record and play of run
+# topics, the live view.
+narrate_test(test_topics introspect/test_topics.cpp introspect/test_bag.cpp introspect/test_viz.cpp)
+target_link_libraries(test_topics PRIVATE narrate_introspect narrate_dds narrate_nodes
+                                          nlohmann_json::nlohmann_json SQLite::SQLite3 yaml-cpp)
+find_program(NODE_EXECUTABLE node REQUIRED)  # the official readers of our bags (tests/npm)
+target_compile_definitions(test_topics PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
+                                               NARRATE_NODE="${NODE_EXECUTABLE}"
+                                               NARRATE_NPM_DIR="${PROJECT_SOURCE_DIR}/tests/npm")
 add_dependencies(test_topics narrate)
 # Participant figures: state -> command round trip, multi-process vs in-process real-time factor.
 add_executable(narrate_bench_dds bench/bench_dds.cpp)

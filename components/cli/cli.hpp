@@ -146,6 +146,7 @@ bool interrupted();
 
 void register_topic_commands(Registry& registry);  // narrate topic list|echo
 void register_bag_commands(Registry& registry);    // narrate bag record|info|play
+void register_viz_commands(Registry& registry);    // narrate viz
 
 void register_perception_commands(Registry& registry);  // narrate perception ...
 

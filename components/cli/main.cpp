@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
   narrate::cli::register_launch_commands(registry);
   narrate::cli::register_topic_commands(registry);
   narrate::cli::register_bag_commands(registry);
+  narrate::cli::register_viz_commands(registry);
   narrate::cli::register_perception_commands(registry);
 
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {

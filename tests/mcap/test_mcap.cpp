@@ -195,6 +195,7 @@ TEST_P(RoundTrip, EveryFieldReadsBackAsWritten) {
   EXPECT_EQ(c.library, "narrate");
   EXPECT_GT(c.chunks, 20u);
   EXPECT_EQ(records_of(bytes_of(path), 0x06).size(), c.chunks);
+  EXPECT_EQ(c.compression, GetParam() == narrate::mcap::Compression::Zstd ? "zstd" : "");
   ASSERT_EQ(c.schemas.size(), in.schemas.size());
   for (std::size_t i = 0; i < in.schemas.size(); ++i) {
     EXPECT_EQ(c.schemas[i].id, in.schemas[i].id);

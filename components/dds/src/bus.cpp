@@ -129,45 +129,39 @@ void watch_liveliness(Qos& q, double lease) {
   q.liveliness().announcement_period = Duration_t(lease / 4.0);  // a few misses before "lost"
 }
 
-// How each kind of topic travels (bus.hpp): every kind keeps the last `depth` samples.
-struct Policy {
-  ReliabilityQosPolicyKind reliability;
-  DurabilityQosPolicyKind durability;
-  int depth;
-  bool watched;  ///< liveliness: a writer that goes silent is taken as gone
-};
-
-Policy policy_of(TopicKind kind) {
-  switch (kind) {
-    case TopicKind::Stream:
-      return {BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 64, true};
-    case TopicKind::Lockstep:  // transient local: a reader its writer matched late still gets
-                               // the tick's sample (an observer can make a count of matched
-                               // readers look complete before every participant's is)
-      return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 64, true};
-    case TopicKind::Latched:
-      return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 1, false};
-    case TopicKind::Events:  // the simulator waits on the language participant's status
-      return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 64, true};
-    case TopicKind::Frames:
-      return {RELIABLE_RELIABILITY_QOS, TRANSIENT_LOCAL_DURABILITY_QOS, 2, true};
-    case TopicKind::Sampled:
-      break;
-  }
-  return {BEST_EFFORT_RELIABILITY_QOS, VOLATILE_DURABILITY_QOS, 1, false};
-}
-
 template <class Qos>
 void configure(Qos& q, TopicKind kind, double lease) {
-  const Policy p = policy_of(kind);
-  q.reliability().kind = p.reliability;
-  q.durability().kind = p.durability;
+  const KindQos p = qos_of(kind, lease);
+  q.reliability().kind = p.reliable ? RELIABLE_RELIABILITY_QOS : BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind =
+      p.transient_local ? TRANSIENT_LOCAL_DURABILITY_QOS : VOLATILE_DURABILITY_QOS;
   q.history().kind = KEEP_LAST_HISTORY_QOS;
   q.history().depth = p.depth;
-  if (p.watched) watch_liveliness(q, lease);
+  if (p.liveliness_lease_s > 0) watch_liveliness(q, p.liveliness_lease_s);
 }
 
 }  // namespace
+
+// How each kind of topic travels (topic_kind.hpp): every kind keeps the last `depth` samples.
+KindQos qos_of(TopicKind kind, double lease) {
+  switch (kind) {
+    case TopicKind::Stream:
+      return {false, false, 64, lease};
+    case TopicKind::Lockstep:  // transient local: a reader its writer matched late still gets
+                               // the tick's sample (an observer can make a count of matched
+                               // readers look complete before every participant's is)
+      return {true, true, 64, lease};
+    case TopicKind::Latched:
+      return {true, true, 1, 0.0};
+    case TopicKind::Events:  // the simulator waits on the language participant's status
+      return {true, true, 64, lease};
+    case TopicKind::Frames:
+      return {true, true, 2, lease};
+    case TopicKind::Sampled:
+      break;
+  }
+  return {false, false, 1, 0.0};
+}
 
 DataWriterQos Bus::writer_qos(TopicKind kind) const {
   DataWriterQos q = DATAWRITER_QOS_DEFAULT;

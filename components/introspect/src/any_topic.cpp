@@ -106,6 +106,11 @@ const TypeOps& ops_of(const std::string& type) {
           nodes::type::kPointCloud2),
       ops<narrate_msgs::msg::MarkerDetections, narrate_msgs::msg::MarkerDetectionsPubSubType>(
           nodes::type::kMarkers),
+      ops<sensor_msgs::msg::JointState, sensor_msgs::msg::JointStatePubSubType>(
+          nodes::type::kJointState),
+      ops<tf2_msgs::msg::TFMessage, tf2_msgs::msg::TFMessagePubSubType>(nodes::type::kTf),
+      ops<visualization_msgs::msg::MarkerArray, visualization_msgs::msg::MarkerArrayPubSubType>(
+          nodes::type::kMarkerArray),
   };
   for (const TypeOps& o : all)
     if (type == o.type) return o;
@@ -118,6 +123,10 @@ std::shared_ptr<void> subscribe_any(dds::Bus& bus, const nodes::TopicSpec& topic
                                     dds::TopicKind kind,
                                     std::function<void(const AnySample&)> on_sample) {
   return ops_of(topic.type).subscribe(bus, topic, kind, std::move(on_sample));
+}
+
+dds::TopicKind observer_kind(dds::TopicKind kind) {
+  return kind == dds::TopicKind::Lockstep ? dds::TopicKind::Stream : kind;
 }
 
 std::unique_ptr<AnyWriter> make_writer(dds::Bus& bus, const nodes::TopicSpec& topic) {

@@ -27,6 +27,11 @@ std::shared_ptr<void> subscribe_any(dds::Bus& bus, const nodes::TopicSpec& topic
                                     dds::TopicKind kind,
                                     std::function<void(const AnySample&)> on_sample);
 
+/// How an observer (echo, the live view) reads a topic: latched and event topics as their
+/// readers do (a late joiner gets the current value, every event); lockstep data best effort, so
+/// an observer never holds a writer back.
+dds::TopicKind observer_kind(dds::TopicKind kind);
+
 /// A writer of some run type that takes serialized samples.
 class AnyWriter {
  public:

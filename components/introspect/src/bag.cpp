@@ -1,9 +1,5 @@
-// Bags: SQLite files of the run topics' samples as the CDR bytes that travelled.
-//   meta(key, value)                              started, domain, partition, version
-//   topics(id, name, type)
-//   messages(id, topic_id, received_ns, data)    received_ns: since the recording started
-
-#include <sqlite3.h>
+// narrate bag record|info|play over DDS: what the recorder reads and how it hands samples to a
+// bag's storage (bag_storage.hpp), what a bag holds, and writing its samples again.
 
 #include <chrono>
 #include <ctime>
@@ -11,75 +7,59 @@
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <sstream>
 #include <thread>
 
 #include "any_topic.hpp"
+#include "bag_formats.hpp"
 #include "narrate/core/error.hpp"
 #include "narrate/introspect/introspect.hpp"
+#include "narrate/mcap/mcap.hpp"
 
 namespace narrate::introspect {
+namespace storage {
+
+std::string offered_qos_yaml(dds::TopicKind kind) {
+  // Humble's enum values: history 1 keep last; reliability 1 reliable, 2 best effort;
+  // durability 1 transient local, 2 volatile; liveliness 1 automatic. "Infinite" is the
+  // largest Duration rosbag2 writes.
+  const dds::KindQos q = dds::qos_of(kind, dds::BusOptions{}.liveliness_lease_s);
+  const auto duration = [](double s) {
+    if (s <= 0) return std::string("\n    sec: 2147483647\n    nsec: 4294967295");
+    const auto sec = static_cast<long long>(s);
+    return "\n    sec: " + std::to_string(sec) +
+           "\n    nsec: " + std::to_string(static_cast<long long>((s - sec) * 1e9 + 0.5));
+  };
+  std::ostringstream y;
+  y << "- history: 1\n  depth: " << q.depth << "\n  reliability: " << (q.reliable ? 1 : 2)
+    << "\n  durability: " << (q.transient_local ? 1 : 2) << "\n  deadline:" << duration(0)
+    << "\n  lifespan:" << duration(0)
+    << "\n  liveliness: 1\n  liveliness_lease_duration:" << duration(q.liveliness_lease_s)
+    << "\n  avoid_ros_namespace_conventions: false";
+  return y.str();
+}
+
+Contents read_bag(const std::string& path) {
+  namespace fs = std::filesystem;
+  if (!fs::exists(path)) throw InputError("bag " + path + ": no such file or directory");
+  if (fs::is_directory(path)) {
+    if (!fs::exists(fs::path(path) / "metadata.yaml")) {
+      bool has_db3 = false;
+      for (const auto& e : fs::directory_iterator(path)) has_db3 |= e.path().extension() == ".db3";
+      if (!has_db3)
+        throw InputError("bag " + path + ": a directory with neither metadata.yaml nor .db3 files");
+    }
+    return read_rosbag2(path);
+  }
+  if (mcap::is_mcap(path)) return read_mcap(path);
+  if (sqlite_has_table(path, "meta")) return read_legacy(path);
+  if (sqlite_has_table(path, "messages")) return read_rosbag2(path);
+  throw InputError("bag " + path + ": neither MCAP nor a rosbag2 or narrate SQLite bag");
+}
+
+}  // namespace storage
+
 namespace {
-
-// One open SQLite database; errors name the file.
-class Db {
- public:
-  Db(const std::string& path, int flags) : path_(path) {
-    if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
-      const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
-      sqlite3_close(db_);
-      db_ = nullptr;
-      throw InputError("bag " + path + ": cannot open (" + why + ")");
-    }
-  }
-  ~Db() { sqlite3_close(db_); }
-  Db(const Db&) = delete;
-  Db& operator=(const Db&) = delete;
-  void exec(const std::string& sql) {
-    char* err = nullptr;
-    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-      const std::string why = err ? err : "unknown error";
-      sqlite3_free(err);
-      throw InputError("bag " + path_ + ": " + why);
-    }
-  }
-  sqlite3* get() { return db_; }
-  const std::string& path() const { return path_; }
-
- private:
-  std::string path_;
-  sqlite3* db_ = nullptr;
-};
-
-// One prepared statement.
-class Statement {
- public:
-  Statement(Db& db, const std::string& sql) : db_(db) {
-    if (sqlite3_prepare_v2(db.get(), sql.c_str(), -1, &s_, nullptr) != SQLITE_OK)
-      throw InputError("bag " + db.path() + ": " + sqlite3_errmsg(db.get()));
-  }
-  ~Statement() { sqlite3_finalize(s_); }
-  Statement(const Statement&) = delete;
-  Statement& operator=(const Statement&) = delete;
-  sqlite3_stmt* get() { return s_; }
-  bool step() {
-    const int rc = sqlite3_step(s_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw InputError("bag " + db_.path() + ": " + sqlite3_errmsg(db_.get()));
-  }
-  void reset() {
-    sqlite3_reset(s_);
-    sqlite3_clear_bindings(s_);
-  }
-  std::string text(int col) {
-    const auto* t = sqlite3_column_text(s_, col);
-    return t ? reinterpret_cast<const char*>(t) : "";
-  }
-
- private:
-  Db& db_;
-  sqlite3_stmt* s_ = nullptr;
-};
 
 std::vector<const nodes::TopicSpec*> chosen(const std::vector<std::string>& names) {
   std::vector<const nodes::TopicSpec*> out;
@@ -106,209 +86,165 @@ std::string now_utc() {
   return buf;
 }
 
-const std::string& existing(const std::string& path) {
-  if (!std::filesystem::is_regular_file(path)) throw InputError("bag " + path + ": no such file");
-  return path;
+std::int64_t epoch_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
-// An existing bag, open read-only, and its meta table; InputError naming the file when it is
-// missing or not a bag.
-struct ExistingBag {
-  explicit ExistingBag(const std::string& path) : db(existing(path), SQLITE_OPEN_READONLY) {
-    try {
-      Statement q(db, "SELECT key, value FROM meta");
-      while (q.step()) meta[q.text(0)] = q.text(1);
-    } catch (const InputError&) {  // no meta table: another SQLite file, or none at all
-    }
-    if (meta["format"] != "narrate-bag-1")
-      throw InputError("bag " + path + ": not a bag (no narrate-bag-1 meta table)");
+// Samples on their way from the middleware's threads to the storage.
+class Inbox {
+ public:
+  explicit Inbox(long limit) : limit_(limit) {}
+  /// False once `limit` samples were taken (0: no limit).
+  void put(std::size_t topic, std::int64_t ns, std::vector<std::uint8_t> data) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (limit_ > 0 && taken_ >= limit_) return;
+    ++taken_;
+    queue_.push_back({topic, ns, std::move(data)});
   }
-  Db db;
-  std::map<std::string, std::string> meta;
+  std::vector<storage::Sample> take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<storage::Sample> out(std::make_move_iterator(queue_.begin()),
+                                     std::make_move_iterator(queue_.end()));
+    queue_.clear();
+    return out;
+  }
+  bool full() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return limit_ > 0 && taken_ >= limit_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::deque<storage::Sample> queue_;
+  long limit_, taken_ = 0;
 };
 
-// A sample on its way from the middleware's thread to the file.
-struct Received {
-  int topic_id;
-  long long ns;
-  std::vector<std::uint8_t> data;
-};
+std::unique_ptr<storage::Sink> open_sink(const std::string& path, const RecordOptions& options,
+                                         const std::vector<storage::Topic>& topics,
+                                         const storage::Meta& meta) {
+  if (std::filesystem::exists(path))
+    throw InputError("bag " + path + ": it exists (a recording never overwrites one)");
+  return options.storage == BagStorage::Sqlite3 ? storage::rosbag2_sink(path, topics, meta)
+                                                : storage::mcap_sink(path, topics, meta);
+}
 
 }  // namespace
 
 long record_bag(const std::string& path, const RecordOptions& options,
                 const std::function<bool()>& stop) {
-  const auto topics = chosen(options.topics);
-  if (std::filesystem::exists(path))
-    throw InputError("bag " + path + ": the file exists (a recording never overwrites one)");
-  Db db(path, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  db.exec(
-      "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
-      "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT UNIQUE, type TEXT);"
-      "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER, received_ns INTEGER,"
-      " data BLOB);");
-  {
-    Statement meta(db, "INSERT INTO meta VALUES(?, ?)");
-    const std::map<std::string, std::string> m = {{"format", "narrate-bag-1"},
-                                                  {"started", now_utc()},
-                                                  {"domain", std::to_string(options.where.domain)},
-                                                  {"partition", options.where.partition},
-                                                  {"version", NARRATE_VERSION}};
-    for (const auto& [k, v] : m) {
-      sqlite3_bind_text(meta.get(), 1, k.c_str(), -1, SQLITE_TRANSIENT);
-      sqlite3_bind_text(meta.get(), 2, v.c_str(), -1, SQLITE_TRANSIENT);
-      meta.step();
-      meta.reset();
-    }
-    Statement topic(db, "INSERT INTO topics VALUES(?, ?, ?)");
-    for (std::size_t i = 0; i < topics.size(); ++i) {
-      sqlite3_bind_int(topic.get(), 1, static_cast<int>(i + 1));
-      sqlite3_bind_text(topic.get(), 2, topics[i]->name.c_str(), -1, SQLITE_TRANSIENT);
-      sqlite3_bind_text(topic.get(), 3, topics[i]->type.c_str(), -1, SQLITE_TRANSIENT);
-      topic.step();
-      topic.reset();
-    }
-  }
-  std::mutex mutex;
-  std::deque<Received> queue;
-  long taken = 0;  // samples accepted (up to options.count)
-  const auto t0 = std::chrono::steady_clock::now();
+  const auto specs = chosen(options.topics);
+  std::vector<storage::Topic> topics;
+  for (const auto* t : specs)
+    topics.push_back({t->name, t->type, storage::offered_qos_yaml(t->kind)});
+  const auto steady0 = std::chrono::steady_clock::now();
+  const std::int64_t ns0 = epoch_ns();
+  const storage::Meta meta{now_utc(), std::to_string(options.where.domain), options.where.partition,
+                           NARRATE_VERSION, ns0};
+  auto sink = open_sink(path, options, topics, meta);
+  Inbox inbox(options.count);
   dds::BusOptions b;
   b.domain = options.where.domain;
   b.partition = options.where.partition;
   b.name = "narrate_bag_record";
   dds::Bus bus(b);
   std::vector<std::shared_ptr<void>> readers;
-  for (std::size_t i = 0; i < topics.size(); ++i) {
-    const int id = static_cast<int>(i + 1);
+  for (std::size_t i = 0; i < specs.size(); ++i) {
     // Every topic as its own readers read it: lockstep ones reliably (nothing lost; with
-    // keep-last history a slow recorder never holds a writer back).
-    readers.push_back(subscribe_any(bus, *topics[i], topics[i]->kind, [&, id](const AnySample& s) {
-      const long long ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
-                               std::chrono::steady_clock::now() - t0)
-                               .count();
-      std::vector<std::uint8_t> data = s.cdr();
-      std::lock_guard<std::mutex> lock(mutex);
-      if (options.count > 0 && taken >= options.count) return;
-      ++taken;
-      queue.push_back({id, ns, std::move(data)});
+    // keep-last history a slow recorder never holds a writer back). Stamps: the epoch clock at
+    // the start plus the steady clock since, so they never go back.
+    readers.push_back(subscribe_any(bus, *specs[i], specs[i]->kind, [&, i](const AnySample& s) {
+      const auto since = std::chrono::steady_clock::now() - steady0;
+      inbox.put(i, ns0 + std::chrono::duration_cast<std::chrono::nanoseconds>(since).count(),
+                s.cdr());
     }));
   }
-  Statement insert(db, "INSERT INTO messages(topic_id, received_ns, data) VALUES(?, ?, ?)");
   long written = 0;
-  const auto flush = [&] {
-    std::deque<Received> batch;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      batch.swap(queue);
-    }
-    if (batch.empty()) return;
-    db.exec("BEGIN");
-    for (const Received& r : batch) {
-      sqlite3_bind_int(insert.get(), 1, r.topic_id);
-      sqlite3_bind_int64(insert.get(), 2, r.ns);
-      sqlite3_bind_blob(insert.get(), 3, r.data.data(), static_cast<int>(r.data.size()),
-                        SQLITE_STATIC);
-      insert.step();
-      insert.reset();
-    }
-    db.exec("COMMIT");
+  const auto store = [&] {
+    auto batch = inbox.take();
     written += static_cast<long>(batch.size());
+    sink->write(std::move(batch));
   };
-  for (;;) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-    flush();
-    bool full;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      full = options.count > 0 && taken >= options.count;
-    }
+  // A killed recorder loses at most what came since the last flush (kFlushEvery).
+  constexpr auto kPoll = std::chrono::milliseconds(100);
+  constexpr int kFlushEvery = 5;
+  for (int polls = 1;; ++polls) {
+    std::this_thread::sleep_for(kPoll);
+    store();
+    if (polls % kFlushEvery == 0) sink->flush();
     const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (full || (options.duration_s > 0 && elapsed >= options.duration_s) || (stop && stop()))
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - steady0).count();
+    if (inbox.full() || (options.duration_s > 0 && elapsed >= options.duration_s) ||
+        (stop && stop()))
       break;
   }
   readers.clear();  // no sample comes after this
-  flush();
+  store();
+  sink->close();
   return written;
 }
 
 BagInfo bag_info(const std::string& path) {
-  ExistingBag bag(path);
-  Db& db = bag.db;
-  auto& m = bag.meta;
+  const storage::Contents c = storage::read_bag(path);
   BagInfo info;
   info.path = path;
-  info.started = m["started"];
-  info.domain = m["domain"];
-  info.partition = m["partition"];
-  info.version = m["version"];
-  Statement q(db,
-              "SELECT t.name, t.type, COUNT(m.id), COALESCE(SUM(LENGTH(m.data)), 0),"
-              " MIN(m.received_ns), MAX(m.received_ns) FROM topics t"
-              " LEFT JOIN messages m ON m.topic_id = t.id GROUP BY t.id ORDER BY t.id");
-  long long first = -1, last = 0;
-  while (q.step()) {
-    BagTopic t;
-    t.name = q.text(0);
-    t.type = q.text(1);
-    t.messages = sqlite3_column_int64(q.get(), 2);
-    t.bytes = sqlite3_column_int64(q.get(), 3);
-    if (t.messages > 0) {
-      const long long a = sqlite3_column_int64(q.get(), 4), z = sqlite3_column_int64(q.get(), 5);
-      t.first_s = a * 1e-9;
-      t.last_s = z * 1e-9;
-      first = first < 0 ? a : std::min(first, a);
-      last = std::max(last, z);
-    }
-    info.messages += t.messages;
-    info.topics.push_back(t);
+  info.format = c.format;
+  info.compression = c.compression;
+  info.chunks = c.chunks;
+  info.started = c.meta.started;
+  info.domain = c.meta.domain;
+  info.partition = c.meta.partition;
+  info.version = c.meta.version;
+  info.problems = c.problems;
+  for (const auto& t : c.topics) info.topics.push_back({t.name, t.type, 0, 0, 0, 0});
+  std::int64_t first = 0, last = 0;
+  for (const storage::Sample& s : c.samples) {
+    BagTopic& t = info.topics.at(s.topic);
+    const double at = static_cast<double>(s.time_ns - c.meta.start_ns) * 1e-9;
+    if (t.messages == 0) t.first_s = at;
+    t.last_s = at;
+    ++t.messages;
+    t.bytes += static_cast<long>(s.data.size());
+    if (info.messages == 0) first = s.time_ns;
+    last = s.time_ns;
+    ++info.messages;
   }
-  info.duration_s = first < 0 ? 0.0 : (last - first) * 1e-9;
+  info.duration_s = static_cast<double>(last - first) * 1e-9;
   return info;
 }
 
 long play_bag(const std::string& path, const Where& where, double rate, double delay_s,
               const std::vector<std::string>& topics, const std::function<bool()>& stop) {
   const auto wanted = chosen(topics);
-  ExistingBag bag(path);
-  Db& db = bag.db;
+  storage::Contents c = storage::read_bag(path);
   dds::BusOptions b;
   b.domain = where.domain;
   b.partition = where.partition;
   b.name = "narrate_bag_play";
   dds::Bus bus(b);
-  std::map<int, std::unique_ptr<AnyWriter>> writers;  // by the bag's topic id
-  {
-    Statement t(db, "SELECT id, name, type FROM topics");
-    while (t.step()) {
-      const std::string name = t.text(1);
-      for (const nodes::TopicSpec* w : wanted)
-        if (w->name == name) {
-          if (w->type != t.text(2))
-            throw InputError("bag " + path + ": " + name + " holds " + t.text(2) +
-                             ", the run's topic is " + w->type);
-          writers[sqlite3_column_int(t.get(), 0)] = make_writer(bus, *w);
-        }
-    }
-  }
+  std::map<std::size_t, std::unique_ptr<AnyWriter>> writers;  // by the bag's topic index
+  for (std::size_t i = 0; i < c.topics.size(); ++i)
+    for (const nodes::TopicSpec* w : wanted)
+      if (w->name == c.topics[i].name) {
+        if (w->type != c.topics[i].type)
+          throw InputError("bag " + path + ": " + w->name + " holds " + c.topics[i].type +
+                           ", the run's topic is " + w->type);
+        writers[i] = make_writer(bus, *w);
+      }
   std::this_thread::sleep_for(std::chrono::duration<double>(delay_s));
-  Statement m(db, "SELECT topic_id, received_ns, data FROM messages ORDER BY id");
   const auto t0 = std::chrono::steady_clock::now();
-  long long ns0 = -1;
+  std::int64_t ns0 = -1;
   long written = 0;
-  while (m.step()) {
+  for (const storage::Sample& s : c.samples) {  // what is intact, in the order it came
     if (stop && stop()) break;
-    const auto w = writers.find(sqlite3_column_int(m.get(), 0));
+    const auto w = writers.find(s.topic);
     if (w == writers.end()) continue;
-    const long long ns = sqlite3_column_int64(m.get(), 1);
-    if (ns0 < 0) ns0 = ns;
+    if (ns0 < 0) ns0 = s.time_ns;
     if (rate > 0)
       std::this_thread::sleep_until(t0 + std::chrono::nanoseconds(static_cast<long long>(
-                                             static_cast<double>(ns - ns0) / rate)));
-    const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(m.get(), 2));
-    const int n = sqlite3_column_bytes(m.get(), 2);
-    w->second->write_cdr(std::vector<std::uint8_t>(p, p + n));
+                                             static_cast<double>(s.time_ns - ns0) / rate)));
+    w->second->write_cdr(s.data);
     ++written;
   }
   return written;

@@ -27,13 +27,6 @@ struct Lines {
   }
 };
 
-// How echo reads a topic: latched and event topics as their readers do (a late joiner gets the
-// current value, every event); lockstep data best effort, so an observer never holds a writer
-// back.
-dds::TopicKind reading_kind(dds::TopicKind k) {
-  return k == dds::TopicKind::Lockstep ? dds::TopicKind::Stream : k;
-}
-
 }  // namespace
 
 long echo_topic(const Where& where, const std::string& topic, long count, double timeout_s,
@@ -52,7 +45,7 @@ long echo_topic(const Where& where, const std::string& topic, long count, double
   dds::Bus bus(b);
   Lines lines;
   const std::shared_ptr<void> reader =
-      subscribe_any(bus, *t, reading_kind(t->kind), [&lines](const AnySample& m) {
+      subscribe_any(bus, *t, observer_kind(t->kind), [&lines](const AnySample& m) {
         try {
           lines.push(m.json().dump());
         } catch (const std::exception& e) {  // not valid UTF-8 text, say

@@ -311,4 +311,58 @@ json to_json(const narrate_msgs::msg::MarkerDetections& m) {
   return {{"header", ros_header(m.header())}, {"tick", m.tick()}, {"markers", markers}};
 }
 
+json to_json(const sensor_msgs::msg::JointState& m) {
+  return {{"header", ros_header(m.header())},
+          {"name", list(m.name())},
+          {"position", list(m.position())},
+          {"velocity", list(m.velocity())},
+          {"effort", list(m.effort())}};
+}
+
+json to_json(const tf2_msgs::msg::TFMessage& m) {
+  json transforms = json::array();
+  for (const auto& t : m.transforms())
+    transforms.push_back({{"header", ros_header(t.header())},
+                          {"child_frame_id", t.child_frame_id()},
+                          {"translation", vec3(t.transform().translation())},
+                          {"rotation", quat(t.transform().rotation())}});
+  return {{"transforms", transforms}};
+}
+
+namespace {
+
+json color(const std_msgs::msg::ColorRGBA& c) { return json::array({c.r(), c.g(), c.b(), c.a()}); }
+
+json marker(const visualization_msgs::msg::Marker& m) {
+  json points = json::array(), colors = json::array();
+  for (const auto& p : m.points()) points.push_back(vec3(p));
+  for (const auto& c : m.colors()) colors.push_back(color(c));
+  return {
+      {"header", ros_header(m.header())},
+      {"ns", m.ns()},
+      {"id", m.id()},
+      {"type", m.type()},
+      {"action", m.action()},
+      {"pose",
+       {{"position", vec3(m.pose().position())}, {"orientation", quat(m.pose().orientation())}}},
+      {"scale", vec3(m.scale())},
+      {"color", color(m.color())},
+      {"lifetime", m.lifetime().sec() + m.lifetime().nanosec() * 1e-9},
+      {"frame_locked", m.frame_locked()},
+      {"points", points},
+      {"colors", colors},
+      {"text", m.text()},
+      {"mesh_resource", m.mesh_resource()},
+      {"texture_bytes", m.texture().data().size()},
+      {"mesh_file_bytes", m.mesh_file().data().size()}};
+}
+
+}  // namespace
+
+json to_json(const visualization_msgs::msg::MarkerArray& m) {
+  json markers = json::array();
+  for (const auto& k : m.markers()) markers.push_back(marker(k));
+  return {{"markers", markers}};
+}
+
 }  // namespace narrate::introspect

@@ -9,6 +9,7 @@
 #include <narrate_msgs/SensorPubSubTypes.h>
 #include <narrate_msgs/StandardPubSubTypes.h>
 #include <narrate_msgs/TrajectoryPubSubTypes.h>
+#include <narrate_msgs/VisualizationPubSubTypes.h>
 
 #include <nlohmann/json.hpp>
 
@@ -31,5 +32,9 @@ nlohmann::json to_json(const sensor_msgs::msg::Image& m);  ///< data as its byte
 nlohmann::json to_json(const sensor_msgs::msg::CameraInfo& m);
 nlohmann::json to_json(const sensor_msgs::msg::PointCloud2& m);  ///< data as its byte count
 nlohmann::json to_json(const narrate_msgs::msg::MarkerDetections& m);
+nlohmann::json to_json(const sensor_msgs::msg::JointState& m);
+nlohmann::json to_json(const tf2_msgs::msg::TFMessage& m);
+/// A marker's texture and mesh file as their byte counts.
+nlohmann::json to_json(const visualization_msgs::msg::MarkerArray& m);
 
 }  // namespace narrate::introspect

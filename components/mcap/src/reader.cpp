@@ -466,6 +466,10 @@ class Parser {
     in_chunk_ = false;
     commit_staged();
     for (Message& m : messages) out_.messages.push_back(std::move(m));
+    if (out_.chunks == 0)
+      out_.compression = c.compression;
+    else if (out_.compression != c.compression)
+      out_.compression = "mixed";
     chunks_.push_back(std::move(c));
     ++out_.chunks;
   }

@@ -1,6 +1,6 @@
 #pragma once
 // How a topic's samples travel, as a plain enum: headers that only name topics need not pull in
-// Fast DDS (bus.hpp maps each kind to its QoS).
+// Fast DDS (bus.cpp maps each kind to its QoS).
 
 namespace narrate::dds {
 
@@ -22,5 +22,16 @@ enum class TopicKind {
   /// camera at most one frame ahead of its reader, so two samples are all that may wait)
   Frames,
 };
+
+/// The QoS of a kind, as plain values (bus.cpp applies it; bags state it as ROS 2 profiles).
+struct KindQos {
+  bool reliable;
+  bool transient_local;
+  int depth;                  ///< keep last
+  double liveliness_lease_s;  ///< automatic liveliness with this lease; 0: not set
+};
+
+/// The QoS of topics of `kind`, with `lease_s` the liveliness lease of the watched kinds.
+KindQos qos_of(TopicKind kind, double lease_s);
 
 }  // namespace narrate::dds

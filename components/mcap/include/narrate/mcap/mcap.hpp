@@ -127,6 +127,7 @@ struct Contents {
   bool summary = false;           // a summary section and footer were found intact (and they agree
                                   // with the data: statistics, chunk and metadata indexes)
   std::uint64_t chunks = 0;       // chunks read intact
+  std::string compression;        // of those chunks: "zstd", "" (none), or "mixed"
   std::vector<Problem> problems;  // empty: the file is intact; else the first broken record
 };
 

@@ -31,6 +31,11 @@ constexpr const char* kFeedback = "/language/feedback";
 constexpr const char* kPlan = "/language/plan";
 constexpr const char* kFormulation = "/language/formulation";
 constexpr const char* kInstruction = "/language/instruction";
+// For ROS 2 viewers (RViz, Foxglove), under the names robot_state_publisher and tf2 use.
+constexpr const char* kJointStates = "/joint_states";    // the arms' joints by URDF name, 100 Hz
+constexpr const char* kTf = "/tf";                       // link and object frames
+constexpr const char* kTfStatic = "/tf_static";          // arm bases, camera optical frames
+constexpr const char* kSceneMarkers = "/scene/markers";  // objects, plans, keep-out spheres
 }  // namespace topic
 
 /// The types of the topics by their ROS 2 names (as `ros2 topic list -t` and bags name them);
@@ -43,6 +48,9 @@ constexpr const char* kCameraInfo = "sensor_msgs/msg/CameraInfo";
 constexpr const char* kPointCloud2 = "sensor_msgs/msg/PointCloud2";
 constexpr const char* kMarkers = "narrate_msgs/msg/MarkerDetections";
 constexpr const char* kSceneSample = "narrate_msgs/msg/SceneSample";
+constexpr const char* kJointState = "sensor_msgs/msg/JointState";
+constexpr const char* kTf = "tf2_msgs/msg/TFMessage";
+constexpr const char* kMarkerArray = "visualization_msgs/msg/MarkerArray";
 }  // namespace type
 
 /// One topic of a run.
