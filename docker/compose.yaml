@@ -8,17 +8,18 @@
 #
 # The sim service runs the episode; its exit ends the demo (--abort-on-container-exit stops the
 # others, --exit-code-from sim makes its exit code compose's: 0 success, 1 task failed).
-# network_mode host: Fast DDS discovery uses multicast on the host's interfaces; ipc host: its
-# data sharing of the fixed-size types needs a common /dev/shm. init: a real PID 1 that forwards signals and
-# reaps.
+# network_mode host: Fast DDS discovery uses multicast on the host's interfaces. No common
+# /dev/shm (no ipc: host): docker/fastdds_udp.xml (FASTRTPS_DEFAULT_PROFILES_FILE) keeps every
+# sample on UDP, data sharing off; a ROS 2 container beside them takes the same file (with
+# RMW_FASTRTPS_USE_QOS_FROM_XML=1). init: a real PID 1 that forwards signals and reaps.
 services:
   sim:
     image: narrate:latest
     build: {context: .., dockerfile: docker/Dockerfile}
     command: ["narrate", "node", "sim", "--task", "stack", "--seed", "1"]
-    environment: {NARRATE_DOMAIN: "17", NARRATE_PARTITION: "narrate-compose", NARRATE_LOG: "info"}
+    environment: {NARRATE_DOMAIN: "17", NARRATE_PARTITION: "narrate-compose", NARRATE_LOG: "info",
+                  FASTRTPS_DEFAULT_PROFILES_FILE: /opt/narrate/docker/fastdds_udp.xml}
     network_mode: host
-    ipc: host
     init: true
     stop_signal: SIGINT
   language:
@@ -26,26 +27,26 @@ services:
     build: {context: .., dockerfile: docker/Dockerfile}
     command: ["narrate", "node", "language", "--task", "stack", "--llm", "offline", "--query",
               "stack all cubes on top of the blue one", "--seed", "1"]
-    environment: {NARRATE_DOMAIN: "17", NARRATE_PARTITION: "narrate-compose", NARRATE_LOG: "info"}
+    environment: {NARRATE_DOMAIN: "17", NARRATE_PARTITION: "narrate-compose", NARRATE_LOG: "info",
+                  FASTRTPS_DEFAULT_PROFILES_FILE: /opt/narrate/docker/fastdds_udp.xml}
     network_mode: host
-    ipc: host
     init: true
     stop_signal: SIGINT
   mpc:
     image: narrate:latest
     build: {context: .., dockerfile: docker/Dockerfile}
     command: ["narrate", "node", "mpc", "--task", "stack", "--seed", "1"]
-    environment: {NARRATE_DOMAIN: "17", NARRATE_PARTITION: "narrate-compose", NARRATE_LOG: "info"}
+    environment: {NARRATE_DOMAIN: "17", NARRATE_PARTITION: "narrate-compose", NARRATE_LOG: "info",
+                  FASTRTPS_DEFAULT_PROFILES_FILE: /opt/narrate/docker/fastdds_udp.xml}
     network_mode: host
-    ipc: host
     init: true
     stop_signal: SIGINT
   tracker:
     image: narrate:latest
     build: {context: .., dockerfile: docker/Dockerfile}
     command: ["narrate", "node", "tracker", "--task", "stack", "--seed", "1"]
-    environment: {NARRATE_DOMAIN: "17", NARRATE_PARTITION: "narrate-compose", NARRATE_LOG: "info"}
+    environment: {NARRATE_DOMAIN: "17", NARRATE_PARTITION: "narrate-compose", NARRATE_LOG: "info",
+                  FASTRTPS_DEFAULT_PROFILES_FILE: /opt/narrate/docker/fastdds_udp.xml}
     network_mode: host
-    ipc: host
     init: true
     stop_signal: SIGINT

@@ -161,6 +161,7 @@ add_dependencies(test_launch_cli narrate)
 # The DDS layer: ask-again on best-effort streams, Subscription handlers, writers leaving.
 narrate_test(test_bus dds/test_bus.cpp)
 target_link_libraries(test_bus PRIVATE narrate_dds)
+target_compile_definitions(test_bus PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # DDS participants: multi-process = in-process to 1e-9, partitions keep runs apart, a vanished
 # participant is noticed and named.

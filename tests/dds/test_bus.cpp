@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <narrate_msgs/EpisodePubSubTypes.h>
 #include <unistd.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 #include <atomic>
 #include <chrono>
@@ -239,3 +240,30 @@ TEST(RosNames, AWriterSaysItsTopicByItsRos2Name) {
 }
 
 }  // namespace ros_names
+
+// docker/fastdds_udp.xml, the profile for containers without a common /dev/shm: once loaded,
+// our participants write and read without data sharing, and still talk.
+TEST(BusProfile, TheUdpOnlyProfileTurnsDataSharingOffAndSamplesStillArrive) {
+  using eprosima::fastdds::dds::DomainParticipantFactory;
+  ASSERT_EQ(DomainParticipantFactory::get_instance()->load_XML_profiles_file(
+                std::string(NARRATE_SOURCE_DIR) + "/docker/fastdds_udp.xml"),
+            eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK);
+  narrate::dds::BusOptions o;
+  o.partition = "udp-profile-" + std::to_string(::getpid());
+  narrate::dds::Bus a(o), b(o);
+  for (auto kind : {narrate::dds::TopicKind::Stream, narrate::dds::TopicKind::Lockstep}) {
+    EXPECT_EQ(a.writer_qos(kind).data_sharing().kind(), eprosima::fastdds::dds::OFF);
+    EXPECT_EQ(a.reader_qos(kind).data_sharing().kind(), eprosima::fastdds::dds::OFF);
+  }
+  narrate::dds::Writer<narrate_msgs::msg::Clock, narrate_msgs::msg::ClockPubSubType> w(
+      a, "/clock", narrate::dds::TopicKind::Lockstep);
+  narrate::dds::Reader<narrate_msgs::msg::Clock, narrate_msgs::msg::ClockPubSubType> r(
+      b, "/clock", narrate::dds::TopicKind::Lockstep);
+  ASSERT_TRUE(w.wait_matched(1, 10.0));
+  narrate_msgs::msg::Clock c;
+  c.tick(42);
+  w.write(c);
+  const auto got = r.wait_for([](const narrate_msgs::msg::Clock& m) { return m.tick() == 42; }, {},
+                              "the writer", 5.0);
+  ASSERT_TRUE(got);
+}

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <memory>
 #include <set>
@@ -55,14 +56,20 @@ TEST(Compose, ServicesRunTheLaunchFilesCommands) {
     // The same image for every participant, built from the Dockerfile.
     EXPECT_EQ(service["image"].as<std::string>(), "narrate:latest");
     EXPECT_EQ(service["build"]["dockerfile"].as<std::string>(), "docker/Dockerfile");
-    // Discovery (multicast) and the shared-memory transport need the host's network and IPC.
+    // Discovery (multicast) needs the host's network; nothing needs its IPC: the UDP-only profile
+    // (data sharing off) is in the image, where the Dockerfile copies the repository.
     EXPECT_EQ(service["network_mode"].as<std::string>(), "host");
-    EXPECT_EQ(service["ipc"].as<std::string>(), "host");
+    for (const auto& key : service)
+      EXPECT_NE(key.first.as<std::string>(), "ipc") << "no /dev/shm shared";
 
     const YAML::Node env = service["environment"];
     ASSERT_TRUE(env.IsMap());
     ASSERT_TRUE(env["NARRATE_DOMAIN"]) << "domain must be fixed";
     ASSERT_TRUE(env["NARRATE_PARTITION"]) << "partition must be fixed";
+    ASSERT_TRUE(env["FASTRTPS_DEFAULT_PROFILES_FILE"]) << "the UDP-only profile";
+    const std::string profile = env["FASTRTPS_DEFAULT_PROFILES_FILE"].as<std::string>();
+    ASSERT_EQ(profile.rfind("/opt/narrate/", 0), 0u) << profile;
+    EXPECT_TRUE(std::filesystem::exists(kSource + "/" + profile.substr(13))) << profile;
     domains.insert(env["NARRATE_DOMAIN"].as<std::string>());
     partitions.insert(env["NARRATE_PARTITION"].as<std::string>());
     EXPECT_NO_THROW(

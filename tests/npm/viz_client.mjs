@@ -12,6 +12,11 @@
 //     strings, typed arrays as arrays; with --digest, strings longer than 64 characters and arrays
 //     longer than 16 items are printed as {length, head}.
 //
+//   node viz_client.mjs --url ws://127.0.0.1:PORT --subscribe all --count-only [--timeout-ms T]
+//     Subscribes to every channel advertised, counts what arrives per topic without decoding
+//     (a viewer's load stays off the measured machine), says "subscribed N" on stderr after
+//     each advertise, and prints {channels, counts, bytes, result} on SIGINT/SIGTERM or at T ms.
+//
 //   node viz_client.mjs --url ws://127.0.0.1:PORT --garbage [--timeout-ms T]
 //     Opens one raw `ws` connection per kind of bad input, sends it, and prints a JSON array of
 //     {case, statuses: [{level, message}], close: {code, reason} | null}. The case "unknown
@@ -39,10 +44,12 @@ function parseArgs(argv) {
     else if (flag === "--count") args.count = Number.parseInt(value(), 10);
     else if (flag === "--timeout-ms") args.timeoutMs = Number.parseInt(value(), 10);
     else if (flag === "--digest") args.digest = true;
+    else if (flag === "--count-only") args.countOnly = true;
     else if (flag === "--garbage") args.garbage = true;
     else throw new Error(`unknown argument ${flag}`);
   }
   if (!args.url) throw new Error("--url is required");
+  args.all = args.subscribe.length === 1 && args.subscribe[0] === "all";
   if (!args.garbage && (args.subscribe.length === 0 || !(args.count > 0)))
     throw new Error("--subscribe and a positive --count are required");
   return args;
@@ -88,7 +95,12 @@ function runClient(args) {
     clearTimeout(timer);
     finish(output, code);
   };
-  const timer = setTimeout(() => end("timeout", 3), args.timeoutMs);
+  const timer = setTimeout(() => end("timeout", args.countOnly ? 0 : 3), args.timeoutMs);
+  if (args.countOnly) {
+    output.counts = {};
+    output.bytes = 0;
+    for (const signal of ["SIGINT", "SIGTERM"]) process.on(signal, () => end("stopped", 0));
+  }
 
   const client = new FoxgloveClient({
     ws: new WebSocket(args.url, [FoxgloveClient.SUPPORTED_SUBPROTOCOL]),
@@ -104,7 +116,8 @@ function runClient(args) {
   client.on("advertise", (channels) => {
     for (const channel of channels) {
       output.channels.push(channel);
-      if (!args.subscribe.includes(channel.topic) || subscribedTopics.has(channel.topic)) continue;
+      if (!(args.all || args.subscribe.includes(channel.topic)) || subscribedTopics.has(channel.topic))
+        continue;
       let reader;
       try {
         reader = new MessageReader(parse(channel.schema, { ros2: true }));
@@ -115,11 +128,17 @@ function runClient(args) {
       subscribedTopics.add(channel.topic);
       bySubscription.set(client.subscribe(channel.id), { topic: channel.topic, reader });
     }
+    process.stderr.write(`subscribed ${subscribedTopics.size}\n`);
   });
   client.on("message", ({ subscriptionId, timestamp, data }) => {
     const subscription = bySubscription.get(subscriptionId);
     if (!subscription) {
       output.errors.push(`message for unknown subscription ${subscriptionId}`);
+      return;
+    }
+    if (args.countOnly) {
+      output.counts[subscription.topic] = (output.counts[subscription.topic] ?? 0) + 1;
+      output.bytes += data.byteLength;
       return;
     }
     const list = output.messages[subscription.topic];

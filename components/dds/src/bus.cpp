@@ -163,8 +163,10 @@ KindQos qos_of(TopicKind kind, double lease) {
   return {false, false, 1, 0.0};
 }
 
+// Both start from the defaults a Fast DDS XML profile may set (FASTRTPS_DEFAULT_PROFILES_FILE:
+// docker/fastdds_udp.xml turns data sharing off for containers without a common /dev/shm).
 DataWriterQos Bus::writer_qos(TopicKind kind) const {
-  DataWriterQos q = DATAWRITER_QOS_DEFAULT;
+  DataWriterQos q = publisher_->get_default_datawriter_qos();
   configure(q, kind, options_.liveliness_lease_s);
   if (kind != TopicKind::Sampled && kind != TopicKind::Stream) {
     // Lockstep: a lost sample is repaired at once, not after the default 3 s heartbeat.
@@ -178,7 +180,7 @@ DataWriterQos Bus::writer_qos(TopicKind kind) const {
 }
 
 DataReaderQos Bus::reader_qos(TopicKind kind) const {
-  DataReaderQos q = DATAREADER_QOS_DEFAULT;
+  DataReaderQos q = subscriber_->get_default_datareader_qos();
   configure(q, kind, options_.liveliness_lease_s);
   q.reliable_reader_qos().times.heartbeatResponseDelay = Duration_t(0.0);
   return q;
