@@ -23,8 +23,6 @@ packages=(
   libzstd-dev libsqlite3-dev
   # live view: the Foxglove WebSocket server (websocketpp over standalone asio)
   libwebsocketpp-dev libasio-dev
-  # tests: the independent readers of bags and of the live view are npm packages
-  nodejs npm
   # tests and benchmarks; ip (iproute2) brings up the loopback of a test's own network
   # namespace, a host without multicast
   libgtest-dev libgmock-dev libbenchmark-dev iproute2
@@ -41,6 +39,13 @@ for p in "${packages[@]}"; do
   status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
   [ "$status" = "installed" ] || missing+=("$p")
 done
+
+# tests: the independent readers of bags and of the live view are npm packages. A machine that
+# has Node.js and npm already (NodeSource's nodejs bundles npm, and conflicts with Debian's npm)
+# keeps them; otherwise Debian's.
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  missing+=(nodejs npm)
+fi
 
 if [ ${#missing[@]} -eq 0 ]; then
   exit 0
