@@ -10,7 +10,8 @@ narrate_test(test_symbolic symbolic/test_graph.cpp symbolic/test_tape.cpp)
 target_link_libraries(test_symbolic PRIVATE narrate_symbolic)
 
 narrate_test(test_dialect dialect/test_parser.cpp dialect/test_errors.cpp
-             dialect/test_derivatives.cpp dialect/test_od_answer.cpp dialect/test_scene.cpp)
+             dialect/test_derivatives.cpp dialect/test_od_answer.cpp dialect/test_scene.cpp
+             dialect/test_keep_out.cpp)
 target_link_libraries(test_dialect PRIVATE narrate_dialect)
 target_compile_definitions(test_dialect PRIVATE NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -271,3 +272,11 @@ target_link_libraries(test_viz_server PRIVATE narrate_viz nlohmann_json::nlohman
 target_include_directories(test_viz_server PRIVATE ${PROJECT_SOURCE_DIR}/components/viz/src)
 target_compile_definitions(test_viz_server PRIVATE NARRATE_NODE="${NODE_EXECUTABLE}"
                                                    NARRATE_NPM_DIR="${PROJECT_SOURCE_DIR}/tests/npm")
+
+# The topics ROS 2 viewers expect (/joint_states, /tf, /tf_static, /scene/markers) during a
+# multi-process run, against the URDF, the robot side's state, forward kinematics and the plans.
+narrate_test(test_viewer_topics nodes/test_viewer_topics.cpp)
+target_link_libraries(test_viewer_topics PRIVATE narrate_nodes narrate_msgs)
+target_include_directories(test_viewer_topics PRIVATE ${PROJECT_SOURCE_DIR}/components/nodes/src)
+target_compile_definitions(test_viewer_topics PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>")
+add_dependencies(test_viewer_topics narrate)

@@ -6,11 +6,13 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core videoio)
 
 # The MPC and tracker participants, and what every participant shares (the cell description,
-# the conversions, the waits and the readiness handshake): no simulator, no perception library.
+# the conversions, ROS stamps and the viewers' frames and markers, the waits and the readiness
+# handshake): no simulator, no perception library.
 # A real cell runs these beside its own robot side; BuildGraph.* checks what they link.
 add_library(narrate_control_nodes STATIC
             src/mpc_node.cpp src/tracker_node.cpp src/setup.cpp src/description.cpp
-            src/cell_convert.cpp src/convert.cpp src/waits.cpp src/ready.cpp)
+            src/cell_convert.cpp src/convert.cpp src/waits.cpp src/ready.cpp src/ros_time.cpp
+            src/viewer_msgs.cpp)
 target_include_directories(narrate_control_nodes PUBLIC include PRIVATE src)
 target_link_libraries(narrate_control_nodes PUBLIC narrate_episode narrate_dds narrate_msgs
                       PRIVATE narrate_urdf narrate_stop_signal spdlog::spdlog narrate_warnings)
@@ -22,7 +24,7 @@ target_include_directories(narrate_control_nodes PUBLIC
 add_library(narrate_sensor_nodes STATIC src/sensor_convert.cpp)
 target_include_directories(narrate_sensor_nodes PRIVATE src)
 target_link_libraries(narrate_sensor_nodes PUBLIC narrate_perception narrate_msgs
-                      PRIVATE narrate_warnings)
+                      PRIVATE narrate_control_nodes narrate_warnings)  # ros_time.cpp
 
 # The language participant: the plan side of an episode (narrate_plan), no simulator; it reads
 # the front camera's image with --vision.
@@ -42,7 +44,7 @@ target_link_libraries(narrate_perception_nodes PUBLIC narrate_control_nodes
                               spdlog::spdlog narrate_warnings)
 
 add_library(narrate_nodes STATIC
-            src/sim_node.cpp src/sim_lockstep.cpp src/sim_free_running.cpp
+            src/sim_node.cpp src/sim_lockstep.cpp src/sim_free_running.cpp src/cell_frames.cpp
             src/scene_setup.cpp src/perception_judge.cpp src/topics.cpp
             src/camera_node.cpp src/camera_v4l2.cpp)
 target_include_directories(narrate_nodes PUBLIC include PRIVATE src)

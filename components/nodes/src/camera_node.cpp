@@ -3,6 +3,7 @@
 // simulator's published state at its frame ticks (runner::SimCameras: forward kinematics, no
 // physics), in lockstep; a recorded sequence or a V4L2 device plays in wall time.
 
+#include <narrate_msgs/VisualizationPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -22,6 +23,7 @@
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
 #include "scene_setup.hpp"
+#include "viewer_msgs.hpp"
 #include "waits.hpp"
 
 namespace narrate::nodes {
@@ -78,6 +80,27 @@ class CameraPort {
   std::unique_ptr<ImageWriter> depth_;
 };
 
+// The camera's optical frame in the world as its calibration gives it, latched on /tf_static
+// for viewers (its images name that frame); it lives as long as the run.
+class OpticalFrame {
+ public:
+  OpticalFrame(dds::Bus& bus, const std::string& camera, const std::string& calibration)
+      : writer_(bus, kTfStatic, TopicKind::Latched) {
+    const std::string where = camera_topics(camera).calibration;
+    const perception::CameraCalibration c = perception::parse_calibration(calibration, where);
+    geometry_msgs::msg::TransformStamped f;
+    f.header(header_of(0.0, kWorldFrame));
+    f.child_frame_id(camera_topics(camera).frame);
+    f.transform(to_transform(c.world_from_camera));
+    tf2_msgs::msg::TFMessage m;
+    m.transforms().push_back(f);
+    writer_.write(m);
+  }
+
+ private:
+  dds::Writer<tf2_msgs::msg::TFMessage, tf2_msgs::msg::TFMessagePubSubType> writer_;
+};
+
 // Physics ticks between frames of the simulated camera: 1 / rate must be a whole number of MPC
 // periods (the perception participant estimates at MPC ticks).
 int frame_ticks(const CameraOptions& c, const Setup& s) {
@@ -116,6 +139,7 @@ int run_sim_camera(const runner::RunOptions& o, const NodeOptions& n, const Came
   const std::optional<std::string> calibration = calibration_of(o, c, &scene);
   dds::Bus bus(bus_options(n, "camera_" + c.name));
   const LatchedText calibrated(bus, camera_topics(c.name).calibration, *calibration);
+  const OpticalFrame optical(bus, c.name, *calibration);
   StatesReader states(bus, kStatesMpc, TopicKind::Lockstep);
   ScenesReader truth(bus, kScene, TopicKind::Lockstep);
   StatusReader verdicts(bus, kVerdict, TopicKind::Events);
@@ -153,7 +177,11 @@ int play(const runner::RunOptions& o, const NodeOptions& n, const CameraOptions&
   const std::optional<std::string> calibration = calibration_of(o, c, nullptr);
   dds::Bus bus(bus_options(n, "camera_" + c.name));
   std::optional<LatchedText> calibrated;
-  if (calibration) calibrated.emplace(bus, camera_topics(c.name).calibration, *calibration);
+  std::optional<OpticalFrame> optical;
+  if (calibration) {
+    calibrated.emplace(bus, camera_topics(c.name).calibration, *calibration);
+    optical.emplace(bus, c.name, *calibration);
+  }
   CameraPort port(bus, c.name, source.has_depth());
   ReadyWriter ready(bus, kReady, TopicKind::Events);
   const std::string who = "camera " + c.name;

@@ -1,6 +1,7 @@
 // The language participant: the executive (progression, retries), the Task Planner and the
 // Optimization Designer (or a plan file), deciding at every MPC tick.
 
+#include <narrate_msgs/VisualizationPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
 #include "camera_io.hpp"
@@ -13,6 +14,7 @@
 #include "narrate/runner/episode_plan.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
+#include "viewer_msgs.hpp"
 #include "waits.hpp"
 
 namespace narrate::nodes {
@@ -37,6 +39,10 @@ struct LanguageTopics {
   dds::Writer<narrate_msgs::msg::UserMessage, narrate_msgs::msg::UserMessagePubSubType>
       instructions;
   ReadyWriter ready;
+  // The objects of the scene it decides on, for viewers (the MPC draws its plan on the same
+  // topic); no one waits for it.
+  dds::Writer<visualization_msgs::msg::MarkerArray, visualization_msgs::msg::MarkerArrayPubSubType>
+      markers;
   std::optional<ImageReader> front;  // the front camera's colour image (--vision)
   // `scene`: /scene/ground_truth, or /scene/estimated (perception's).
   LanguageTopics(dds::Bus& bus, const char* scene, bool vision)
@@ -50,7 +56,8 @@ struct LanguageTopics {
         status(bus, kStatus, TopicKind::Events),
         plans(bus, kPlan, TopicKind::Latched),
         instructions(bus, kInstruction, TopicKind::Latched),
-        ready(bus, kReady, TopicKind::Events) {
+        ready(bus, kReady, TopicKind::Events),
+        markers(bus, kSceneMarkers, TopicKind::Latched) {
     if (vision) front.emplace(bus, camera_topics("front").color, TopicKind::Frames);
   }
   Lacking lacking() const {
@@ -237,6 +244,8 @@ class LanguageLoop {
     report(k, t);
     auto dm = to_msg(k, t, sent, decision_.scene());
     io_.decisions.write(dm);
+    auto drawn = objects_drawn_.next(object_markers(t, decision_.scene().objects));
+    io_.markers.write(drawn);
   }
 
   // This tick's status: progress lines, steps, statistics (the simulator's verdict uses them).
@@ -298,6 +307,7 @@ class LanguageLoop {
   std::string mpc_fault_;             // the MPC vanished: every decision from then on holds
   std::optional<FrontView> front_;    // --vision
   unsigned long long view_tick_ = 0;  // the tick of the Task Planner's request being made
+  MarkerUpdates objects_drawn_;       // the objects' markers last written
 };
 
 }  // namespace

@@ -1,6 +1,7 @@
 // The MPC participant: the Trajectory Generator, and over DDS the one compiler of the
 // formulations (a compile error goes back to the executive as the solve's outcome).
 
+#include <narrate_msgs/VisualizationPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
 #include "convert.hpp"
@@ -10,6 +11,7 @@
 #include "narrate/nodes/topics.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
+#include "viewer_msgs.hpp"
 #include "waits.hpp"
 
 namespace narrate::nodes {
@@ -55,6 +57,50 @@ std::optional<mpc::MpcSolution> plan_at(const narrate_msgs::msg::Decision& m, co
   }
 }
 
+// What the MPC participant draws for viewers at each decision: each arm's gripper points where
+// the decision observed it and, when it solved, the plan it sent and the keep-out spheres of
+// the formulation it solved with. No one waits for it.
+class PlanDrawing {
+ public:
+  PlanDrawing(dds::Bus& bus, const Setup& s)
+      : s_(s), writer_(bus, kSceneMarkers, TopicKind::Latched) {}
+
+  // A decision brought a new formulation: its keep-out spheres (none in the ablation that
+  // drops the constraints, or when it could not be used).
+  void adopted(const episode::PlanningStage& planning) {
+    shapes_.reset();
+    if (const dialect::Formulation* f = planning.formulation(); f && !s_.mpc.objective_only)
+      shapes_.emplace(*f);
+  }
+
+  // `solved`: the solution sent for this decision, or null.
+  void draw(const narrate_msgs::msg::Decision& m, const episode::PlanningStage& planning,
+            const mpc::MpcSolution* solved) {
+    SceneState scene = scene_from_msg(m);
+    auto markers = gripper_markers(m.t(), scene.arms, s_.mpc.gripper_points);
+    if (solved) append(markers, plan_markers(m.t(), solved->arms));
+    if (solved && shapes_) {
+      for (std::size_t i = 0; i < scene.arms.size() && i < planning.x0().size(); ++i)
+        scene.arms[i].x0 = planning.x0()[i];  // the formulation's x0, as the MPC solved with it
+      append(markers, keep_out_markers(m.t(), shapes_->at(scene)));
+    }
+    auto out = updates_.next(std::move(markers));
+    writer_.write(out);
+  }
+
+ private:
+  static void append(std::vector<visualization_msgs::msg::Marker>& to,
+                     std::vector<visualization_msgs::msg::Marker> more) {
+    to.insert(to.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
+  }
+
+  const Setup& s_;
+  dds::Writer<visualization_msgs::msg::MarkerArray, visualization_msgs::msg::MarkerArrayPubSubType>
+      writer_;
+  std::optional<dialect::KeepOutShapes> shapes_;
+  MarkerUpdates updates_;
+};
+
 }  // namespace
 
 // With --scene estimated too it reads neither scene topic: it plans on the scene the decision
@@ -70,6 +116,7 @@ int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
   dds::Writer<narrate_msgs::msg::Trajectory, narrate_msgs::msg::TrajectoryPubSubType> trajectories(
       bus, kTrajectory, TopicKind::Lockstep);
   ReadyWriter ready(bus, kReady, TopicKind::Events);
+  PlanDrawing drawing(bus, s);
   KeepWaiting go(verdicts);
   try {
     wait_for_peers(
@@ -86,9 +133,14 @@ int run_mpc_node(const runner::RunOptions& options, const NodeOptions& node) {
                                         "the language participant", node.wait_timeout_s, go);
       if (!m) break;
       const auto sol = plan_at(*m, s, planning, formulations, node.wait_timeout_s, go);
-      if (!sol || !m->solve()) continue;
-      auto out = to_msg(m->tick(), static_cast<int>(m->formulation_id()), s.mpc.dt, s.names, *sol);
-      trajectories.write(out);
+      const bool solved = sol && m->solve();
+      if (solved) {
+        auto out =
+            to_msg(m->tick(), static_cast<int>(m->formulation_id()), s.mpc.dt, s.names, *sol);
+        trajectories.write(out);
+      }
+      if (m->formulation_set()) drawing.adopted(planning);
+      drawing.draw(*m, planning, solved ? &*sol : nullptr);
     }
   } catch (const PeerLost& e) {
     spdlog::error("mpc: {}", e.what());

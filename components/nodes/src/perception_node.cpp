@@ -5,6 +5,7 @@
 // reads the simulator's truth. A camera that vanished, or sent no frame of a frame tick within
 // the wait, is left out of that tick: the estimates age and go stale, and the executive holds.
 
+#include <narrate_msgs/VisualizationPubSubTypes.h>
 #include <spdlog/spdlog.h>
 
 #include <map>
@@ -22,6 +23,7 @@
 #include "narrate/runner/verdict.hpp"
 #include "narrate/stop_signal/stop_signal.hpp"
 #include "ready.hpp"
+#include "viewer_msgs.hpp"
 #include "waits.hpp"
 
 namespace narrate::nodes {
@@ -62,6 +64,8 @@ struct PerceptionTopics {
   MarkersWriter markers;
   CloudWriter points;
   ReadyWriter ready;
+  // The estimate's frames (estimated/NAME) for viewers; no one waits for them.
+  dds::Writer<tf2_msgs::msg::TFMessage, tf2_msgs::msg::TFMessagePubSubType> tf;
   PerceptionTopics(dds::Bus& bus, const std::vector<std::string>& names)
       : states(bus, kStatesMpc, TopicKind::Lockstep),
         verdicts(bus, kVerdict, TopicKind::Events),
@@ -70,7 +74,8 @@ struct PerceptionTopics {
         status(bus, kPerceptionStatus, TopicKind::Events),
         markers(bus, kMarkers, TopicKind::Frames),
         points(bus, kPoints, TopicKind::Frames),
-        ready(bus, kReady, TopicKind::Events) {
+        ready(bus, kReady, TopicKind::Events),
+        tf(bus, kTf, TopicKind::Latched) {
     for (const auto& n : names) cameras.push_back(std::make_unique<CameraInputs>(bus, n));
   }
   // Every camera announced itself (which tells whether it has depth) and every topic matched.
@@ -114,8 +119,11 @@ class PerceptionLoop {
         publish_inspection(k, t);
       }
       report(k, t);
-      auto out = to_msg(k, perception_.objects(t, arms), true);
+      const std::vector<ObjectState> estimate = perception_.objects(t, arms);
+      auto out = to_msg(k, estimate, true);
       io_.estimated.write(out);
+      auto frames = object_frames(t, estimate, "estimated/");
+      io_.tf.write(frames);
     }
   }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "narrate/perception/camera_frame.hpp"
+#include "ros_time.hpp"
 
 namespace narrate::perception {
 struct FrameObservations;
@@ -27,11 +28,6 @@ struct CameraTopics {
   std::string frame;        ///< the optical frame id, NAME_color_optical_frame
 };
 CameraTopics camera_topics(const std::string& name);
-
-/// Sim time, s, as a ROS time (nanoseconds rounded); t must be finite and >= 0.
-builtin_interfaces::msg::Time to_time(double t);
-double from_time(const builtin_interfaces::msg::Time& t);
-std_msgs::msg::Header header_of(double t, const std::string& frame_id);
 
 sensor_msgs::msg::Image to_msg(const perception::ColorImage& image,
                                const std_msgs::msg::Header& header);

@@ -10,6 +10,7 @@
 #include <mutex>
 #include <thread>
 
+#include "cell_frames.hpp"
 #include "convert.hpp"
 #include "description.hpp"
 #include "narrate/core/error.hpp"
@@ -37,10 +38,11 @@ using Clock = std::chrono::steady_clock;
 // The world and the writers the lockstep loop drives.
 class SimPort final : public SimLockstep::Port {
  public:
-  SimPort(dds::Bus& bus, runner::RobotWorld& sim, const Setup& s,
+  SimPort(dds::Bus& bus, runner::RobotWorld& sim, const Setup& s, FramePublisher& viewers,
           const std::function<void(const std::string&)>& say)
       : sim_(sim),
         setup_(s),
+        viewers_(viewers),
         say_(say),
         states_(bus, kStates, TopicKind::Stream),
         states_mpc_(bus, kStatesMpc, TopicKind::Lockstep),
@@ -54,19 +56,25 @@ class SimPort final : public SimLockstep::Port {
   // Perception in the run: its estimate is scored against the truth (for the verdict only).
   void judge_perception(PerceptionJudge* judge) { judge_ = judge; }
   void publish(unsigned long long k, bool mpc_tick) override {
+    std::vector<ObjectState> objects;
     if (mpc_tick) {
-      auto sc = to_msg(k, sim_.objects());
+      objects = sim_.objects();
+      auto sc = to_msg(k, objects);
       scenes_.write(sc);
-      if (judge_) judge_->at_mpc_tick(k, sim_.time(), sim_.objects());
+      if (judge_) judge_->at_mpc_tick(k, sim_.time(), objects);
       narrate_msgs::msg::Clock c;
       c.tick(k);
       c.t(sim_.time());
       clock_.write(c);
     }
     prev_ = st_;
-    st_ = to_msg(k, sim_.time(), setup_.names, sim_.inputs());
+    const std::vector<episode::ArmInput> in = sim_.inputs();
+    st_ = to_msg(k, sim_.time(), setup_.names, in);
     states_.write(st_);
     if (mpc_tick) states_mpc_.write(st_);
+    // For viewers, after the loop's own samples; no one waits for them.
+    viewers_.arms(k, sim_.time(), in);
+    if (mpc_tick) viewers_.objects(sim_.time(), objects);
   }
   void publish_again(unsigned long long k) override {
     if (k > 0) states_.write(prev_);
@@ -96,6 +104,7 @@ class SimPort final : public SimLockstep::Port {
  private:
   runner::RobotWorld& sim_;
   const Setup& setup_;
+  FramePublisher& viewers_;
   const std::function<void(const std::string&)>& say_;
   StatesWriter states_, states_mpc_;
   dds::Writer<narrate_msgs::msg::SceneSample, narrate_msgs::msg::SceneSamplePubSubType> scenes_;
@@ -349,7 +358,10 @@ int run_robot_side(runner::RobotWorld& sim, episode::CellDescription cell,
   if (judged)
     looked_for.emplace(bus, kPerceptionCell,
                        perception::perception_cell_json(runner::perception_cell_of(*judged)));
-  SimPort port(bus, sim, s, options.progress);
+  // What viewers draw of the arms and objects, from the URDF on /robot_description.
+  const CellFrames frames(cell_urdf(cell), cell);
+  FramePublisher viewers(bus, frames, frame_ticks(cell.control_period));
+  SimPort port(bus, sim, s, viewers, options.progress);
   StatusWriter verdicts(bus, kVerdict, TopicKind::Events);
   StatusReader statuses(bus, kStatus, TopicKind::Events);
   StatusReader ready(bus, kReady, TopicKind::Events);

@@ -22,6 +22,14 @@ std::vector<TopicSpec> all_topics() {
        "joint states and gripper widths, every tick"},
       {kStatesMpc, "narrate_msgs/msg/RobotStates", TopicKind::Lockstep, "sim",
        "the same, at MPC ticks"},
+      {kJointStates, type::kJointState, TopicKind::Sampled, "sim",
+       "the arms' joint positions by their /robot_description names (a finger at half the "
+       "opening), every 10th tick (100 Hz of sim time)"},
+      {kTf, type::kTf, TopicKind::Latched, "sim, perception",
+       "every link in its parent link every 10th tick; the objects (by name) and perception's "
+       "estimates (estimated/NAME) in the world at MPC ticks"},
+      {kTfStatic, type::kTf, TopicKind::Latched, "sim, camera NAME",
+       "world -> each arm's base link; world -> a camera's optical frame (its calibration)"},
       {kScene, type::kSceneSample, TopicKind::Lockstep, "sim",
        "object poses and sizes at MPC ticks"},
       {kPerceptionCell, type::kString, TopicKind::Latched, "sim",
@@ -60,6 +68,9 @@ std::vector<TopicSpec> all_topics() {
        "progress, plan and MPC statistics at MPC ticks"},
       {kTrajectory, "narrate_msgs/msg/Trajectory", TopicKind::Lockstep, "mpc",
        "the MPC's solution at an MPC tick"},
+      {kSceneMarkers, type::kMarkerArray, TopicKind::Latched, "language, mpc",
+       "at MPC ticks: the objects and their names (language); each arm's plan, gripper points "
+       "and the formulation's keep-out spheres (mpc)"},
       {kCommand, "narrate_msgs/msg/JointCommands", TopicKind::Stream, "tracker",
        "joint torques and gripper commands, every tick"},
       {kReady, "narrate_msgs/msg/EpisodeStatus", TopicKind::Events, "language, mpc, tracker",

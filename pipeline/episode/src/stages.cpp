@@ -110,15 +110,17 @@ std::optional<mpc::MpcSolution> PlanningStage::plan(const SceneState& scene, con
 
 std::string PlanningStage::adopt(const FormulationChange& f, const SceneState& scene) {
   const std::string rejected = "the formulation does not compile: ";
+  adopted_.reset();
   if (!f.compile_error.empty()) return rejected + f.compile_error;
   try {
-    if (f.compiled) {
-      tg_.set_formulation(*f.compiled, arms_);  // compiled by the designer: taken as it is
-    } else {
-      // The one compile where the designer leaves it (the MPC participant over DDS).
-      tg_.set_formulation(dialect::compile(f.answer, dialect::Environment::from_scene(scene)),
-                          arms_);
-    }
+    // Compiled by the designer: taken as it is; else the one compile where the designer leaves
+    // it (the MPC participant over DDS).
+    std::shared_ptr<const dialect::Formulation> compiled =
+        f.compiled ? f.compiled
+                   : std::make_shared<const dialect::Formulation>(
+                         dialect::compile(f.answer, dialect::Environment::from_scene(scene)));
+    tg_.set_formulation(*compiled, arms_);
+    adopted_ = std::move(compiled);
   } catch (const InputError& e) {
     return rejected + e.what();
   }

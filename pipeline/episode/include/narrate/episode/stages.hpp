@@ -7,6 +7,7 @@
 // in-process Episode calls them in the same order at the same ticks, so every composition
 // gives the same motion.
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -103,6 +104,11 @@ class PlanningStage {
   /// decision does not fit the arms (a participant sent a bad one).
   std::optional<mpc::MpcSolution> plan(const SceneState& scene, const Decision& decision);
   const mpc::MpcOptions& options() const { return tg_.options(); }
+  /// The formulation the MPC solves with, as compiled; null before the first and after one
+  /// that could not be used (a viewer draws its constraints).
+  const dialect::Formulation* formulation() const { return adopted_.get(); }
+  /// Per arm: where it was when the current formulation was applied (its x0).
+  const std::vector<Vec3>& x0() const { return x0_; }
 
  private:
   std::string adopt(const FormulationChange& f, const SceneState& scene);  // "" or why not
@@ -110,6 +116,7 @@ class PlanningStage {
   mpc::TrajectoryGenerator tg_;
   std::vector<Vec3> x0_;
   std::string rejected_;  // why the current formulation cannot be used ("": it can)
+  std::shared_ptr<const dialect::Formulation> adopted_;
 };
 
 /// The tracking stage: one Trajectory Tracker per arm, run at every tick.
