@@ -198,7 +198,8 @@ target_link_libraries(test_topics PRIVATE narrate_introspect narrate_dds narrate
 find_program(NODE_EXECUTABLE node REQUIRED)  # the official readers of our bags (tests/npm)
 target_compile_definitions(test_topics PRIVATE NARRATE_BIN="$<TARGET_FILE:narrate>"
                                                NARRATE_NODE="${NODE_EXECUTABLE}"
-                                               NARRATE_NPM_DIR="${PROJECT_SOURCE_DIR}/tests/npm")
+                                               NARRATE_NPM_DIR="${PROJECT_SOURCE_DIR}/tests/npm"
+                                               NARRATE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(test_topics narrate)
 # Participant figures: state -> command round trip, multi-process vs in-process real-time factor.
 add_executable(narrate_bench_dds bench/bench_dds.cpp)

@@ -108,6 +108,41 @@ TEST(Viz, TheFoxgloveClientGetsTheRunsSamplesAsWritten) {
   EXPECT_EQ(report.protocol_errors, 0);
 }
 
+// A whole run (the Stack launch) seen live: the viewers' topics arrive decoded.
+TEST(Viz, AViewerOfARunGetsItsJointStatesAndSceneMarkers) {
+  ASSERT_TRUE(std::filesystem::exists(std::string(NARRATE_NPM_DIR) + "/node_modules/@foxglove"))
+      << "tests/npm/node_modules is missing: run `make npm-deps`";
+  const std::string partition = "test-viz-run-" + std::to_string(getpid());
+  LiveView view(partition);
+  ASSERT_GT(view.port(), 0) << "the live view never listened";
+  auto client = std::async(std::launch::async, [&] {
+    return testing::run_command(
+        std::string("'") + NARRATE_NODE + "' '" + NARRATE_NPM_DIR +
+        "/viz_client.mjs' --url ws://127.0.0.1:" + std::to_string(view.port()) +
+        " --subscribe /joint_states,/scene/markers --count 40 --digest"
+        " --timeout-ms 120000");
+  });
+  // The run goes on for seconds of joint states at 100 Hz and markers at every MPC tick: the
+  // client subscribes long before it ends.
+  const testing::CliRun run =
+      testing::run_narrate("launch " + std::string(NARRATE_SOURCE_DIR) +
+                           "/components/launch/stack.yaml --partition " + partition);
+  ASSERT_EQ(run.code, 0) << run.err;
+  const testing::CliRun r = client.get();
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& joints = j["messages"]["/joint_states"];
+  ASSERT_EQ(joints.size(), 40u);
+  EXPECT_EQ(joints[0]["message"]["name"][0], "panda_joint1");
+  EXPECT_EQ(joints[0]["message"]["header"]["frame_id"], "");
+  EXPECT_EQ(joints[0]["message"]["name"].size(), joints[0]["message"]["position"].size());
+  std::set<std::string> namespaces;
+  for (const auto& m : j["messages"]["/scene/markers"])
+    for (const auto& marker : m["message"]["markers"]) namespaces.insert(marker["ns"]);
+  EXPECT_TRUE(namespaces.count("objects") && namespaces.count("plan/arm"))
+      << "objects and plans are not both among " << ::testing::PrintToString(namespaces);
+}
+
 TEST(Viz, ATakenPortIsAnInputErrorNamingIt) {
   const std::string partition = "test-viz-port-" + std::to_string(getpid());
   LiveView first(partition);
