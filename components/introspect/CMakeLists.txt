@@ -3,7 +3,7 @@
 # served live to Foxglove (narrate viz).
 add_library(narrate_introspect STATIC src/discover.cpp src/echo.cpp src/to_json.cpp src/any_topic.cpp
                                       src/bag.cpp src/bag_mcap.cpp src/bag_rosbag2.cpp src/bag_sqlite.cpp
-                                      src/viz.cpp src/raw_topic.cpp)
+                                      src/viz.cpp)
 target_include_directories(narrate_introspect PUBLIC include PRIVATE src)
 target_link_libraries(narrate_introspect PUBLIC narrate_core PRIVATE narrate_nodes narrate_dds narrate_msgs
                       nlohmann_json::nlohmann_json SQLite::SQLite3 narrate_mcap narrate_msg_definitions

@@ -100,21 +100,25 @@ function readOfficially(bag) {
   return JSON.parse(r.stdout);
 }
 
-// Every tick on the 1 kHz topics, every MPC tick on the lockstep ones: what was lost.
+// Every tick on the 1 kHz topics, every MPC tick on the lockstep ones: what was lost, as ticks
+// before the first one recorded (written before the recorder's reader matched the writer) and
+// gaps after it.
 function losses(reading, verdict) {
   const ticks = Math.round(verdict.time_s / 0.001);
   const missing = {};
-  const seen = (topic) => new Set((reading.decoded[topic] ?? []).map((m) => Number(m.tick)));
-  for (const topic of ["/robot/state", "/tracker/command"]) {
-    const s = seen(topic);
-    let n = 0;
-    for (let k = 0; k < ticks; ++k) if (!s.has(k)) ++n;
-    missing[topic] = n;
-  }
-  const mpc = seen("/robot/state/mpc_tick");
-  let n = 0;
-  for (let k = 0; k < ticks; k += 50) if (!mpc.has(k)) ++n;
-  missing["/robot/state/mpc_tick"] = n;
+  const count = (topic, every) => {
+    const s = new Set((reading.decoded[topic] ?? []).map((m) => Number(m.tick)));
+    let before = 0, after = 0, seenOne = false;
+    for (let k = 0; k < ticks; k += every) {
+      if (s.has(k)) seenOne = true;
+      else if (seenOne) ++after;
+      else ++before;
+    }
+    missing[topic] = { before_first: before, gaps: after };
+  };
+  count("/robot/state", 1);
+  count("/tracker/command", 1);
+  count("/robot/state/mpc_tick", 50);
   missing["/mpc/trajectory"] = verdict.mpc.solves - (reading.decoded["/mpc/trajectory"] ?? []).length;
   return missing;
 }

@@ -57,7 +57,6 @@ struct TypeOps {
   std::shared_ptr<void> (*subscribe)(dds::Bus&, const nodes::TopicSpec&, dds::TopicKind,
                                      std::function<void(const AnySample&)>);
   std::unique_ptr<AnyWriter> (*writer)(dds::Bus&, const nodes::TopicSpec&);
-  std::uint32_t (*max_size)();
 };
 
 template <class T, class PubSub>
@@ -74,8 +73,7 @@ TypeOps ops(const char* type) {
           },
           [](dds::Bus& bus, const nodes::TopicSpec& t) -> std::unique_ptr<AnyWriter> {
             return std::make_unique<Writer<T, PubSub>>(bus, t);
-          },
-          []() -> std::uint32_t { return PubSub().m_typeSize; }};
+          }};
 }
 
 const TypeOps& ops_of(const std::string& type) {
@@ -126,8 +124,6 @@ std::shared_ptr<void> subscribe_any(dds::Bus& bus, const nodes::TopicSpec& topic
                                     std::function<void(const AnySample&)> on_sample) {
   return ops_of(topic.type).subscribe(bus, topic, kind, std::move(on_sample));
 }
-
-std::uint32_t max_serialized_size(const std::string& type) { return ops_of(type).max_size(); }
 
 dds::TopicKind observer_kind(dds::TopicKind kind) {
   return kind == dds::TopicKind::Lockstep ? dds::TopicKind::Stream : kind;

@@ -41,10 +41,6 @@ class AnyWriter {
   virtual int matched() const = 0;
 };
 
-/// The largest serialized sample of run type `type` (with its encapsulation), as its generated
-/// type states it; std::logic_error for a type not in the table.
-std::uint32_t max_serialized_size(const std::string& type);
-
 /// A writer of `topic` with its own QoS.
 std::unique_ptr<AnyWriter> make_writer(dds::Bus& bus, const nodes::TopicSpec& topic);
 

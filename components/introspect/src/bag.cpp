@@ -15,7 +15,6 @@
 #include "narrate/core/error.hpp"
 #include "narrate/introspect/introspect.hpp"
 #include "narrate/mcap/mcap.hpp"
-#include "raw_topic.hpp"
 
 namespace narrate::introspect {
 namespace storage {
@@ -155,12 +154,11 @@ long record_bag(const std::string& path, const RecordOptions& options,
     // Every topic as its own readers read it: lockstep ones reliably (nothing lost; with
     // keep-last history a slow recorder never holds a writer back). Stamps: the epoch clock at
     // the start plus the steady clock since, so they never go back.
-    readers.push_back(subscribe_raw(
-        bus, *specs[i], specs[i]->kind, [&, i](const std::uint8_t* data, std::size_t size) {
-          const auto since = std::chrono::steady_clock::now() - steady0;
-          inbox.put(i, ns0 + std::chrono::duration_cast<std::chrono::nanoseconds>(since).count(),
-                    {data, data + size});
-        }));
+    readers.push_back(subscribe_any(bus, *specs[i], specs[i]->kind, [&, i](const AnySample& s) {
+      const auto since = std::chrono::steady_clock::now() - steady0;
+      inbox.put(i, ns0 + std::chrono::duration_cast<std::chrono::nanoseconds>(since).count(),
+                s.cdr());
+    }));
   }
   long written = 0;
   const auto store = [&] {

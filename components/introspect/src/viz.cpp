@@ -8,7 +8,6 @@
 #include "narrate/introspect/introspect.hpp"
 #include "narrate/msgs/definitions.hpp"
 #include "narrate/viz/server.hpp"
-#include "raw_topic.hpp"
 
 namespace narrate::introspect {
 namespace {
@@ -45,13 +44,15 @@ VizReport serve_viz(const VizOptions& options, const std::function<void(int)>& l
   std::vector<std::shared_ptr<void>> readers;
   for (const nodes::TopicSpec& t : nodes::run_topics()) {
     const std::uint32_t channel = server.add_channel(channel_of(t));
-    // In the middleware's thread, the bytes as they travelled: the server copies them and never
-    // blocks.
-    readers.push_back(subscribe_raw(bus, t, observer_kind(t.kind),
-                                    [&server, channel](const std::uint8_t* data, std::size_t size) {
-                                      if (server.subscribed(channel))
-                                        server.publish(channel, epoch_ns(), data, size);
-                                    }));
+    // In the middleware's thread: serialized again only when a client wants it (the typed
+    // reader takes the fixed-size types through data sharing, sparing the writers a
+    // serialization); the server copies it and never blocks.
+    readers.push_back(
+        subscribe_any(bus, t, observer_kind(t.kind), [&server, channel](const AnySample& s) {
+          if (!server.subscribed(channel)) return;
+          const std::vector<std::uint8_t> cdr = s.cdr();
+          server.publish(channel, epoch_ns(), cdr.data(), cdr.size());
+        }));
   }
   if (listening) listening(server.port());
   while (!(stop && stop())) std::this_thread::sleep_for(std::chrono::milliseconds(100));
