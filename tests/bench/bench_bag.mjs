@@ -155,7 +155,6 @@ async function viewed(file, p, mode, topics) {
   const viz = start(narrate, ["viz", "--port", "0", "--partition", p], (l) => l.startsWith("viz: ws://"));
   await viz.up;
   const port = Number(/ws:\/\/[^:]+:(\d+)/.exec(viz.output())[1]);
-  waitForReader(p, "narrate_viz");
   let client = null, stalled = null;
   if (mode === "client") {
     client = start(process.execPath, [path.join(root, "tests/npm/viz_client.mjs"), "--url",
@@ -165,6 +164,7 @@ async function viewed(file, p, mode, topics) {
   } else {
     stalled = await stalledClient(port, topics);
   }
+  waitForReader(p, "narrate_viz");  // it reads a topic once a client subscribed to it
   const run = launch(file, p);
   let received = null;
   if (client) {

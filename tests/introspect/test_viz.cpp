@@ -143,6 +143,38 @@ TEST(Viz, AViewerOfARunGetsItsJointStatesAndSceneMarkers) {
       << "objects and plans are not both among " << ::testing::PrintToString(namespaces);
 }
 
+// The view reads a topic only while a client wants it: watched by nobody it costs the run
+// nothing, and a latched topic's reader starts with the current value.
+TEST(Viz, ATopicIsReadOnlyWhileAClientIsSubscribedToIt) {
+  const std::string partition = "test-viz-lazy-" + std::to_string(getpid());
+  LiveView view(partition);
+  ASSERT_GT(view.port(), 0);
+  dds::BusOptions b;
+  b.partition = partition;
+  b.name = "test_source";
+  dds::Bus source(b);
+  dds::Writer<narrate_msgs::msg::Plan, narrate_msgs::msg::PlanPubSubType> plans(
+      source, "/language/plan", dds::TopicKind::Latched);
+  narrate_msgs::msg::Plan p;
+  p.instruction("written once, before anyone watched");
+  plans.write(p);
+  const auto viz_reads = [&](const std::string& topic) {
+    for (const auto& t : introspect::discover_topics({0, partition}, 1.0))
+      if (t.name == topic && t.readers.count("narrate_viz")) return true;
+    return false;
+  };
+  EXPECT_FALSE(viz_reads("/language/plan"));
+  const testing::CliRun r =
+      testing::run_command(std::string("'") + NARRATE_NODE + "' '" + NARRATE_NPM_DIR +
+                           "/viz_client.mjs' --url ws://127.0.0.1:" + std::to_string(view.port()) +
+                           " --subscribe /language/plan --count 1 --timeout-ms 20000");
+  ASSERT_EQ(r.code, 0) << r.err << r.out;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["messages"]["/language/plan"][0]["message"]["instruction"],
+            "written once, before anyone watched");
+  // The client left: the reader closes again.
+  EXPECT_FALSE(viz_reads("/language/plan"));
+}
+
 TEST(Viz, ATakenPortIsAnInputErrorNamingIt) {
   const std::string partition = "test-viz-port-" + std::to_string(getpid());
   LiveView first(partition);

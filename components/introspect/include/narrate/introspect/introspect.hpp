@@ -114,7 +114,8 @@ struct VizReport {
 };
 
 /// A Foxglove WebSocket server (foxglove.websocket.v1) for the run: every run topic advertised
-/// with its ros2msg schema, each sample forwarded as CDR to the clients subscribed to it, until
+/// with its ros2msg schema and read from DDS only while a client is subscribed to it (a latched
+/// one then starts with its current value), each sample forwarded as CDR to them, until
 /// `stop` says so (asked every 0.1 s). `listening` is told the port once clients may connect. A
 /// slow or stalled client never slows the run: what it cannot take is dropped and counted.
 /// Throws InputError naming host:port when it cannot listen.
