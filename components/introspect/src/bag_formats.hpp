@@ -4,6 +4,8 @@
 
 #include <sqlite3.h>
 
+#include <cstdint>
+#include <map>
 #include <string>
 
 #include "bag_storage.hpp"
@@ -18,6 +20,14 @@ Contents read_rosbag2(const std::string& path);
 Contents read_legacy(const std::string& path);
 /// Whether the SQLite file at `path` has a table called `table`.
 bool sqlite_has_table(const std::string& path, const std::string& table);
+
+class Db;
+
+/// Appends the rows of `query` (id, topic id, stamp, data) to `out.samples`, topic ids mapped by
+/// `topic_of`; the first row that cannot be read (or names a topic not in the map) ends it, with
+/// a problem naming the row and what is intact.
+void read_sample_rows(Db& db, const std::string& query,
+                      const std::map<std::int64_t, std::size_t>& topic_of, Contents& out);
 
 /// One open SQLite database; errors name the file.
 class Db {

@@ -166,27 +166,8 @@ void read_db3(const fs::path& file, Contents& out) {
       topic_of[sqlite3_column_int64(t.get(), 0)] = index;
     }
   }
-  Statement m(db, "SELECT id, topic_id, timestamp, data FROM messages ORDER BY id");
-  std::int64_t row = 0;
-  try {
-    while (m.step()) {
-      row = sqlite3_column_int64(m.get(), 0);
-      const auto topic = topic_of.find(sqlite3_column_int64(m.get(), 1));
-      if (topic == topic_of.end()) {
-        out.problems.push_back(file.string() + ": message row " + std::to_string(row) +
-                               ": topic id " + std::to_string(sqlite3_column_int64(m.get(), 1)) +
-                               " is not in the topics table");
-        return;
-      }
-      const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(m.get(), 3));
-      const int n = sqlite3_column_bytes(m.get(), 3);
-      out.samples.push_back({topic->second, sqlite3_column_int64(m.get(), 2), {p, p + n}});
-    }
-  } catch (const InputError& e) {
-    out.problems.push_back(std::string(e.what()) + " (after message row " + std::to_string(row) +
-                           "; " + std::to_string(out.samples.size()) +
-                           " samples before it are intact)");
-  }
+  read_sample_rows(db, "SELECT id, topic_id, timestamp, data FROM messages ORDER BY id", topic_of,
+                   out);
 }
 
 // The files a rosbag2 directory lists (or, without metadata.yaml, the .db3 files it holds).

@@ -73,6 +73,31 @@ bool sqlite_has_table(const std::string& path, const std::string& table) {
   }
 }
 
+void read_sample_rows(Db& db, const std::string& query,
+                      const std::map<std::int64_t, std::size_t>& topic_of, Contents& out) {
+  Statement m(db, query);
+  std::int64_t row = 0;
+  try {
+    while (m.step()) {
+      row = sqlite3_column_int64(m.get(), 0);
+      const auto topic = topic_of.find(sqlite3_column_int64(m.get(), 1));
+      if (topic == topic_of.end()) {
+        out.problems.push_back("bag " + db.path() + ": message row " + std::to_string(row) +
+                               ": topic id " + std::to_string(sqlite3_column_int64(m.get(), 1)) +
+                               " is not in the topics table");
+        return;
+      }
+      const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(m.get(), 3));
+      const int n = sqlite3_column_bytes(m.get(), 3);
+      out.samples.push_back({topic->second, sqlite3_column_int64(m.get(), 2), {p, p + n}});
+    }
+  } catch (const InputError& e) {
+    out.problems.push_back(std::string(e.what()) + " (after message row " + std::to_string(row) +
+                           "; " + std::to_string(out.samples.size()) +
+                           " samples before it are intact)");
+  }
+}
+
 namespace {
 
 // "narrate::msg::Plan" (as the first bags name types) -> "narrate_msgs/msg/Plan".
@@ -102,27 +127,8 @@ Contents read_legacy(const std::string& path) {
       out.topics.push_back({t.text(1), ros_type_of_legacy(t.text(2)), ""});
     }
   }
-  Statement m(db, "SELECT id, topic_id, received_ns, data FROM messages ORDER BY id");
-  std::int64_t row = 0;
-  try {
-    while (m.step()) {
-      row = sqlite3_column_int64(m.get(), 0);
-      const auto topic = topic_of.find(sqlite3_column_int64(m.get(), 1));
-      if (topic == topic_of.end()) {
-        out.problems.push_back("message row " + std::to_string(row) + ": topic id " +
-                               std::to_string(sqlite3_column_int64(m.get(), 1)) +
-                               " is not in the topics table");
-        break;
-      }
-      const auto* p = static_cast<const std::uint8_t*>(sqlite3_column_blob(m.get(), 3));
-      const int n = sqlite3_column_bytes(m.get(), 3);
-      out.samples.push_back({topic->second, sqlite3_column_int64(m.get(), 2), {p, p + n}});
-    }
-  } catch (const InputError& e) {
-    out.problems.push_back(std::string(e.what()) + " (after message row " + std::to_string(row) +
-                           "; " + std::to_string(out.samples.size()) +
-                           " samples before it are intact)");
-  }
+  read_sample_rows(db, "SELECT id, topic_id, received_ns, data FROM messages ORDER BY id", topic_of,
+                   out);
   return out;
 }
 
