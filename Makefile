@@ -33,13 +33,14 @@ test: build npm-deps
 demo: build
 	$(BUILD_DIR)/components/narrate launch components/launch/stack.yaml
 
-bench: build
+bench: build npm-deps
 	$(BUILD_DIR)/tests/narrate_bench_mpc
 	$(BUILD_DIR)/tests/narrate_bench_tracker
 	$(BUILD_DIR)/tests/narrate_bench_sim
 	$(BUILD_DIR)/tests/narrate_bench_perception
 	$(BUILD_DIR)/tests/narrate_bench_closed_loop
 	$(BUILD_DIR)/tests/narrate_bench_dds
+	node tests/bench/bench_bag.mjs --narrate $(BUILD_DIR)/components/narrate
 
 # The paper's Tables I and II: 6 tasks x 50 episodes, with and without the OD constraints.
 paper-bench: build
