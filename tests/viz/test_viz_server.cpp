@@ -156,16 +156,6 @@ void publish(Server& server, std::uint32_t channel, std::uint64_t t,
 // ---------------------------------------------------------------------------------------------
 // Waiting with a deadline, child processes, raw sockets.
 
-template <class F>
-bool eventually(F done, std::chrono::milliseconds timeout = 20s) {
-  const auto deadline = Clock::now() + timeout;
-  while (!done()) {
-    if (Clock::now() > deadline) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
-}
-
 // A child process whose stdout is read through a pipe (stderr goes to the test's).
 class Child {
  public:
@@ -256,12 +246,14 @@ std::string url_of(const Server& s) { return "ws://127.0.0.1:" + std::to_string(
 ::testing::AssertionResult wait_subscribed(const Server& server,
                                            const std::vector<std::uint32_t>& channels,
                                            Child& client) {
-  const bool ok = eventually([&] {
-    if (!client.running()) return true;
-    for (auto c : channels)
-      if (!server.subscribed(c)) return false;
-    return true;
-  });
+  const bool ok = server.wait_until(
+      [&] {
+        if (!client.running()) return true;
+        for (auto c : channels)
+          if (!server.subscribed(c)) return false;
+        return true;
+      },
+      20.0);
   if (!client.running())
     return ::testing::AssertionFailure() << "the client ended before subscribing: " << client.out();
   if (!ok) return ::testing::AssertionFailure() << "no subscription within 20 s";
@@ -535,7 +527,7 @@ TEST(VizServer, SendsServerInfoAdvertiseAndMessageDataFrames) {
 
   ASSERT_TRUE(c.send_text(R"({"op":"subscribe","subscriptions":[{"id":7,"channelId":)" +
                           std::to_string(js) + "}]}"));
-  ASSERT_TRUE(eventually([&] { return server.subscribed(js); }));
+  ASSERT_TRUE(server.wait_until([&] { return server.subscribed(js); }, 20.0));
   EXPECT_FALSE(server.subscribed(chatter));
   EXPECT_EQ(server.stats().subscriptions, 1);
   EXPECT_EQ(server.stats().clients, 1);
@@ -560,13 +552,13 @@ TEST(VizServer, SendsServerInfoAdvertiseAndMessageDataFrames) {
   EXPECT_EQ(server.stats().protocol_errors, 1);
 
   ASSERT_TRUE(c.send_text(R"({"op":"unsubscribe","subscriptionIds":[7]})"));
-  ASSERT_TRUE(eventually([&] { return !server.subscribed(js); }));
+  ASSERT_TRUE(server.wait_until([&] { return !server.subscribed(js); }, 20.0));
   publish(server, js, 1, payload);  // unsubscribed: nothing sent
 
   // Removing a channel unadvertises it and ends its subscriptions.
   ASSERT_TRUE(c.send_text(R"({"op":"subscribe","subscriptions":[{"id":9,"channelId":)" +
                           std::to_string(chatter) + "}]}"));
-  ASSERT_TRUE(eventually([&] { return server.subscribed(chatter); }));
+  ASSERT_TRUE(server.wait_until([&] { return server.subscribed(chatter); }, 20.0));
   server.remove_channel(chatter);
   EXPECT_FALSE(server.subscribed(chatter));
   publish(server, chatter, 2, payload);
@@ -594,11 +586,13 @@ TEST(VizServer, RefusesConnectionsWithoutTheSubprotocol) {
   const std::string head = c.handshake("chat, foxglove.websocket.v1");
   EXPECT_THAT(head, HasSubstr("HTTP/1.1 101"));
   EXPECT_THAT(head, HasSubstr("Sec-WebSocket-Protocol: foxglove.websocket.v1\r\n"));
-  EXPECT_TRUE(eventually([&] { return server.stats().clients == 1; }));
+  EXPECT_TRUE(server.wait_until([&] { return server.stats().clients == 1; }, 20.0));
 }
 
 TEST(VizServer, ATakenPortIsAnInputErrorNamingIt) {
   Server first(any_port());
+  // With no client nothing changes: a wait for one gives up after its timeout.
+  EXPECT_FALSE(first.wait_until([&] { return first.stats().clients > 0; }, 0.05));
   ServerOptions o;
   o.port = first.port();
   try {
@@ -629,7 +623,7 @@ TEST(VizServer, PublishesFromManyThreadsInOrderPerThread) {
   ASSERT_EQ(c.read_json().value("op", ""), "advertise");
   ASSERT_TRUE(c.send_text(R"({"op":"subscribe","subscriptions":[{"id":3,"channelId":)" +
                           std::to_string(ch) + "}]}"));
-  ASSERT_TRUE(eventually([&] { return server.subscribed(ch); }));
+  ASSERT_TRUE(server.wait_until([&] { return server.subscribed(ch); }, 20.0));
 
   constexpr int kThreads = 4, kEach = 500;
   std::vector<std::thread> threads;
@@ -792,7 +786,7 @@ TEST_F(VizNode, AStalledClientIsSkippedWithBoundedMemory) {
   ASSERT_TRUE(stalled.send_text(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":)" +
                                 std::to_string(blob) + "}]}"));
   ASSERT_TRUE(wait_subscribed(server, {blob}, *good));
-  ASSERT_TRUE(eventually([&] { return server.stats().subscriptions == 2; }));
+  ASSERT_TRUE(server.wait_until([&] { return server.stats().subscriptions == 2; }, 20.0));
 
   // 256 KiB messages: at least 200 MB of them, and on until the good client has its 20.
   constexpr std::size_t kBytes = 256u << 10;
@@ -827,7 +821,7 @@ TEST_F(VizNode, AStalledClientIsSkippedWithBoundedMemory) {
   EXPECT_LT(rss_peak - rss_before, 100'000) << "KiB of memory grew while publishing 200 MB";
 #endif
   // The stalled one is still there, skipped, once the good one has gone.
-  EXPECT_TRUE(eventually([&] { return server.stats().clients == 1; }));
+  EXPECT_TRUE(server.wait_until([&] { return server.stats().clients == 1; }, 20.0));
 
   const json out = good->out_json();
   const json& got = out["messages"]["/blob"];
@@ -856,7 +850,7 @@ TEST_F(VizNode, DestructionWithClientsConnectedIsClean) {
   ASSERT_TRUE(stalled.send_text(R"({"op":"subscribe","subscriptions":[{"id":1,"channelId":)" +
                                 std::to_string(blob) + "}]}"));
   ASSERT_TRUE(wait_subscribed(*server, {blob}, *good));
-  ASSERT_TRUE(eventually([&] { return server->stats().subscriptions == 2; }));
+  ASSERT_TRUE(server->wait_until([&] { return server->stats().subscriptions == 2; }, 20.0));
   // The stalled client's queue full, so its close frame waits behind it.
   for (std::uint32_t seq = 0; seq < 64; ++seq)
     publish(*server, blob, seq, encode_blob(seq, 64u << 10));

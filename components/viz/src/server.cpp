@@ -17,6 +17,7 @@
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <random>
@@ -122,8 +123,11 @@ class Server::Impl {
                std::size_t size);
   bool subscribed(std::uint32_t channel) const;
   ServerStats stats() const;
+  bool wait_until(const std::function<bool()>& done, double timeout_s) const;
 
  private:
+  // Wakes wait_until(): clients or subscriptions may have changed (on the network thread).
+  void note_change();
   // Handlers, on the network thread.
   bool on_validate(Hdl hdl);
   void on_open(Hdl hdl);
@@ -170,6 +174,10 @@ class Server::Impl {
   std::mutex done_mutex_;
   std::condition_variable done_cv_;
   bool done_ = false;
+
+  mutable std::mutex change_mutex_;
+  mutable std::condition_variable changed_;
+  unsigned long changes_ = 0;  // counts note_change()
 };
 
 Server::Impl::Impl(ServerOptions options) : options_(std::move(options)) {
@@ -286,6 +294,7 @@ void Server::Impl::on_open(Hdl hdl) {
   for (const auto& [id, spec] : channels) client->advertised.insert(id);
   send_text(*client, protocol::server_info(options_.name, session_id_));
   send_text(*client, protocol::advertise(channels));
+  note_change();
 }
 
 void Server::Impl::on_close(Hdl hdl) {
@@ -294,6 +303,7 @@ void Server::Impl::on_close(Hdl hdl) {
   drop_sinks(*it->second);
   clients_.erase(it);
   client_count_--;
+  note_change();
 }
 
 void Server::Impl::drop_sinks(const Client& client) {
@@ -325,8 +335,10 @@ void Server::Impl::on_message(Hdl hdl, WsServer::message_ptr message) {
   }
   if (const auto* subscribe = std::get_if<protocol::Subscribe>(&request)) {
     handle_subscribe(client, *subscribe);
+    note_change();
   } else if (const auto* unsubscribe = std::get_if<protocol::Unsubscribe>(&request)) {
     handle_unsubscribe(*client, *unsubscribe);
+    note_change();
   } else {
     const auto& unsupported = std::get<protocol::Unsupported>(request);
     warn(*client, "op \"" + unsupported.op + "\" needs capability " + unsupported.capability +
@@ -542,6 +554,31 @@ bool Server::Impl::subscribed(std::uint32_t channel) const {
   return it != channels_.end() && !it->second.sinks.empty();
 }
 
+void Server::Impl::note_change() {
+  {
+    std::lock_guard lock(change_mutex_);
+    ++changes_;
+  }
+  changed_.notify_all();
+}
+
+bool Server::Impl::wait_until(const std::function<bool()>& done, double timeout_s) const {
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                            std::chrono::duration<double>(timeout_s));
+  std::unique_lock lock(change_mutex_);
+  for (;;) {
+    const unsigned long seen = changes_;
+    lock.unlock();  // done() may take the server's own locks
+    if (done()) return true;
+    lock.lock();
+    if (!changed_.wait_until(lock, deadline, [&] { return changes_ != seen; })) {
+      lock.unlock();
+      return done();
+    }
+  }
+}
+
 ServerStats Server::Impl::stats() const {
   ServerStats s;
   {
@@ -568,5 +605,8 @@ void Server::publish(std::uint32_t channel, std::uint64_t log_time_ns, const std
 }
 bool Server::subscribed(std::uint32_t channel) const { return impl_->subscribed(channel); }
 ServerStats Server::stats() const { return impl_->stats(); }
+bool Server::wait_until(const std::function<bool()>& done, double timeout_s) const {
+  return impl_->wait_until(done, timeout_s);
+}
 
 }  // namespace narrate::viz

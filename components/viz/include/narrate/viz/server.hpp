@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -85,6 +86,11 @@ class Server {
   bool subscribed(std::uint32_t channel) const;
 
   ServerStats stats() const;
+
+  /// Waits until `done()` holds, asking it again whenever a client connects or leaves or a
+  /// subscription changes (a handshake for callers that need a client's state); false after
+  /// `timeout_s` without.
+  bool wait_until(const std::function<bool()>& done, double timeout_s) const;
 
  private:
   class Impl;
