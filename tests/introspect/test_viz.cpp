@@ -52,6 +52,13 @@ class LiveView {
   introspect::VizReport report_;
 };
 
+// The official client (tests/npm/viz_client.mjs) on the view's port, with `args`; what it printed.
+testing::CliRun foxglove_client(int port, const std::string& args) {
+  return testing::run_command(std::string("'") + NARRATE_NODE + "' '" + NARRATE_NPM_DIR +
+                              "/viz_client.mjs' --url ws://127.0.0.1:" + std::to_string(port) +
+                              " " + args);
+}
+
 TEST(Viz, TheFoxgloveClientGetsTheRunsSamplesAsWritten) {
   ASSERT_TRUE(std::filesystem::exists(std::string(NARRATE_NPM_DIR) + "/node_modules/@foxglove"))
       << "tests/npm/node_modules is missing: run `make npm-deps`";
@@ -70,10 +77,8 @@ TEST(Viz, TheFoxgloveClientGetsTheRunsSamplesAsWritten) {
   p.instruction("stack the cubes");
   plans.write(p);
   auto client = std::async(std::launch::async, [&] {
-    return testing::run_command(
-        std::string("'") + NARRATE_NODE + "' '" + NARRATE_NPM_DIR +
-        "/viz_client.mjs' --url ws://127.0.0.1:" + std::to_string(view.port()) +
-        " --subscribe /robot/state,/language/plan --count 1 --digest");
+    return foxglove_client(view.port(),
+                           "--subscribe /robot/state,/language/plan --count 1 --digest");
   });
   // Written until the client has what it wants (best effort: a sample may come before it
   // subscribed, which is why it is written again).
@@ -116,11 +121,9 @@ TEST(Viz, AViewerOfARunGetsItsJointStatesAndSceneMarkers) {
   LiveView view(partition);
   ASSERT_GT(view.port(), 0) << "the live view never listened";
   auto client = std::async(std::launch::async, [&] {
-    return testing::run_command(
-        std::string("'") + NARRATE_NODE + "' '" + NARRATE_NPM_DIR +
-        "/viz_client.mjs' --url ws://127.0.0.1:" + std::to_string(view.port()) +
-        " --subscribe /joint_states,/scene/markers --count 40 --digest"
-        " --timeout-ms 120000");
+    return foxglove_client(view.port(),
+                           "--subscribe /joint_states,/scene/markers --count 40 --digest"
+                           " --timeout-ms 120000");
   });
   // The run goes on for seconds of joint states at 100 Hz and markers at every MPC tick: the
   // client subscribes long before it ends.
@@ -165,9 +168,7 @@ TEST(Viz, ATopicIsReadOnlyWhileAClientIsSubscribedToIt) {
   };
   EXPECT_FALSE(viz_reads("/language/plan"));
   const testing::CliRun r =
-      testing::run_command(std::string("'") + NARRATE_NODE + "' '" + NARRATE_NPM_DIR +
-                           "/viz_client.mjs' --url ws://127.0.0.1:" + std::to_string(view.port()) +
-                           " --subscribe /language/plan --count 1 --timeout-ms 20000");
+      foxglove_client(view.port(), "--subscribe /language/plan --count 1 --timeout-ms 20000");
   ASSERT_EQ(r.code, 0) << r.err << r.out;
   EXPECT_EQ(nlohmann::json::parse(r.out)["messages"]["/language/plan"][0]["message"]["instruction"],
             "written once, before anyone watched");

@@ -1,5 +1,6 @@
 #include "any_topic.hpp"
 
+#include <chrono>
 #include <cstring>
 
 #include "narrate/core/error.hpp"
@@ -123,6 +124,12 @@ std::shared_ptr<void> subscribe_any(dds::Bus& bus, const nodes::TopicSpec& topic
                                     dds::TopicKind kind,
                                     std::function<void(const AnySample&)> on_sample) {
   return ops_of(topic.type).subscribe(bus, topic, kind, std::move(on_sample));
+}
+
+std::int64_t epoch_ns() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 dds::TopicKind observer_kind(dds::TopicKind kind) {

@@ -27,6 +27,10 @@ std::shared_ptr<void> subscribe_any(dds::Bus& bus, const nodes::TopicSpec& topic
                                     dds::TopicKind kind,
                                     std::function<void(const AnySample&)> on_sample);
 
+/// The wall clock in ns since the epoch: the stamps of recorded and forwarded samples (rosbag2's
+/// and Foxglove's clock).
+std::int64_t epoch_ns();
+
 /// How an observer (echo, the live view) reads a topic: latched and event topics as their
 /// readers do (a late joiner gets the current value, every event); lockstep data best effort, so
 /// an observer never holds a writer back.

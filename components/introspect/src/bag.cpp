@@ -86,12 +86,6 @@ std::string now_utc() {
   return buf;
 }
 
-std::int64_t epoch_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
 // Samples on their way from the middleware's threads to the storage.
 class Inbox {
  public:

@@ -12,12 +12,6 @@
 namespace narrate::introspect {
 namespace {
 
-std::uint64_t epoch_ns() {
-  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                        std::chrono::system_clock::now().time_since_epoch())
-                                        .count());
-}
-
 viz::ChannelSpec channel_of(const nodes::TopicSpec& t) {
   viz::ChannelSpec c;
   c.topic = t.name;
@@ -61,12 +55,12 @@ class LiveTopics {
   std::shared_ptr<void> open(const Topic& t) {
     viz::Server& server = server_;
     const std::uint32_t channel = t.channel;
-    return subscribe_any(bus_, *t.spec, observer_kind(t.spec->kind),
-                         [&server, channel](const AnySample& s) {
-                           if (!server.subscribed(channel)) return;
-                           const std::vector<std::uint8_t> cdr = s.cdr();
-                           server.publish(channel, epoch_ns(), cdr.data(), cdr.size());
-                         });
+    return subscribe_any(
+        bus_, *t.spec, observer_kind(t.spec->kind), [&server, channel](const AnySample& s) {
+          if (!server.subscribed(channel)) return;
+          const std::vector<std::uint8_t> cdr = s.cdr();
+          server.publish(channel, static_cast<std::uint64_t>(epoch_ns()), cdr.data(), cdr.size());
+        });
   }
 
   dds::Bus& bus_;
